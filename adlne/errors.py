@@ -1,0 +1,72 @@
+"""The project's exception hierarchy and source diagnostics (``FILE:LINE:COL: error: ...``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .model import Pos
+
+
+class PlannersError(Exception):
+    """Base of every error this project raises on purpose."""
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """One error or warning about an input file, with what was expected."""
+
+    severity: str  # "error" or "warning"
+    message: str
+    pos: Pos
+    expected: str = ""
+    source_line: str = field(default="", compare=False)
+
+    def format(self) -> str:
+        """Compiler-style text: location, message, the source line and a caret."""
+        head = f"{self.pos}: {self.severity}: {self.message}"
+        if self.expected:
+            head += f" (expected {self.expected})"
+        line = self.source_line or _read_line(self.pos)
+        if not line:
+            return head
+        caret = " " * max(self.pos.col - 1, 0) + "^"
+        return f"{head}\n    {line}\n    {caret}"
+
+    def __str__(self) -> str:
+        return self.format()
+
+
+def _read_line(pos: Pos) -> str:
+    try:
+        lines = Path(pos.file).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError):
+        return ""
+    return lines[pos.line - 1].rstrip() if 0 < pos.line <= len(lines) else ""
+
+
+class LoadError(PlannersError):
+    """An input file could not be loaded; carries every diagnostic found."""
+
+    def __init__(self, diagnostics: list[Diagnostic] | Diagnostic):
+        if isinstance(diagnostics, Diagnostic):
+            diagnostics = [diagnostics]
+        self.diagnostics = list(diagnostics)
+        super().__init__("\n".join(d.format() for d in self.diagnostics))
+
+    @classmethod
+    def at(cls, pos: Pos, message: str, expected: str = "", source_line: str = "") -> "LoadError":
+        """A load error with a single diagnostic."""
+        return cls(Diagnostic("error", message, pos, expected, source_line))
+
+
+class OptionError(PlannersError):
+    """A backend option that is unknown or has a bad value."""
+
+
+class BackendError(PlannersError):
+    """A backend failed for a reason of its own."""
+
+
+class UnsupportedError(PlannersError):
+    """A backend cannot represent the problem; the message says why."""

@@ -1,0 +1,58 @@
+"""Backends are found through the entry-point group ``planners.backends``; nothing is hard-wired.
+
+An entry point names a class (or a zero-argument factory) whose instances satisfy
+``planners.base.Backend``. Our own backends are registered the same way in ``pyproject.toml``,
+so an installed third-party package adds one with no change here.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from importlib.metadata import entry_points
+
+from adlne.errors import PlannersError
+
+from .base import Backend
+
+GROUP = "planners.backends"
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Registered:
+    """A backend entry point: its name, where it comes from, and how to make it."""
+
+    name: str
+    value: str
+    distribution: str
+
+    def load(self) -> Backend:
+        """Import and instantiate the backend."""
+        ep = next(e for e in entry_points(group=GROUP) if e.name == self.name and e.value == self.value)
+        factory = ep.load()
+        backend = factory()
+        if not isinstance(backend, Backend):
+            raise PlannersError(f"entry point {self.name} = {self.value} is not a planners backend")
+        return backend
+
+
+def registered() -> dict[str, Registered]:
+    """Every backend entry point, by name (the first one wins on a duplicate name)."""
+    out: dict[str, Registered] = {}
+    for ep in entry_points(group=GROUP):
+        dist = ep.dist.name if ep.dist is not None else "?"
+        if ep.name in out:
+            log.warning("backend %s from %s shadowed by %s", ep.name, dist, out[ep.name].distribution)
+            continue
+        out[ep.name] = Registered(ep.name, ep.value, dist)
+    return dict(sorted(out.items()))
+
+
+def get(name: str) -> Backend:
+    """The backend called ``name``; a clear error when none is installed under that name."""
+    found = registered()
+    if name not in found:
+        known = ", ".join(found) or "none"
+        raise PlannersError(f"no backend named {name!r} (installed: {known})")
+    return found[name].load()
