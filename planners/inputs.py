@@ -1,0 +1,104 @@
+"""Input files to problems: ADLnE models, PDDL domain/problem pairs, and Slugs GR(1) specifications."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+from adlne.errors import PlannersError
+from adlne.gr1spec import GR1Spec
+from adlne.model import Model
+
+SLUGS_SUFFIXES = (".structuredslugs", ".structureslugs", ".slugsin")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One problem named on the command line: a model, or a GR(1) specification read from Slugs."""
+
+    file: str
+    model: Model | None = None
+    spec: GR1Spec | None = None
+
+    def __post_init__(self) -> None:
+        assert (self.model is None) != (self.spec is None), "a problem is a model or a spec"
+
+
+def is_slugs_file(path: str) -> bool:
+    """Slugs' formats by extension, or a ``.txt`` file whose content is a Slugs specification."""
+    p = Path(path)
+    if p.suffix in SLUGS_SUFFIXES:
+        return True
+    if p.suffix == ".txt" and p.is_file():
+        head = p.read_text(encoding="utf-8", errors="replace")[:4000]
+        return "[INPUT]" in head or "[OUTPUT]" in head or "[SYS_TRANS]" in head
+    return False
+
+
+def group_files(paths: Sequence[str]) -> list[tuple[str, ...]]:
+    """Group the arguments: a ``.pddl`` domain goes with the ``.pddl`` problem after it."""
+    groups: list[tuple[str, ...]] = []
+    i = 0
+    while i < len(paths):
+        p = paths[i]
+        if p.endswith(".pddl"):
+            if i + 1 >= len(paths) or not paths[i + 1].endswith(".pddl"):
+                raise PlannersError(f"{p}: a PDDL domain needs its problem file after it "
+                                    "(planners solve DOMAIN.pddl PROBLEM.pddl)")
+            groups.append((p, paths[i + 1]))
+            i += 2
+        else:
+            groups.append((p,))
+            i += 1
+    return groups
+
+
+def load_problem(files: tuple[str, ...], defines: Mapping[str, int] | None = None,
+                 pddl_options: Mapping[str, str] | None = None) -> Problem:
+    """Load one group of files (see ``group_files``) into a ``Problem``."""
+    defines = dict(defines or {})
+    for f in files:
+        if not Path(f).is_file():
+            raise PlannersError(f"{f}: no such file")
+    if len(files) == 2:
+        from adlne.pddl import load_pddl
+
+        model = load_pddl(files[0], files[1], **dict(pddl_options or {}))
+        return Problem(files[1], model=model)
+    (path,) = files
+    if is_slugs_file(path):
+        if defines:
+            raise PlannersError(f"{path}: -D overrides constants of ADLnE files only")
+        from adlne.slugs import read_slugs_file
+
+        return Problem(path, spec=read_slugs_file(path))
+    from adlne.load import load_file
+
+    return Problem(path, model=load_file(path, defines))
+
+
+def parse_defines(items: Sequence[str]) -> dict[str, int]:
+    """``-D NAME=INT`` items to a dictionary."""
+    out: dict[str, int] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or not name.isidentifier():
+            raise PlannersError(f"-D {item!r}: expected NAME=INT")
+        try:
+            out[name] = int(value.strip())
+        except ValueError:
+            raise PlannersError(f"-D {item!r}: {value.strip()!r} is not an integer") from None
+    return out
+
+
+def parse_opts(items: Sequence[str]) -> dict[str, str]:
+    """``--opt KEY=VALUE`` items to a dictionary."""
+    out: dict[str, str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise PlannersError(f"--opt {item!r}: expected KEY=VALUE")
+        out[key.strip()] = value.strip()
+    return out
