@@ -1,0 +1,528 @@
+"""ADLnE text to an abstract syntax tree with source positions (grammar in ``grammar.lark``).
+
+The AST is untyped and unresolved: names are not looked up, constants are not folded and
+quantifiers are not expanded; ``adlne.load`` does all of that. Syntax errors become a
+``LoadError`` whose diagnostic says, in words, what was expected.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from typing import Union
+
+import lark
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from .errors import Diagnostic, LoadError
+from .model import Pos
+
+# ---------------------------------------------------------------------------------------------
+# AST nodes
+
+
+@dataclass(frozen=True)
+class Num:
+    """An integer literal."""
+
+    value: int
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Bool:
+    """``TRUE`` or ``FALSE``."""
+
+    value: bool
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A name with optional indices ``x[1][J]`` and prime ``x'``."""
+
+    name: str
+    indices: tuple["Expr", ...]
+    primed: bool
+    pos: Pos
+    prime_pos: Pos | None = None
+
+
+@dataclass(frozen=True)
+class Bin:
+    """A binary operator: arithmetic ``+ - *``, comparison ``= != < <= > >=`` or ``& | -> <->``."""
+
+    op: str
+    left: "Expr"
+    right: "Expr"
+    pos: Pos
+    op_pos: Pos
+
+
+@dataclass(frozen=True)
+class Neg:
+    """Unary minus."""
+
+    arg: "Expr"
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class NotE:
+    """Negation ``!`` / ``¬``."""
+
+    arg: "Expr"
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Group:
+    """Parentheses; a comma inside them is a conjunction, as the thesis writes it."""
+
+    items: tuple["Expr", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class RangeE:
+    """``LO..HI``."""
+
+    lo: "Expr"
+    hi: "Expr"
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class SetE:
+    """``{1, 2, 3}``."""
+
+    items: tuple["Expr", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class DSet:
+    """A parameter domain: a range or set, minus the values or sets after ``\\``."""
+
+    base: Union[RangeE, SetE]
+    minus: tuple[Union["Expr", SetE], ...]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Binding:
+    """``X in DOMAIN``."""
+
+    name: str
+    domain: DSet
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Quant:
+    """``forall``/``exists`` over bindings and conditions, with a body."""
+
+    kind: str  # "forall" or "exists"
+    items: tuple[Union[Binding, "Expr"], ...]
+    body: "Expr"
+    pos: Pos
+
+
+Expr = Union[Num, Bool, Ref, Bin, Neg, NotE, Group, Quant]
+
+
+@dataclass(frozen=True)
+class ClauseE:
+    """``{a, b, c}``: a conjunctive clause."""
+
+    items: tuple[Expr, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class ClauseList:
+    """A DNF: clauses, or the constant ``TRUE`` / ``FALSE`` (``constant`` is then set)."""
+
+    clauses: tuple[ClauseE, ...]
+    pos: Pos
+    constant: bool | None = None
+
+
+@dataclass(frozen=True)
+class SuchThat:
+    """``s.t.`` bindings and conditions, in written order."""
+
+    items: tuple[Union[Binding, Expr], ...]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class DomainDecl:
+    """``domain NAME``."""
+
+    name: str
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class ConstDecl:
+    """``const NAME = EXPR``."""
+
+    name: str
+    value: Expr
+    pos: Pos
+    name_pos: Pos
+
+
+@dataclass(frozen=True)
+class VarDecl:
+    """``var``/``input NAME[dims]: bool | LO..HI``."""
+
+    kind: str  # "var" or "input"
+    name: str
+    dims: tuple[RangeE, ...]
+    type: RangeE | None  # None: bool
+    pos: Pos
+    name_pos: Pos
+
+
+@dataclass(frozen=True)
+class AgentDecl:
+    """``agent NAME = (XVAR, YVAR)``: a display hint."""
+
+    name: str
+    indices: tuple[Expr, ...]
+    x: Ref
+    y: Ref
+    st: SuchThat | None
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class InitStmt:
+    """``Init(...)``."""
+
+    clauses: ClauseList
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class CondStmt:
+    """``Goal``, ``Fairness``, ``Guarantee`` or ``Assume``."""
+
+    kind: str
+    clauses: ClauseList
+    st: SuchThat | None
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class PenaltyStmt:
+    """``Penalty(WEIGHT, {...})``."""
+
+    weight: Expr
+    clauses: ClauseList
+    st: SuchThat | None
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class Section:
+    """``PRECOND:``, ``EFFECT:`` or ``COST:`` inside an action."""
+
+    kind: str  # "precond", "effect", "cost"
+    value: Union[ClauseList, Expr]
+    pos: Pos
+
+
+@dataclass(frozen=True)
+class ActionStmt:
+    """``Action(NAME[PARAMS], TAG, sections) s.t. ...``."""
+
+    name: str
+    indices: tuple[Expr, ...]
+    tag: str | None
+    tag_pos: Pos | None
+    sections: tuple[Section, ...]
+    st: SuchThat | None
+    pos: Pos
+    name_pos: Pos
+
+
+Stmt = Union[DomainDecl, ConstDecl, VarDecl, AgentDecl, InitStmt, CondStmt, PenaltyStmt, ActionStmt]
+
+
+@dataclass(frozen=True)
+class Document:
+    """A parsed file."""
+
+    statements: tuple[Stmt, ...]
+    file: str
+    lines: tuple[str, ...]
+
+    def line(self, pos: Pos) -> str:
+        """The source line of ``pos`` (empty when outside the file)."""
+        return self.lines[pos.line - 1].rstrip() if 0 < pos.line <= len(self.lines) else ""
+
+
+# ---------------------------------------------------------------------------------------------
+# parsing
+
+
+@cache
+def _parser() -> lark.Lark:
+    text = resources.files("adlne").joinpath("grammar.lark").read_text(encoding="utf-8")
+    return lark.Lark(text, parser="lalr", lexer="contextual", propagate_positions=True,
+                     maybe_placeholders=True)
+
+
+def parse_text(text: str, file: str = "<text>") -> Document:
+    """Parse ADLnE source text; raise ``LoadError`` on a syntax error."""
+    lines = tuple(text.splitlines())
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as e:
+        raise LoadError(_syntax_diagnostic(e, text, file, lines)) from None
+    return Document(tuple(_Builder(file).statements(tree)), file, lines)
+
+
+_OPS = {"≠": "!=", "≤": "<=", "≥": ">=", "∧": "&", "∨": "|", "→": "->", "⇒": "->",
+        "↔": "<->", "⇔": "<->"}
+
+_WORDS = {
+    "NAME": "a name", "INT": "an integer", "CMPOP": "a comparison", "EQ": "'='",
+    "IFF": "'<->'", "IMP": "'->'", "OR": "'|'", "AND": "'&'", "NOT": "'!'", "PLUS": "'+'",
+    "MINUS": "'-'", "STAR": "'*'", "DOTDOT": "'..'", "BACKSLASH": "'\\'", "PRIME": "\"'\"",
+    "LPAR": "'('", "LBRACE": "'{'", "ST": "'s.t.'", "FORALL": "'forall'", "EXISTS": "'exists'",
+    "IN": "'in'", "TRUE": "'TRUE'", "FALSE": "'FALSE'", "BOOL": "'bool'", "ACTION": "'Action'",
+    "PRECOND": "'PRECOND:'", "EFFECT": "'EFFECT:'", "COST": "'COST:'", "DOMAIN": "'domain'",
+    "CONST": "'const'", "VAR": "'var'", "INPUT": "'input'", "AGENT": "'agent'",
+    "INIT": "'Init'", "GOAL": "'Goal'", "FAIRNESS": "'Fairness'", "GUARANTEE": "'Guarantee'",
+    "ASSUME": "'Assume'", "PENALTY": "'Penalty'", "$END": "the end of the file",
+}
+_EXPR_START = {"NAME", "INT", "LPAR", "NOT", "MINUS", "TRUE", "FALSE", "FORALL", "EXISTS"}
+_OPERATORS = {"IFF", "IMP", "OR", "AND", "CMPOP", "EQ", "PLUS", "MINUS", "STAR", "PRIME", "LSQB"}
+_STATEMENTS = {"DOMAIN", "CONST", "VAR", "INPUT", "AGENT", "INIT", "ACTION", "GOAL", "FAIRNESS",
+               "GUARANTEE", "ASSUME", "PENALTY"}
+
+
+def _word(name: str) -> str:
+    if name in _WORDS:
+        return _WORDS[name]
+    try:
+        pattern = _parser().get_terminal(name).pattern
+    except KeyError:
+        return name
+    return f"'{pattern.value}'" if pattern.type == "str" else name
+
+
+def expected_words(names: set[str] | frozenset[str]) -> str:
+    """Terminal names in words, with the long lists summarised (``an expression``, ...)."""
+    names = set(names)
+    words: list[str] = []
+    if {"NAME", "INT", "LPAR"} <= names:
+        names -= _EXPR_START
+        words.append("an expression")
+    if len(names & _OPERATORS) >= 3:
+        names -= _OPERATORS
+        words.append("an operator")
+    if len(names & _STATEMENTS) >= 3:
+        names -= _STATEMENTS
+        words.append("a declaration or statement")
+    words.extend(sorted({_word(n) for n in names}))
+    if len(words) <= 1:
+        return "".join(words)
+    return ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def _acceptable(text: str, offset: int) -> set[str]:
+    """The terminals the parser accepts after ``text[:offset]`` (empty when it cannot tell)."""
+    interactive = _parser().parse_interactive(text[:offset])
+    try:
+        for _ in interactive.iter_parse():
+            pass
+        return set(interactive.accepts())
+    except UnexpectedInput:
+        return set()
+
+
+def _syntax_diagnostic(e: UnexpectedInput, text: str, file: str,
+                       lines: tuple[str, ...]) -> Diagnostic:
+    line, col = getattr(e, "line", 0) or 0, getattr(e, "column", 0) or 0
+    at_end = isinstance(e, UnexpectedEOF) or (
+        isinstance(e, UnexpectedToken) and e.token.type == "$END")
+    offset = len(text) if at_end else (e.pos_in_stream or 0)
+    accepted = _acceptable(text, offset)
+    if isinstance(e, UnexpectedCharacters):
+        message = f"unexpected character {e.char!r}"
+        accepted = accepted or set(e.allowed or ())
+    elif not at_end:
+        assert isinstance(e, UnexpectedToken)
+        message = f"unexpected {e.token.value!r}"
+        accepted = accepted or set(e.accepts or e.expected)
+        line, col = e.token.line, e.token.column
+    else:
+        message = "unexpected end of file"
+        accepted = accepted or set(getattr(e, "expected", None) or ())
+        filled = [i for i, text_line in enumerate(lines) if text_line.strip()]
+        line = filled[-1] + 1 if filled else 1
+        col = len(lines[line - 1].rstrip()) + 1 if filled else 1
+    if not at_end and len(accepted) > 1:
+        accepted.discard("$END")
+    pos = Pos(file, line, col)
+    source = lines[line - 1].rstrip() if 0 < line <= len(lines) else ""
+    return Diagnostic("error", f"syntax error: {message}", pos, expected_words(accepted), source)
+
+
+class _Builder:
+    """Parse tree to AST."""
+
+    def __init__(self, file: str):
+        self.file = file
+
+    def pos(self, item: lark.Tree | lark.Token) -> Pos:
+        if isinstance(item, lark.Token):
+            return Pos(self.file, item.line or 0, item.column or 0)
+        return Pos(self.file, getattr(item.meta, "line", 0), getattr(item.meta, "column", 0))
+
+    def statements(self, tree: lark.Tree):
+        for child in tree.children:
+            yield getattr(self, "s_" + child.data)(child)
+
+    # --- statements ------------------------------------------------------------------------
+    def s_domain_decl(self, t):
+        return DomainDecl(str(t.children[1]), self.pos(t))
+
+    def s_const_decl(self, t):
+        _, name, _, value = t.children
+        return ConstDecl(str(name), self.expr(value), self.pos(t), self.pos(name))
+
+    def s_var_decl(self, t):
+        kw, name, *rest = t.children
+        vtype = rest[-1]
+        dims = tuple(self.range(d.children[0]) for d in rest[:-1])
+        inner = vtype.children[0]
+        typ = None if isinstance(inner, lark.Token) else self.range(inner)
+        return VarDecl(kw.lower(), str(name), dims, typ, self.pos(t), self.pos(name))
+
+    def s_agent_decl(self, t):
+        _, name, *indices, _, x, y, st = t.children
+        index = tuple(self.expr(i.children[0]) for i in indices)
+        return AgentDecl(str(name), index, self.expr(x), self.expr(y), self.st(st), self.pos(t))
+
+    def s_init_stmt(self, t):
+        return InitStmt(self.clause_list(t.children[1]), self.pos(t))
+
+    def s_cond_stmt(self, t):
+        kw, cl, st = t.children
+        return CondStmt(kw.type.lower(), self.clause_list(cl), self.st(st), self.pos(t))
+
+    def s_penalty_stmt(self, t):
+        _, weight, cl, st = t.children
+        return PenaltyStmt(self.expr(weight), self.clause_list(cl), self.st(st), self.pos(t))
+
+    def s_action_stmt(self, t):
+        kids = t.children
+        name_tree = kids[1]
+        name_tok = name_tree.children[0]
+        indices = tuple(self.expr(i.children[0]) for i in name_tree.children[1:])
+        tag, tag_pos, sections, st = None, None, [], None
+        for k in kids[2:]:
+            if k is None:
+                continue
+            if k.data == "tag":
+                tag, tag_pos = str(k.children[0]), self.pos(k.children[0])
+            elif k.data == "st":
+                st = self.st(k)
+            elif k.data == "cost":
+                sections.append(Section("cost", self.expr(k.children[1]), self.pos(k)))
+            else:
+                sections.append(Section(k.data, self.clause_list(k.children[1]), self.pos(k)))
+        return ActionStmt(str(name_tok), indices, tag, tag_pos, tuple(sections), st,
+                          self.pos(t), self.pos(name_tok))
+
+    # --- clause lists and s.t. -------------------------------------------------------------
+    def clause_list(self, t) -> ClauseList:
+        first = t.children[0]
+        if isinstance(first, lark.Token) and first.type in ("TRUE", "FALSE"):
+            return ClauseList((), self.pos(first), first.type == "TRUE")
+        clauses = tuple(self.clause(c) for c in t.children
+                        if isinstance(c, lark.Tree) and c.data == "clause")
+        return ClauseList(clauses, self.pos(t))
+
+    def clause(self, t) -> ClauseE:
+        items = tuple(self.expr(c) for c in t.children[1:] if c is not None)
+        return ClauseE(items, self.pos(t.children[0]))
+
+    def st(self, t) -> SuchThat | None:
+        if t is None:
+            return None
+        items = tuple(self.st_item(c) for c in t.children
+                      if not (isinstance(c, lark.Token) and c.type == "ST"))
+        return SuchThat(items, self.pos(t))
+
+    def st_item(self, t):
+        if isinstance(t, lark.Tree) and t.data == "binding":
+            return self.binding(t)
+        return self.expr(t)
+
+    def binding(self, t) -> Binding:
+        name, _, dset = t.children
+        base, *rest = [c for c in dset.children
+                       if not (isinstance(c, lark.Token) and c.type == "BACKSLASH")]
+        minus = tuple(self.set_or_expr(c) for c in rest)
+        return Binding(str(name), DSet(self.set_or_expr(base), minus, self.pos(dset)), self.pos(name))
+
+    def set_or_expr(self, t):
+        if isinstance(t, lark.Tree) and t.data == "set":
+            return SetE(tuple(self.expr(c) for c in t.children[1:]), self.pos(t))
+        if isinstance(t, lark.Tree) and t.data == "range":
+            return self.range(t)
+        return self.expr(t)
+
+    def range(self, t) -> RangeE:
+        lo, _, hi = t.children
+        return RangeE(self.expr(lo), self.expr(hi), self.pos(t))
+
+    # --- expressions -----------------------------------------------------------------------
+    def expr(self, t) -> Expr:
+        return getattr(self, "e_" + t.data)(t)
+
+    def e_number(self, t):
+        return Num(int(t.children[0]), self.pos(t.children[0]))
+
+    def e_boolean(self, t):
+        tok = t.children[0]
+        return Bool(tok.type == "TRUE", self.pos(tok))
+
+    def e_ref(self, t):
+        name, *rest = t.children
+        indices = tuple(self.expr(c.children[0]) for c in rest
+                        if isinstance(c, lark.Tree) and c.data == "index")
+        prime = next((c for c in rest if isinstance(c, lark.Token) and c.type == "PRIME"), None)
+        return Ref(str(name), indices, prime is not None, self.pos(name),
+                   self.pos(prime) if prime is not None else None)
+
+    def e_paren(self, t):
+        items = tuple(self.expr(c) for c in t.children[1:])
+        return Group(items, self.pos(t.children[0]))
+
+    def _bin(self, t):
+        left, op, right = t.children
+        sym = _OPS.get(str(op), str(op))
+        lhs = self.expr(left)
+        return Bin(sym, lhs, self.expr(right), lhs.pos, self.pos(op))
+
+    e_arith = e_compare = e_and_ = e_or_ = e_implies = e_iff = _bin
+
+    def e_uminus(self, t):
+        return Neg(self.expr(t.children[1]), self.pos(t.children[0]))
+
+    def e_not_(self, t):
+        return NotE(self.expr(t.children[1]), self.pos(t.children[0]))
+
+    def e_quant(self, t):
+        kw, *items, body = t.children
+        kind = "forall" if kw.type == "FORALL" else "exists"
+        return Quant(kind, tuple(self.st_item(i) for i in items), self.expr(body), self.pos(kw))

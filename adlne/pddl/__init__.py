@@ -1,0 +1,94 @@
+"""PDDL and FOND PDDL in (to the ADLnE ``Model``), ADLnE and STRIPS PDDL out.
+
+Entry points:
+
+- ``load_pddl(domain_path, problem_path, fairness="none") -> Model``: what the CLI calls for
+  ``planners solve|compare|check DOMAIN.pddl PROBLEM.pddl``;
+- ``model_to_adl(model) -> str``: ``planners convert DOMAIN PROBLEM --to adl``;
+- ``export_pddl(model, out_dir) -> (domain_path, problem_path)``: ``planners export --to pddl``.
+
+The reading of PDDL:
+
+- accepted: STRIPS, ``:typing`` (also without the requirement), ``either`` types, constants,
+  negative preconditions, ``=`` (resolved at grounding), ``or``/``imply``/``exists``/``forall``
+  in preconditions and goals (expanded over the objects, then DNF), ``forall`` in effects,
+  FOND's ``oneof`` (nested ``(and (oneof A B) (oneof C D))`` gives the product: A&C, A&D, B&C,
+  B&D); keywords in any case, sections in any order, actions without ``:parameters``;
+  requirements are not enforced;
+- refused with the place and the reason: conditional effects (``when``), numeric fluents,
+  durative actions, derived predicates, preferences, constraints, metrics, probabilistic effects;
+  undeclared types, objects, predicates and unbound variables are errors;
+- names: atom ``(on a b)`` is the Boolean ``var on_a_b``; action ``(pick-up a)`` is
+  ``pick_up_a`` (lower case, ``-`` as ``_``; keywords get a trailing ``_``; a clash gets ``_2``);
+  so the ``.adl`` text reads back to the same model;
+- meaning: every ground action is a ``SYS`` action, the environment chooses among the outcomes
+  of a ``oneof``; unwritten atoms keep their value (frame and inertia); ``Init`` is the closed
+  world; the goal is ``Goal`` (reached and held: the idle action keeps the state). GR(1)
+  realizability of this game is *strong* solvability of the FOND problem. With
+  ``fairness="outcomes"`` (``adlne.pddl.fairness``) the environment also has to be fair to
+  outcomes that are retried at once; see that module for what this adds and what it cannot.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ..errors import LoadError, OptionError
+from ..model import Model, Pos
+from .parse import parse_domain, parse_problem
+
+FAIRNESS_CHOICES = ("none", "outcomes")
+
+__all__ = ["load_pddl", "load_pddl_text", "model_to_adl", "export_pddl", "FAIRNESS_CHOICES"]
+
+
+def load_pddl(domain_path: str | Path, problem_path: str | Path, **options: Any) -> Model:
+    """Read a PDDL domain and problem file into a ``Model`` (options: ``fairness=none|outcomes``)."""
+    texts = []
+    for p in (domain_path, problem_path):
+        try:
+            texts.append(Path(p).read_text(encoding="utf-8", errors="replace"))
+        except OSError as exc:
+            raise LoadError.at(Pos(str(p), 0, 0), f"cannot read the file: {exc.strerror}") from None
+    return load_pddl_text(texts[0], texts[1], str(domain_path), str(problem_path), **options)
+
+
+def load_pddl_text(domain_text: str, problem_text: str, domain_file: str = "<domain>",
+                   problem_file: str = "<problem>", **options: Any) -> Model:
+    """Like ``load_pddl`` but from texts (the file names are used in diagnostics)."""
+    from .fairness import with_outcome_fairness
+    from .instantiate import instantiate
+    from .resolve import resolve
+    from .to_model import to_model
+
+    fairness = _options(options)
+    domain = parse_domain(domain_text, domain_file)
+    problem = parse_problem(problem_text, problem_file)
+    model = to_model(instantiate(resolve(domain, problem)))
+    return with_outcome_fairness(model) if fairness == "outcomes" else model
+
+
+def _options(options: dict[str, Any]) -> str:
+    unknown = sorted(set(options) - {"fairness"})
+    if unknown:
+        raise OptionError(f"unknown PDDL option {unknown[0]!r} (the PDDL reader has: "
+                          f"fairness={'|'.join(FAIRNESS_CHOICES)})")
+    fairness = str(options.get("fairness", "none")).strip().lower()
+    if fairness not in FAIRNESS_CHOICES:
+        raise OptionError(f"PDDL option fairness={fairness!r}: expected one of {', '.join(FAIRNESS_CHOICES)}")
+    return fairness
+
+
+def model_to_adl(model: Model) -> str:
+    """The ADLnE text of a model (see ``adlne.pddl.to_adl``)."""
+    from .to_adl import model_to_adl as write
+
+    return write(model)
+
+
+def export_pddl(model: Model, out_dir: str | Path) -> tuple[Path, Path]:
+    """Write the classical reading of ``model`` as STRIPS ``domain.pddl`` and ``problem.pddl``."""
+    from .export import export_pddl as write
+
+    return write(model, out_dir)

@@ -1,0 +1,187 @@
+"""Controllers that a simulation runs: a classical plan with interrupts and replanning (thesis
+section 4.2.2), or a reactive strategy as it is.
+
+A controller is a pure function of the state and its memory, so that runs can be replayed and
+searched (``adversary``): ``start(state)`` gives the memory at the start, ``decide(state, memory)``
+the joint choice for this step and the memory after it. A classical controller's memory is what
+is left of its plan; its plans are cached by state, so a state it has planned from once costs
+nothing the next time.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Hashable, Mapping, Protocol
+
+from adlne.model import Model
+from adlne.semantics import State, state_formula
+from planners.base import Backend, Result, Status, solve
+
+from .world import Choice, World, choice_of, idle_choice
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What a controller does in one step, and what it went through to decide."""
+
+    choice: Choice
+    memory: Hashable
+    interrupted: bool = False
+    reason: str = ""          # why the plan was interrupted, or why the controller waits
+    replans: int = 0          # planning calls in this step (cached answers included)
+    planning_seconds: float = 0.0
+    stuck: bool = False       # no plan or no strategy move: the controller idles
+
+
+class Controller(Protocol):
+    """A deterministic controller over the states of one ``World``."""
+
+    name: str
+    kind: str  # "plan" (classical, replans) or "strategy" (reactive)
+
+    def start(self, state: State) -> Hashable:
+        """The memory at the start of a run from ``state``."""
+        ...
+
+    def decide(self, state: State, memory: Hashable) -> Decision:
+        """The choice for this step from ``state`` with ``memory``."""
+        ...
+
+
+@dataclass(frozen=True)
+class PlanAnswer:
+    """A planner's answer from one state: a plan, or None and why not."""
+
+    plan: tuple[str, ...] | None
+    seconds: float
+    reason: str = ""
+
+
+Planner = Callable[[State], PlanAnswer]
+
+
+def backend_planner(backend: Backend, model: Model, options: Mapping[str, Any] | None = None,
+                    timeout: float | None = None) -> Planner:
+    """Plans from any state: the backend's own ``replan`` when it has one, else ``solve`` from that state."""
+    replan = getattr(backend, "replan", None)
+
+    def plan(state: State) -> PlanAnswer:
+        start = time.perf_counter()
+        if callable(replan):
+            result: Result = replan(model, state, options or {}, timeout)
+        else:
+            result = solve(backend, model.with_init(state_formula(model, state)), options or {}, timeout)
+        seconds = time.perf_counter() - start
+        if result.status is Status.PLAN and result.plan is not None:
+            return PlanAnswer(tuple(result.plan), seconds)
+        reason = str(result.details.get("reason", "")) or result.status.value
+        return PlanAnswer(None, seconds, f"{result.status.value}: {reason}")
+
+    return plan
+
+
+class ClassicalController:
+    """A classical plan executed step by step, interrupted and replanned as in thesis 4.2.2.
+
+    Before each step the next action is checked against the world as it is now: it must be
+    enabled and must break no guarantee with the environment where it stands (the classical
+    step). If not, that is an interrupt: the controller plans again from the current state and
+    acts on the new plan's first action in the same step; with no usable plan it waits (idles)
+    and tries again next step. A plan that ends before the goal is replanned too (not an
+    interrupt).
+    """
+
+    kind = "plan"
+
+    def __init__(self, name: str, world: World, planner: Planner):
+        self.name = name
+        self.world = world
+        self.planner = planner
+        self._plans: dict[State, PlanAnswer] = {}
+        self.planning_calls = 0  # calls that reached the planner (cache misses)
+
+    def plan_from(self, state: State) -> tuple[PlanAnswer, float]:
+        """The (cached) plan from ``state`` and the seconds it cost now (0 when cached)."""
+        found = self._plans.get(state)
+        if found is not None:
+            return found, 0.0
+        answer = self.planner(state)
+        self.planning_calls += 1
+        self._plans[state] = answer
+        return answer, answer.seconds
+
+    def start(self, state: State) -> Hashable:
+        """Nothing planned yet: the first ``decide`` plans from the state it sees."""
+        return None
+
+    def decide(self, state: State, memory: Hashable) -> Decision:
+        """Follow the plan; replan on an interrupt or when the plan is used up."""
+        model = self.world.model
+        remaining: tuple[str, ...] | None = memory  # type: ignore[assignment]
+        replans, seconds, interrupted, reason = 0, 0.0, False, ""
+        if not remaining:
+            answer, dt = self.plan_from(state)
+            replans, seconds = 1, dt
+            remaining = answer.plan
+            if not remaining:
+                why = answer.reason or "the plan is empty but the goal does not hold"
+                return Decision(idle_choice(model), None, False, f"waits: {why}", replans, seconds, True)
+        check = self.world.check(state, remaining[0])
+        if not check.ok:
+            interrupted, reason = True, check.reason
+            answer, dt = self.plan_from(state)
+            replans, seconds = replans + 1, seconds + dt
+            remaining = answer.plan
+            if not remaining:
+                why = answer.reason or "no plan"
+                return Decision(idle_choice(model), None, True, f"{reason}; waits: {why}", replans, seconds, True)
+            second = self.world.check(state, remaining[0])
+            if not second.ok:
+                return Decision(idle_choice(model), None, True,
+                                f"{reason}; waits: the new plan's first step {second.reason}",
+                                replans, seconds, True)
+        return Decision(choice_of(model, remaining[0]), tuple(remaining[1:]), interrupted, reason,
+                        replans, seconds)
+
+
+class StrategyController:
+    """A reactive strategy run as it is: a function ``(state, memory) -> (choice, memory)``.
+
+    ``step`` wraps whatever the strategy backend offers; a state the strategy has no move for
+    (outside its winning region) makes the controller idle, reported as stuck.
+    """
+
+    kind = "strategy"
+
+    def __init__(self, name: str, world: World,
+                 first: Callable[[State], Hashable],
+                 step: Callable[[State, Hashable], tuple[Mapping[str, str | None], Hashable] | None]):
+        self.name = name
+        self.world = world
+        self._first = first
+        self._step = step
+        self._cache: dict[tuple[State, Hashable], Decision] = {}
+
+    def start(self, state: State) -> Hashable:
+        """The strategy's memory at ``state`` (its goal counter)."""
+        return self._first(state)
+
+    def decide(self, state: State, memory: Hashable) -> Decision:
+        """The strategy's move (cached by state and memory)."""
+        key = (state, memory)
+        found = self._cache.get(key)
+        if found is None:
+            found = self._decide(state, memory)
+            self._cache[key] = found
+        return found
+
+    def _decide(self, state: State, memory: Hashable) -> Decision:
+        model = self.world.model
+        answer = self._step(state, memory)
+        if answer is None:
+            return Decision(idle_choice(model), memory, False,
+                            "the strategy has no move here (outside its winning region)", 0, 0.0, True)
+        actions, after = answer
+        choice = tuple((t, actions.get(t)) for t in model.sys_tags)
+        return Decision(choice, after)

@@ -1,0 +1,300 @@
+"""Run tasks in worker processes, each with a wall-clock limit and an address-space limit.
+
+A task is a top-level function called in a fresh child process as ``fn(*args, progress=cb)``
+(``cb(done, total)`` reports progress to the parent). The child sets ``RLIMIT_AS`` before it
+starts (``resource.setrlimit``), so a backend that allocates too much fails in its own process.
+A child that raises, crashes (a signal, ``os._exit``), runs out of memory or outlives its time
+limit gives an ``Outcome`` with a ``Failure`` and a reason; the other tasks go on.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+import resource
+import signal
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from enum import Enum
+from multiprocessing.connection import Connection, wait
+from typing import Any, Callable
+
+log = logging.getLogger(__name__)
+
+# Seconds a worker may run past its task's time limit before it is killed (a backend that
+# honours its own ``timeout`` argument then still reports its own result).
+GRACE_SECONDS = 2.0
+
+
+class Failure(str, Enum):
+    """Why a task gave no value."""
+
+    TIMEOUT = "timeout"
+    MEMORY = "memory"
+    CRASH = "crash"
+    EXCEPTION = "exception"
+
+
+@dataclass(frozen=True)
+class Task:
+    """One unit of work: ``fn(*args, progress=cb)`` in a worker, with its own limits."""
+
+    key: str
+    fn: Callable[..., Any]
+    args: tuple[Any, ...] = ()
+    timeout: float | None = None
+    memory_mb: int | None = None
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a task gave: its value, or the failure and a readable reason."""
+
+    key: str
+    value: Any = None
+    failure: Failure | None = None
+    reason: str = ""
+    seconds: float = 0.0
+    peak_memory_mb: float | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when the task returned a value."""
+        return self.failure is None
+
+
+@dataclass(frozen=True)
+class Event:
+    """A report from the runner: a task started, progressed or finished."""
+
+    kind: str  # "start", "progress" or "done"
+    key: str
+    done: int = 0
+    total: int = 0
+    outcome: Outcome | None = None
+
+
+@dataclass
+class _Running:
+    task: Task
+    process: Any
+    conn: Connection
+    started: float
+    deadline: float | None
+    value: Any = None
+    error: tuple[str, str] | None = None
+    finished: bool = False
+    eof: bool = False
+    peak_kb: float | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def parse_memory(text: str | int | None) -> int | None:
+    """Megabytes from ``512``, ``512M``, ``2G`` or ``none``; None means no limit."""
+    if text is None:
+        return None
+    if isinstance(text, int):
+        return text if text > 0 else None
+    t = text.strip().lower()
+    if t in ("", "none", "0", "unlimited"):
+        return None
+    factor = 1.0
+    if t.endswith(("g", "gb", "gib")):
+        factor, t = 1024.0, t.rstrip("gib")
+    elif t.endswith(("m", "mb", "mib")):
+        t = t.rstrip("mib")
+    elif t.endswith(("k", "kb", "kib")):
+        factor, t = 1 / 1024, t.rstrip("kib")
+    try:
+        value = float(t) * factor
+    except ValueError:
+        raise ValueError(f"expected a memory size such as 512M or 2G, got {text!r}") from None
+    if value <= 0:
+        raise ValueError(f"a memory limit must be positive, got {text!r}")
+    return max(int(value), 1)
+
+
+def _context(start_method: str | None) -> Any:
+    if start_method is None:
+        start_method = "fork" if sys.platform.startswith("linux") else "spawn"
+    return multiprocessing.get_context(start_method)
+
+
+def _child(conn: Connection, fn: Callable[..., Any], args: tuple[Any, ...], memory_mb: int | None) -> None:
+    """The body of a worker process."""
+    try:
+        os.setpgid(0, 0)  # own process group: a time-out kills whatever the backend started
+    except OSError:
+        pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles ^C and stops its workers
+    if memory_mb is not None:
+        limit = memory_mb * 1024 * 1024
+        try:
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        except (ValueError, OSError) as exc:
+            conn.send(("error", "exception", f"cannot set the memory limit: {exc}", _peak_kb()))
+            return
+
+    def progress(done: int, total: int) -> None:
+        conn.send(("progress", int(done), int(total)))
+
+    try:
+        value = fn(*args, progress=progress)
+    except MemoryError:
+        value = None
+        _send_quietly(conn, ("error", "memory", "out of memory (MemoryError)", _peak_kb()))
+        return
+    except BaseException as exc:  # noqa: BLE001 - a worker reports everything to its parent
+        tb = traceback.format_exc(limit=8)
+        _send_quietly(conn, ("error", "exception", f"{type(exc).__name__}: {exc}\n{tb}", _peak_kb()))
+        return
+    try:
+        conn.send(("done", value, _peak_kb()))
+    except MemoryError:
+        _send_quietly(conn, ("error", "memory", "out of memory while sending the result", _peak_kb()))
+    except Exception as exc:  # noqa: BLE001 - e.g. a value that cannot be pickled
+        _send_quietly(conn, ("error", "exception", f"cannot send the result: {exc}", _peak_kb()))
+
+
+def _send_quietly(conn: Connection, message: tuple[Any, ...]) -> None:
+    try:
+        conn.send(message)
+    except Exception:  # noqa: BLE001 - the parent sees the exit code instead
+        pass
+
+
+def _peak_kb() -> float:
+    return float(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+
+
+def _signal_name(code: int) -> str:
+    try:
+        return signal.Signals(code).name
+    except ValueError:
+        return f"signal {code}"
+
+
+def _kill(process: Any) -> None:
+    if process.pid is None or not process.is_alive():
+        return
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except OSError:
+        process.kill()
+    process.join(5)
+
+
+def run_tasks(tasks: list[Task], jobs: int = 1, on_event: Callable[[Event], None] | None = None,
+              start_method: str | None = None) -> dict[str, Outcome]:
+    """Run every task in a worker, at most ``jobs`` at once; outcomes by key, in task order."""
+    keys = [t.key for t in tasks]
+    assert len(keys) == len(set(keys)), "task keys are unique"
+    ctx = _context(start_method)
+    emit = on_event or (lambda e: None)
+    pending = list(tasks)
+    running: list[_Running] = []
+    outcomes: dict[str, Outcome] = {}
+    jobs = max(1, int(jobs))
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                task = pending.pop(0)
+                running.append(_start(ctx, task))
+                emit(Event("start", task.key))
+            _pump(running, emit)
+            for r in list(running):
+                outcome = _finished(r)
+                if outcome is not None:
+                    running.remove(r)
+                    outcomes[r.task.key] = outcome
+                    emit(Event("done", r.task.key, outcome=outcome))
+    finally:
+        for r in running:
+            _kill(r.process)
+    return {k: outcomes[k] for k in keys}
+
+
+def _start(ctx: Any, task: Task) -> _Running:
+    parent_conn, child_conn = ctx.Pipe(duplex=False)
+    process = ctx.Process(target=_child, args=(child_conn, task.fn, task.args, task.memory_mb),
+                          name=f"planners-worker:{task.key}", daemon=True)
+    started = time.perf_counter()
+    process.start()
+    child_conn.close()
+    deadline = started + task.timeout + GRACE_SECONDS if task.timeout is not None else None
+    return _Running(task, process, parent_conn, started, deadline)
+
+
+def _pump(running: list[_Running], emit: Callable[[Event], None]) -> None:
+    """Wait until some worker sends, exits or reaches its deadline; read what was sent."""
+    now = time.perf_counter()
+    deadlines = [r.deadline for r in running if r.deadline is not None]
+    timeout = max(0.0, min(deadlines) - now) if deadlines else None
+    handles: list[Any] = [r.conn for r in running if not (r.finished or r.eof)]
+    handles += [r.process.sentinel for r in running]
+    if timeout is not None:
+        timeout = min(timeout, 1.0)
+    ready = wait(handles, timeout=timeout if timeout is not None else 1.0)
+    for r in running:
+        if r.conn in ready or r.process.sentinel in ready:
+            _drain(r, emit)
+
+
+def _drain(r: _Running, emit: Callable[[Event], None]) -> None:
+    while not (r.finished or r.eof):
+        try:
+            if not r.conn.poll():
+                return
+            message = r.conn.recv()
+        except (EOFError, OSError):
+            r.eof = True
+            return
+        kind = message[0]
+        if kind == "progress":
+            emit(Event("progress", r.task.key, done=message[1], total=message[2]))
+        elif kind == "done":
+            r.value, r.peak_kb, r.finished = message[1], message[2], True
+        elif kind == "error":
+            r.error, r.peak_kb, r.finished = (message[1], message[2]), message[3], True
+
+
+def _finished(r: _Running) -> Outcome | None:
+    """The outcome of a worker that is done (or overdue), else None."""
+    now = time.perf_counter()
+    task = r.task
+    if r.finished:
+        r.process.join(5)
+        if r.process.is_alive():
+            _kill(r.process)
+        seconds = now - r.started
+        peak = r.peak_kb / 1024 if r.peak_kb is not None else None
+        if r.error is not None:
+            kind, text = r.error
+            failure = Failure.MEMORY if kind == "memory" else Failure.EXCEPTION
+            if failure is Failure.MEMORY and task.memory_mb is not None:
+                text = f"{text}; limit {task.memory_mb} MB"
+            return Outcome(task.key, failure=failure, reason=text, seconds=seconds, peak_memory_mb=peak)
+        return Outcome(task.key, value=r.value, seconds=seconds, peak_memory_mb=peak)
+    if not r.process.is_alive():
+        r.process.join()
+        _drain(r, lambda e: None)
+        if r.finished:
+            return _finished(r)
+        code = r.process.exitcode
+        seconds = now - r.started
+        if code is not None and code < 0:
+            how = f"killed by {_signal_name(-code)}"
+        else:
+            how = f"exited with code {code} without a result"
+        if task.memory_mb is not None and code in (-signal.SIGABRT, -signal.SIGSEGV, -signal.SIGKILL, -signal.SIGBUS):
+            return Outcome(task.key, failure=Failure.CRASH, seconds=seconds,
+                           reason=f"crashed ({how}); perhaps out of memory (limit {task.memory_mb} MB)")
+        return Outcome(task.key, failure=Failure.CRASH, reason=f"crashed ({how})", seconds=seconds)
+    if r.deadline is not None and now >= r.deadline:
+        _kill(r.process)
+        return Outcome(task.key, failure=Failure.TIMEOUT, seconds=now - r.started,
+                       reason=f"no answer within the time limit of {task.timeout:g} s (the worker was stopped)")
+    return None

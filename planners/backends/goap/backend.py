@@ -1,0 +1,165 @@
+"""The ``goap`` backend: grounded A* (the GOAP planner of thesis sections 2.2.1 and 4.1.1).
+
+The model is read classically (spec section 7) and grounded to a ``GroundTask`` by
+``adlne.grounding``; the search runs on bit-set states (``bitset``). Two modes:
+
+- ``mode=standard`` (default): A*, weighted A* or greedy best-first search with one of the
+  heuristics of ``heuristics``; A* with an admissible heuristic (the default, LM-cut) returns a
+  cheapest plan under ``COST`` and ``Penalty`` (thesis 4.2.2), and ``details`` says so.
+- ``mode=task_planning``: the algorithm of NRG's ROS package that the thesis used (see
+  ``task_planning`` for what it does and what differs).
+
+``GOAPBackend.replan`` plans again from a given current state (the interrupts of thesis
+sections 4.1.2 and 4.2.2).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from typing import Any, Mapping
+
+from adlne.errors import BackendError, OptionError, UnsupportedError
+from adlne.expr import Const
+from adlne.grounding.task import GroundTask
+from adlne.model import Model
+from planners.base import Capabilities, Option, Result, Status, parse_options, unsupported_reason
+
+from . import heuristics
+from .bitset import BitTask
+from .search import SEARCHES, SearchOutcome, best_first
+from .task_planning import task_planning_search
+
+MODES = ("standard", "task_planning")
+STATIC_GUARANTEE = "none: the environment was assumed static"
+
+
+def _weight(text: str) -> float:
+    w = float(text)
+    if not w >= 1:
+        raise ValueError("the weight must be a number >= 1")
+    return w
+
+
+def declares_costs(model: Model) -> bool:
+    """True when some ``SYS`` action has a ``COST`` other than the default 1, or a ``Penalty`` exists."""
+    return bool(model.penalties) or any(a.cost != Const(1) for a in model.actions if a.is_sys)
+
+
+def _action_order(model: Model, task: GroundTask) -> GroundTask:
+    """``task`` with its operators in the order of the model's actions (stable within one)."""
+    rank = {a.name: i for i, a in enumerate(model.actions)}
+
+    def key(i: int) -> tuple[int, int]:
+        name = task.operators[i].action
+        r = rank.get(name, rank.get(name.split("#", 1)[0], len(rank)))
+        return (r, i)
+
+    order = sorted(range(len(task.operators)), key=key)
+    return replace(task, operators=tuple(task.operators[i] for i in order))
+
+
+class GOAPBackend:
+    """Grounded A* over Boolean world states; ``mode=task_planning`` repeats NRG's GOAP."""
+
+    name = "goap"
+    description = "grounded A* (GOAP) with LM-cut, h_max, h_FF, ...; task_planning compatibility mode"
+    capabilities = Capabilities(environment=False, nondeterminism=False, integers=True, costs=True,
+                                optimal=True, determinises=True)
+    options = {
+        "mode": Option("standard", str, "standard search, or task_planning (NRG's GOAP)", MODES),
+        "search": Option("astar", str, "astar, gbfs (greedy best-first) or wastar (weighted A*)",
+                         SEARCHES),
+        "heuristic": Option("lmcut", str, "blind, goalcount, hmax, lmcut (admissible: blind, "
+                            "hmax, lmcut), hadd or hff", heuristics.NAMES),
+        "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
+        "determinisation": Option("first", str, "first outcome of each action, or all "
+                                  "(one operator per outcome)", ("first", "all")),
+    }
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        """Ground the classical reading of ``model`` and search it."""
+        start = time.perf_counter()
+        task = self._ground(model, options, None)
+        return self._search(model, task, options, timeout, start)
+
+    def replan(self, model: Model, state: Mapping[str, int], options: Mapping[str, Any] | None = None,
+               timeout: float | None = None) -> Result:
+        """A new plan from the current ``state`` (a value for every variable of ``model``)."""
+        opts = parse_options(self, options or {})
+        reason = unsupported_reason(self.capabilities, model)
+        if reason is not None:
+            return Result(Status.UNSUPPORTED, self.name, details={"reason": reason}, file=model.file)
+        missing = [v.name for v in model.variables if v.name not in state]
+        if missing:
+            raise OptionError(f"replan: the state gives no value to {', '.join(missing[:5])}")
+        start = time.perf_counter()
+        try:
+            task = self._ground(model, opts, dict(state))
+            result = self._search(model, task, opts, timeout, start)
+        except UnsupportedError as exc:
+            return Result(Status.UNSUPPORTED, self.name, seconds=time.perf_counter() - start,
+                          details={"reason": str(exc)}, file=model.file)
+        except BackendError as exc:
+            return Result(Status.ERROR, self.name, seconds=time.perf_counter() - start,
+                          details={"reason": str(exc)}, file=model.file)
+        return replace(result, details={**result.details, "replanned_from": dict(state)})
+
+    # -- internals -------------------------------------------------------------------------
+    @staticmethod
+    def _ground(model: Model, options: Mapping[str, Any], initial: Mapping[str, int] | None) -> GroundTask:
+        from adlne.grounding.ground import ground
+
+        return ground(model, determinisation=options["determinisation"], initial=initial)
+
+    def _search(self, model: Model, task: GroundTask, options: Mapping[str, Any],
+                timeout: float | None, start: float) -> Result:
+        deadline = None if timeout is None else start + timeout
+        mode = options["mode"]
+        details: dict[str, Any] = {"mode": mode, "atoms": len(task.atoms),
+                                   "operators": len(task.operators),
+                                   "determinisation": options["determinisation"]}
+        if mode == "task_planning":
+            task = _action_order(model, task)
+            given = declares_costs(model)
+            costs = None if given else [0] * len(task.operators)
+            bt = BitTask.of(task, costs)
+            outcome = task_planning_search(bt, deadline)
+            details.update(search="task_planning", heuristic="goal mismatch count",
+                           action_costs="model" if given else "0 (no COST or Penalty declared)",
+                           optimal=False)
+        else:
+            bt = BitTask.of(task)
+            h = heuristics.make(options["heuristic"], bt)
+            outcome = best_first(bt, h, options["search"], options["weight"], deadline)
+            optimal = options["search"] == "astar" and options["heuristic"] in heuristics.ADMISSIBLE
+            details.update(search=options["search"], heuristic=options["heuristic"], optimal=optimal)
+            if options["search"] == "wastar":
+                details["weight"] = options["weight"]
+        return self._result(model, task, outcome, details, start)
+
+    def _result(self, model: Model, task: GroundTask, outcome: SearchOutcome,
+                details: dict[str, Any], start: float) -> Result:
+        details.update(outcome.stats.as_dict())
+        st = outcome.stats
+        details["expansions_per_second"] = round(st.expansions / st.seconds, 1) if st.seconds > 0 else None
+        if task.notes:
+            details["notes"] = list(task.notes)
+        if model.has_environment:
+            details["guarantee"] = STATIC_GUARANTEE
+            details["plans_on"] = f"the {details['determinisation']}-outcome determinisation"
+        seconds = time.perf_counter() - start
+        if outcome.status == "plan":
+            assert outcome.ops is not None
+            ops = [task.operators[i] for i in outcome.ops]
+            plan = tuple(op.action for op in ops)
+            details["search_cost"] = outcome.cost
+            return Result(Status.PLAN, self.name, plan=plan, length=len(plan),
+                          cost=sum(op.cost for op in ops), seconds=seconds, details=details,
+                          file=model.file)
+        if outcome.status == "timeout":
+            details["reason"] = (f"timeout after {seconds:.3f} s and {st.expansions} expansions "
+                                 f"({st.generated} states generated)")
+            return Result(Status.TIMEOUT, self.name, seconds=seconds, details=details, file=model.file)
+        details["reason"] = "every reachable state was explored: no plan reaches the Goal"
+        return Result(Status.NO_PLAN, self.name, seconds=seconds, details=details, file=model.file)

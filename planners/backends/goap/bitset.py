@@ -1,0 +1,173 @@
+"""A ``GroundTask`` as bit masks over Python integers, and a decision-tree successor generator.
+
+A state is an ``int`` whose bit ``i`` is atom ``i``. An operator applies in ``s`` when
+``s & pre_mask == pre_pos`` (``pre_mask`` holds the positive and the negative precondition
+atoms) and leads to ``(s & keep) | add`` with ``keep = ~delete``.
+
+The successor generator follows the idea of Fast Downward's (Helmert 2006, "The Fast Downward
+Planning System", JAIR 26, section 5.3.1), also used by pyperplan: operators are sorted into a
+decision tree that tests one atom per inner node, so a query visits only the branches whose
+tests the state passes instead of every operator. Here an inner node has three children,
+for the operators that need the atom true, need it false, or do not mention it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+from adlne.grounding.task import GroundTask
+
+
+def mask(atoms: Iterable[int]) -> int:
+    """The bit set of ``atoms``."""
+    m = 0
+    for a in atoms:
+        m |= 1 << a
+    return m
+
+
+def bits(x: int) -> list[int]:
+    """The indices of the set bits of ``x``, smallest first."""
+    out = []
+    while x:
+        low = x & -x
+        out.append(low.bit_length() - 1)
+        x ^= low
+    return out
+
+
+@dataclass(frozen=True)
+class BitTask:
+    """A ``GroundTask`` with one precondition mask, value, keep mask and add mask per operator."""
+
+    task: GroundTask
+    n_atoms: int
+    initial: int
+    goal_pos: int
+    goal_mask: int
+    pre_mask: tuple[int, ...]
+    pre_pos: tuple[int, ...]
+    pre_neg: tuple[int, ...]
+    add: tuple[int, ...]
+    delete: tuple[int, ...]
+    keep: tuple[int, ...]
+    cost: tuple[int, ...]
+
+    @classmethod
+    def of(cls, task: GroundTask, costs: Sequence[int] | None = None) -> "BitTask":
+        """Compile ``task``; ``costs`` (one per operator) override the operators' own costs."""
+        ops = task.operators
+        pre_pos = tuple(mask(o.pre_pos) for o in ops)
+        pre_neg = tuple(mask(o.pre_neg) for o in ops)
+        delete = tuple(mask(o.delete) for o in ops)
+        cost = tuple(costs) if costs is not None else tuple(o.cost for o in ops)
+        assert len(cost) == len(ops)
+        gpos = mask(task.goal_pos)
+        return cls(
+            task=task,
+            n_atoms=len(task.atoms),
+            initial=mask(task.initial),
+            goal_pos=gpos,
+            goal_mask=gpos | mask(task.goal_neg),
+            pre_mask=tuple(p | n for p, n in zip(pre_pos, pre_neg)),
+            pre_pos=pre_pos,
+            pre_neg=pre_neg,
+            add=tuple(mask(o.add) for o in ops),
+            delete=delete,
+            keep=tuple(~d for d in delete),
+            cost=cost,
+        )
+
+    def is_goal(self, s: int) -> bool:
+        """True when ``s`` satisfies the goal."""
+        return s & self.goal_mask == self.goal_pos
+
+    def applicable(self, s: int, op: int) -> bool:
+        """True when operator ``op`` applies in ``s``."""
+        return s & self.pre_mask[op] == self.pre_pos[op]
+
+    def apply(self, s: int, op: int) -> int:
+        """The state that operator ``op`` leads to from ``s``."""
+        return (s & self.keep[op]) | self.add[op]
+
+    def atoms_of(self, s: int) -> frozenset[int]:
+        """The true atoms of ``s``."""
+        return frozenset(bits(s))
+
+    def state_of(self, atoms: Iterable[int]) -> int:
+        """The state whose true atoms are ``atoms``."""
+        return mask(atoms)
+
+
+# A tree node is a list [immediate, bit, if_true, if_false, always]: ``immediate`` are the
+# operators whose preconditions were all tested on the way here; ``bit`` is 0 at a leaf.
+_Node = list
+
+
+class SuccessorGenerator:
+    """Applicable operators of a state, found through a decision tree over the atoms."""
+
+    def __init__(self, bt: BitTask):
+        items = [(i, frozenset(bits(bt.pre_pos[i])), frozenset(bits(bt.pre_neg[i])))
+                 for i in range(len(bt.pre_pos))]
+        self.root = self._build(items)
+
+    @staticmethod
+    def _build(items: list[tuple[int, frozenset[int], frozenset[int]]]) -> _Node:
+        root: _Node = [(), 0, None, None, None]
+        stack = [(root, items)]
+        while stack:
+            node, node_items = stack.pop()
+            immediate = tuple(i for i, p, n in node_items if not p and not n)
+            rest = [it for it in node_items if it[1] or it[2]]
+            node[0] = immediate
+            if not rest:
+                continue
+            counts: dict[int, int] = {}
+            for _, p, n in rest:
+                for a in p:
+                    counts[a] = counts.get(a, 0) + 1
+                for a in n:
+                    counts[a] = counts.get(a, 0) + 1
+            atom = min(counts, key=lambda a: (-counts[a], a))
+            on = [(i, p - {atom}, n) for i, p, n in rest if atom in p]
+            off = [(i, p, n - {atom}) for i, p, n in rest if atom in n]
+            other = [it for it in rest if atom not in it[1] and atom not in it[2]]
+            node[1] = 1 << atom
+            for slot, part in ((2, on), (3, off), (4, other)):
+                if part:
+                    child: _Node = [(), 0, None, None, None]
+                    node[slot] = child
+                    stack.append((child, part))
+        return root
+
+    def __call__(self, s: int) -> list[int]:
+        """The operators applicable in ``s``, in operator order."""
+        found: list[int] = []
+        stack = [self.root]
+        pop, push = stack.pop, stack.append
+        while stack:
+            node = pop()
+            while node is not None:
+                imm, bit, on, off, node = node
+                if imm:
+                    found.extend(imm)
+                if not bit:
+                    break
+                child = on if s & bit else off
+                if child is not None:
+                    push(child)
+        found.sort()
+        return found
+
+
+class NaiveSuccessorGenerator:
+    """Applicable operators found by testing every operator (the baseline)."""
+
+    def __init__(self, bt: BitTask):
+        self.tests = tuple(zip(bt.pre_mask, bt.pre_pos))
+
+    def __call__(self, s: int) -> list[int]:
+        """The operators applicable in ``s``, in operator order."""
+        return [i for i, (m, v) in enumerate(self.tests) if s & m == v]

@@ -1,0 +1,354 @@
+"""Heuristics on bit-set states: blind, goal count, h_max, LM-cut, h_add and h_FF.
+
+The delete-relaxation heuristics work on the relaxed task of ``RelaxedTask``: one fact per
+atom and, for every atom that a precondition or the goal wants false, one fact "atom is
+false" (added by the operators that delete the atom). This compilation of negative
+conditions keeps the relaxation admissible and informative for ADLnE's Boolean ``!x``
+preconditions. Two artificial facts close the task: ``I`` (true in every state, the
+precondition of operators without one) and ``G`` (added by a zero-cost goal operator whose
+preconditions are the goal facts).
+
+- h_max and h_add: Bonet and Geffner 2001, "Planning as heuristic search", AIJ 129; computed
+  by a generalised Dijkstra exploration (Knuth 1977) with unsatisfied-precondition counters.
+- h_FF: Hoffmann and Nebel 2001, "The FF planning system", JAIR 14; the relaxed plan is read
+  off h_add's best supporters (Keyder and Geffner 2008).
+- LM-cut: Helmert and Domshlak 2009, "Landmarks, critical paths and abstractions: what's the
+  difference anyway?", ICAPS; h_max is recomputed incrementally after each cut, as in
+  Fast Downward's implementation.
+
+Every heuristic is a callable from a state to an int, or ``INF`` for a proven dead end.
+"""
+
+from __future__ import annotations
+
+from heapq import heappop, heappush
+from typing import Callable
+
+from .bitset import BitTask, bits
+
+INF = float("inf")
+
+Heuristic = Callable[[int], "int | float"]
+
+ADMISSIBLE = frozenset({"blind", "hmax", "lmcut"})
+NAMES = ("blind", "goalcount", "hmax", "lmcut", "hadd", "hff")
+
+
+class Blind:
+    """0 at a goal state, else the cheapest operator cost (uniform-cost search under A*)."""
+
+    def __init__(self, bt: BitTask):
+        self.gmask, self.gpos = bt.goal_mask, bt.goal_pos
+        self.step = min(bt.cost, default=0)
+
+    def __call__(self, s: int) -> int:
+        """The heuristic value of ``s``."""
+        return 0 if s & self.gmask == self.gpos else self.step
+
+
+class GoalCount:
+    """The number of goal atoms that ``s`` does not meet."""
+
+    def __init__(self, bt: BitTask):
+        self.gmask, self.gpos = bt.goal_mask, bt.goal_pos
+
+    def __call__(self, s: int) -> int:
+        """The heuristic value of ``s``."""
+        return ((s ^ self.gpos) & self.gmask).bit_count()
+
+
+class RelaxedTask:
+    """The delete relaxation of a ``BitTask`` with facts for false atoms, ``I`` and ``G``."""
+
+    def __init__(self, bt: BitTask):
+        n = bt.n_atoms
+        ops = range(len(bt.pre_pos))
+        want_true = bt.goal_pos
+        want_false = bt.goal_mask & ~bt.goal_pos
+        for i in ops:
+            want_true |= bt.pre_pos[i]
+            want_false |= bt.pre_neg[i]
+        self.n = n
+        self.want_true, self.want_false = want_true, want_false
+        self.fact_i, self.fact_g = 2 * n, 2 * n + 1
+        self.n_facts = 2 * n + 2
+        pre: list[list[int]] = []
+        add: list[list[int]] = []
+        cost: list[int] = []
+        for i in ops:
+            p = bits(bt.pre_pos[i]) + [n + a for a in bits(bt.pre_neg[i])]
+            pre.append(p or [self.fact_i])
+            add.append(bits(bt.add[i] & want_true) + [n + a for a in bits(bt.delete[i] & want_false)])
+            cost.append(bt.cost[i])
+        goal = bits(bt.goal_pos) + [n + a for a in bits(bt.goal_mask & ~bt.goal_pos)]
+        self.goal_facts = goal
+        self.goal_op = len(pre)
+        pre.append(goal or [self.fact_i])
+        add.append([self.fact_g])
+        cost.append(0)
+        self.pre, self.add, self.cost = pre, add, cost
+        self.n_pre = [len(p) for p in pre]
+        self.pre_of: list[list[int]] = [[] for _ in range(self.n_facts)]
+        self.achievers: list[list[int]] = [[] for _ in range(self.n_facts)]
+        for o, p in enumerate(pre):
+            for f in p:
+                self.pre_of[f].append(o)
+            for f in add[o]:
+                self.achievers[f].append(o)
+        self.pre_of = [tuple(x) for x in self.pre_of]  # type: ignore[misc]
+        self.achievers = [tuple(x) for x in self.achievers]  # type: ignore[misc]
+
+    def facts(self, s: int) -> list[int]:
+        """The relevant facts true in ``s``, and ``I``."""
+        n = self.n
+        out = bits(s & self.want_true)
+        x = ~s & self.want_false
+        while x:
+            low = x & -x
+            out.append(n + low.bit_length() - 1)
+            x ^= low
+        out.append(self.fact_i)
+        return out
+
+
+class HMax:
+    """h_max: the cost of the most expensive goal fact under the max-cost relaxation."""
+
+    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None):
+        self.rt = rt or RelaxedTask(bt)
+
+    def __call__(self, s: int) -> int | float:
+        """The heuristic value of ``s``."""
+        rt = self.rt
+        hf, _ = hmax_exploration(rt, rt.facts(s), rt.cost, stop_at_goal=True)
+        return hf[rt.fact_g]
+
+
+def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at_goal: bool = False):
+    """h_max of every fact from ``start`` and each reached operator's supporter (else -1).
+
+    With ``stop_at_goal`` the exploration ends once ``G`` is final (enough for h_max itself;
+    LM-cut needs the whole justification graph).
+    """
+    pre_of, add = rt.pre_of, rt.add
+    hf: list = [INF] * rt.n_facts
+    unsat = rt.n_pre[:]
+    supp = [-1] * len(unsat)
+    for f in start:
+        hf[f] = 0
+    buckets: dict[int, list[int]] = {0: list(start)}
+    keys = [0]
+    goal = rt.fact_g
+    while keys:
+        v = heappop(keys)
+        b = buckets[v]
+        i = 0
+        while i < len(b):
+            f = b[i]
+            i += 1
+            if hf[f] != v:
+                continue
+            if f == goal and stop_at_goal:
+                return hf, supp
+            for o in pre_of[f]:
+                u = unsat[o] - 1
+                unsat[o] = u
+                if u:
+                    continue
+                supp[o] = f
+                nv = v + cost[o]
+                for e in add[o]:
+                    if nv < hf[e]:
+                        hf[e] = nv
+                        nb = buckets.get(nv)
+                        if nb is None:
+                            buckets[nv] = [e]
+                            heappush(keys, nv)
+                        else:
+                            nb.append(e)
+        del buckets[v]
+    return hf, supp
+
+
+class HAdd:
+    """h_add: the sum of the goal facts' costs under the additive relaxation."""
+
+    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None):
+        self.rt = rt or RelaxedTask(bt)
+
+    def __call__(self, s: int) -> int | float:
+        """The heuristic value of ``s``."""
+        rt = self.rt
+        hf, _ = hadd_exploration(rt, rt.facts(s))
+        return hf[rt.fact_g]
+
+
+def hadd_exploration(rt: RelaxedTask, start: list[int]):
+    """h_add of every fact from ``start`` and each fact's best supporter (else -1)."""
+    pre_of, add, pre, cost = rt.pre_of, rt.add, rt.pre, rt.cost
+    hf: list = [INF] * rt.n_facts
+    unsat = rt.n_pre[:]
+    best = [-1] * rt.n_facts
+    heap = [(0, f) for f in start]
+    for f in start:
+        hf[f] = 0
+    goal = rt.fact_g
+    while heap:
+        v, f = heappop(heap)
+        if hf[f] != v:
+            continue
+        if f == goal:
+            break
+        for o in pre_of[f]:
+            u = unsat[o] - 1
+            unsat[o] = u
+            if u:
+                continue
+            nv = cost[o]
+            for p in pre[o]:
+                nv += hf[p]
+            for e in add[o]:
+                if nv < hf[e]:
+                    hf[e] = nv
+                    best[e] = o
+                    heappush(heap, (nv, e))
+    return hf, best
+
+
+class HFF:
+    """h_FF: the cost of a relaxed plan extracted from h_add's best supporters."""
+
+    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None):
+        self.rt = rt or RelaxedTask(bt)
+
+    def __call__(self, s: int) -> int | float:
+        """The heuristic value of ``s``."""
+        rt = self.rt
+        hf, best = hadd_exploration(rt, rt.facts(s))
+        if hf[rt.fact_g] == INF:
+            return INF
+        pre, cost = rt.pre, rt.cost
+        chosen = set()
+        seen = set(rt.goal_facts)
+        stack = list(rt.goal_facts)
+        total = 0
+        while stack:
+            f = stack.pop()
+            o = best[f]
+            if o < 0 or o in chosen:
+                continue
+            chosen.add(o)
+            total += cost[o]
+            for p in pre[o]:
+                if p not in seen:
+                    seen.add(p)
+                    stack.append(p)
+        return total
+
+
+class LMCut:
+    """LM-cut: the sum of the costs of disjunctive action landmarks found by h_max cuts."""
+
+    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None):
+        self.rt = rt or RelaxedTask(bt)
+
+    def __call__(self, s: int) -> int | float:
+        """The heuristic value of ``s``."""
+        rt = self.rt
+        start = rt.facts(s)
+        cost = rt.cost[:]
+        hf, supp = hmax_exploration(rt, start, cost)
+        goal = rt.fact_g
+        if hf[goal] == INF:
+            return INF
+        pre_of, add, pre, achievers = rt.pre_of, rt.add, rt.pre, rt.achievers
+        n_facts, n_pre = rt.n_facts, rt.n_pre
+        n_ops = len(cost)
+        total = 0
+        while hf[goal]:
+            # the goal zone: facts with a zero-cost path to G in the justification graph
+            zone = bytearray(n_facts)
+            zone[goal] = 1
+            stack = [goal]
+            while stack:
+                f = stack.pop()
+                for o in achievers[f]:
+                    if not cost[o]:
+                        p = supp[o]
+                        if p >= 0 and not zone[p]:
+                            zone[p] = 1
+                            stack.append(p)
+            # the cut: operators from the zone before the goal zone into the goal zone
+            seen = bytearray(n_facts)
+            for f in start:
+                seen[f] = 1
+            stack = start[:]
+            in_cut = bytearray(n_ops)
+            cut = []
+            unsat = n_pre[:]
+            while stack:
+                f = stack.pop()
+                for o in pre_of[f]:
+                    u = unsat[o] - 1
+                    unsat[o] = u
+                    if u:
+                        continue
+                    for e in add[o]:
+                        if zone[e]:
+                            if not in_cut[o]:
+                                in_cut[o] = 1
+                                cut.append(o)
+                        elif not seen[e]:
+                            seen[e] = 1
+                            stack.append(e)
+            m = min(cost[o] for o in cut)
+            assert m > 0, "a cut has positive cost"
+            total += m
+            for o in cut:
+                cost[o] -= m
+            _hmax_decrease(rt, hf, supp, cost, cut)
+        return total
+
+
+def _hmax_decrease(rt: RelaxedTask, hf: list, supp: list[int], cost: list[int],
+                   changed: list[int]) -> None:
+    """Update h_max values and supporters after the costs of ``changed`` operators fell."""
+    pre_of, add, pre = rt.pre_of, rt.add, rt.pre
+    heap: list[tuple[int, int]] = []
+    for o in changed:
+        nv = hf[supp[o]] + cost[o]
+        for e in add[o]:
+            if nv < hf[e]:
+                hf[e] = nv
+                heappush(heap, (nv, e))
+    while heap:
+        v, f = heappop(heap)
+        if hf[f] != v:
+            continue
+        for o in pre_of[f]:
+            if supp[o] != f:
+                continue
+            best = f
+            m = v
+            for p in pre[o]:
+                hp = hf[p]
+                if hp > m:
+                    m, best = hp, p
+            supp[o] = best
+            nv = m + cost[o]
+            for e in add[o]:
+                if nv < hf[e]:
+                    hf[e] = nv
+                    heappush(heap, (nv, e))
+
+
+def make(name: str, bt: BitTask) -> Heuristic:
+    """The heuristic called ``name`` (one of ``NAMES``) for ``bt``."""
+    if name == "blind":
+        return Blind(bt)
+    if name == "goalcount":
+        return GoalCount(bt)
+    table = {"hmax": HMax, "lmcut": LMCut, "hadd": HAdd, "hff": HFF}
+    if name not in table:
+        raise ValueError(f"unknown heuristic {name!r} (known: {', '.join(NAMES)})")
+    return table[name](bt)

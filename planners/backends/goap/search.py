@@ -1,0 +1,128 @@
+"""Best-first search on bit-set states: A*, weighted A* and greedy best-first search.
+
+A* (Hart, Nilsson and Raphael 1968) with a closed set and a decrease-key-free open list: a
+``heapq`` of ``(priority, h, insertion number, g, state)`` entries, where an entry whose ``g``
+is no longer the state's best is skipped when popped (lazy deletion). A state's best ``g``, its
+parent and the operator that reached it are one record, replaced together. The goal test is
+on expansion, so with an admissible heuristic the first goal expanded is cheapest; a closed
+state reached again more cheaply is reopened (LM-cut is admissible but not consistent).
+Ties on the priority go to the smaller ``h``, then to the older entry (as in pyperplan).
+Dead ends (``h = inf``) are pruned. ``expansions`` counts popped states including the goal (as
+pyperplan does). Weighted A* orders by ``g + w*h`` (Pohl 1970); greedy
+best-first search by ``h`` alone.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from heapq import heappop, heappush
+from typing import Callable
+
+from .bitset import BitTask, SuccessorGenerator
+from .heuristics import INF, Heuristic
+
+SEARCHES = ("astar", "gbfs", "wastar")
+
+
+@dataclass(frozen=True)
+class SearchStats:
+    """Counters of one search."""
+
+    expansions: int = 0
+    generated: int = 0
+    evaluated: int = 0
+    reopened: int = 0
+    h_init: float | int | None = None
+    seconds: float = 0.0
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain dictionary for ``Result.details``."""
+        return {"expansions": self.expansions, "generated": self.generated,
+                "evaluated": self.evaluated, "reopened": self.reopened,
+                "h_init": self.h_init, "seconds": round(self.seconds, 6)}
+
+
+@dataclass(frozen=True)
+class SearchOutcome:
+    """``status`` is ``plan``, ``no_plan`` or ``timeout``; ``ops`` are operator indices."""
+
+    status: str
+    ops: tuple[int, ...] | None = None
+    cost: int | None = None
+    stats: SearchStats = field(default_factory=SearchStats)
+
+
+def extract(info: dict[int, tuple], s: int) -> tuple[int, ...]:
+    """The operators on the recorded path from the initial state to ``s``."""
+    ops = []
+    while True:
+        _, parent, op, _ = info[s]
+        if parent is None:
+            break
+        ops.append(op)
+        s = parent
+    ops.reverse()
+    return tuple(ops)
+
+
+def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float = 1.0,
+               deadline: float | None = None, initial: int | None = None,
+               successors: Callable[[int], list[int]] | None = None) -> SearchOutcome:
+    """Search ``bt`` from ``initial`` (default: the task's) with heuristic ``h``."""
+    if search not in SEARCHES:
+        raise ValueError(f"unknown search {search!r} (known: {', '.join(SEARCHES)})")
+    t0 = time.perf_counter()
+    succ = successors or SuccessorGenerator(bt)
+    s0 = bt.initial if initial is None else initial
+    gmask, gpos = bt.goal_mask, bt.goal_pos
+    keep, add, cost = bt.keep, bt.add, bt.cost
+    w = 1 if search == "astar" else weight
+    greedy = search == "gbfs"
+    h0 = h(s0)
+    if h0 == INF:
+        return SearchOutcome("no_plan", stats=SearchStats(0, 0, 1, 0, h0, time.perf_counter() - t0))
+    # state -> (g, parent state, operator, h): replaced as a whole, never in parts
+    info: dict[int, tuple] = {s0: (0, None, -1, h0)}
+    closed: set[int] = set()
+    open_list = [(h0 if greedy else w * h0, h0, 0, 0, s0)]
+    counter = expansions = generated = reopened = 0
+    evaluated = 1
+    clock = time.perf_counter
+
+    def stats() -> SearchStats:
+        return SearchStats(expansions, generated, evaluated, reopened, h0, clock() - t0)
+
+    while open_list:
+        _, _, _, g, s = heappop(open_list)
+        rec = info[s]
+        if rec[0] != g:
+            continue  # a cheaper path to s was found after this entry was pushed
+        if s in closed:
+            reopened += 1
+        else:
+            closed.add(s)
+        expansions += 1
+        if s & gmask == gpos:
+            ops = extract(info, s)
+            return SearchOutcome("plan", ops, g, stats())
+        if deadline is not None and not expansions & 15 and clock() > deadline:
+            return SearchOutcome("timeout", stats=stats())
+        for o in succ(s):
+            t = (s & keep[o]) | add[o]
+            generated += 1
+            ng = g + cost[o]
+            old = info.get(t)
+            if old is None:
+                ht = h(t)
+                evaluated += 1
+            elif ng < old[0]:
+                ht = old[3]
+            else:
+                continue
+            info[t] = (ng, s, o, ht)
+            if ht == INF:
+                continue
+            counter += 1
+            heappush(open_list, (ht if greedy else ng + w * ht, ht, counter, ng, t))
+    return SearchOutcome("no_plan", stats=stats())

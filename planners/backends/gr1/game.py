@@ -1,0 +1,250 @@
+"""The GR(1) game on BDDs: controllable predecessor and the Piterman-Pnueli-Sa'ar fixpoint.
+
+Reference: R. Bloem, B. Jobstmann, N. Piterman, A. Pnueli, Y. Sa'ar, "Synthesis of Reactive(1)
+designs", Journal of Computer and System Sciences 78(3):911-938, 2012 (the three-nested
+fixpoint, section 4 and its strategy, section 5). Heuristics after S. Maoz, J. O. Ringert and
+E. Firman, "Performance heuristics for GR(1) synthesis and related algorithms", Acta
+Informatica 57:37-79, 2020 (early fixpoint detection, fixpoint recycling).
+
+Turn model (Mealy, as Slugs): a state is a valuation of every input and output; from it the
+environment picks next inputs allowed by ``rho_e`` and then the system, having seen them, picks
+next outputs allowed by ``rho_s``. The controllable predecessor of a set of transitions ``T`` is
+
+    cpre(T) = forall x'. (rho_e -> exists y'. rho_s & T)
+
+computed as one relational product: ``and_exists(rho_s, T, y')`` then
+``or_forall(~rho_e, ., x')``. Liveness formulas may mention next values (as in Slugs), so the
+fixpoint is written over transitions:
+
+    W = nu Z. AND_j mu Y. OR_i nu X. Z & cpre((J_j & Z') | Y' | (X' & ~A_i))
+
+with goals ``J_j`` and fairness assumptions ``A_i`` (an empty list of either means ``TRUE``).
+Every iterate is intersected with ``Z``: at the greatest fixpoint no iterate leaves ``Z``, so
+the result is the same, and ``Y = Z`` ends a ``Y`` loop early. Recycling starts each ``X``
+iteration at the ``X`` of the previous ``Z`` round (same goal, rank and assumption): the
+parameters only shrink, so that start is a post-fixpoint above the new greatest fixpoint.
+Initial states: realizable when for every ``x`` with ``ENV_INIT`` some ``y`` satisfies
+``SYS_INIT`` and is winning; as ``Z`` only shrinks, the loop stops as soon as this fails.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from adlne.errors import BackendError, PlannersError
+from adlne.expr import next_names, to_text
+from adlne.gr1spec import GR1Spec, Part
+
+from .encoding import Encoding
+from .manager import Manager
+
+
+class SynthesisTimeout(PlannersError):
+    """The time limit passed inside a fixpoint loop."""
+
+
+class Deadline:
+    """A wall-clock limit checked inside the loops."""
+
+    def __init__(self, timeout: float | None):
+        self.at = None if timeout is None else time.perf_counter() + timeout
+
+    def check(self) -> None:
+        """Raise ``SynthesisTimeout`` once the limit has passed."""
+        if self.at is not None and time.perf_counter() > self.at:
+            raise SynthesisTimeout("time limit reached")
+
+
+@dataclass
+class Stats:
+    """Counters of one synthesis run."""
+
+    cpre: int = 0
+    epre: int = 0
+    z: int = 0
+    y: int = 0
+    x: int = 0
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Game:
+    """The symbolic game of one specification (every set includes the domain constraints)."""
+
+    enc: Encoding
+    rho_e: Any
+    rho_s: Any
+    not_rho_e: Any
+    not_rho_s: Any
+    theta_e: Any
+    theta_s: Any
+    dom: Any
+    dom_inputs: Any
+    goals: tuple[Any, ...]
+    fairness: tuple[Any, ...]
+    goal_names: tuple[str, ...]
+    fairness_names: tuple[str, ...]
+
+    @property
+    def mgr(self) -> Manager:
+        """The BDD manager."""
+        return self.enc.mgr
+
+    def prime(self, u: Any) -> Any:
+        """A set of states as a set of next states."""
+        return self.mgr.swap(u, self.enc.prime_pairs)
+
+    def unprime(self, u: Any) -> Any:
+        """A set of next states as a set of states."""
+        return self.mgr.swap(u, self.enc.prime_pairs)
+
+    def cpre(self, target: Any, stats: Stats) -> Any:
+        """States from which the system forces a transition in ``target`` (one relational product)."""
+        stats.cpre += 1
+        e = self.mgr.and_exists(self.rho_s, target, self.enc.next_outputs)
+        return self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
+
+    def epre(self, target: Any, stats: Stats) -> Any:
+        """States from which the environment forces a transition in ``target`` (the dual product)."""
+        stats.epre += 1
+        a = self.mgr.or_forall(self.not_rho_s, target, self.enc.next_outputs)
+        return self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
+
+    def initial_ok(self, winning: Any) -> bool:
+        """For every initial input valuation some initial output valuation is winning."""
+        mgr = self.mgr
+        u = ~self.theta_e | (self.theta_s & winning)
+        u = mgr.exist(self.enc.cur_outputs, u)
+        return mgr.forall(self.enc.cur_inputs, u) == mgr.true
+
+    def state_count(self, u: Any) -> int:
+        """Number of full valuations (all inputs and outputs) in a set of states."""
+        return self.mgr.count(u & self.dom, len(self.enc.cur_bits))
+
+
+def _conj(enc: Encoding, parts: tuple[Part, ...]) -> Any:
+    u = enc.mgr.true
+    for p in parts:
+        u &= enc.formula(p.formula)
+    return u
+
+
+def part_name(p: Part, kind: str, index: int) -> str:
+    """A readable name of one formula of a part."""
+    text = to_text(p.formula)
+    if len(text) > 120:
+        text = text[:117] + "..."
+    origin = f" ({p.origin})" if p.origin else ""
+    return f"{kind} {index + 1}: {text}{origin}"
+
+
+def build_game(spec: GR1Spec, mgr: Manager) -> Game:
+    """Encode a specification: domains, the two transition relations, initial sets and liveness."""
+    enc = Encoding(spec, mgr)
+    outputs = {v.name for v in spec.outputs}
+    for p in spec.env_trans:
+        bad = next_names(p.formula) & outputs
+        if bad:
+            raise BackendError(f"ENV_TRANS may not read the next value of an output ({sorted(bad)[0]}'): "
+                               f"{to_text(p.formula)}")
+    dom_x, dom_y = enc.domains(enc.inputs, False), enc.domains(enc.outputs, False)
+    rho_e = _conj(enc, spec.env_trans) & enc.domains(enc.inputs, True)
+    rho_s = _conj(enc, spec.sys_trans) & enc.domains(enc.outputs, True)
+    theta_e = _conj(enc, spec.env_init) & dom_x
+    theta_s = _conj(enc, spec.sys_init) & dom_y
+    goals = tuple(enc.formula(p.formula) for p in spec.sys_liveness) or (mgr.true,)
+    fairness = tuple(enc.formula(p.formula) for p in spec.env_liveness) or (mgr.true,)
+    goal_names = tuple(part_name(p, "Goal", k) for k, p in enumerate(spec.sys_liveness)) or ("Goal: TRUE",)
+    fair_names = (tuple(part_name(p, "Fairness", k) for k, p in enumerate(spec.env_liveness))
+                  or ("Fairness: TRUE",))
+    enc.clear_cache()
+    return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, theta_e, theta_s, dom_x & dom_y, dom_x,
+                goals, fairness, goal_names, fair_names)
+
+
+@dataclass(frozen=True)
+class SysFixpoint:
+    """The system's winning region and the iterates a strategy needs (from the last ``Z`` round)."""
+
+    winning: Any
+    realizable: bool
+    complete: bool                        # False when the loop stopped on a lost initial state
+    paths: tuple[tuple[Any, ...], ...]     # per goal: the X-step target of every (rank, assumption)
+    ranks: tuple[tuple[Any, ...], ...]     # per goal: Y_1 <= Y_2 <= ... (attractor layers)
+
+
+def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = True,
+               stop_early: bool = True) -> SysFixpoint:
+    """The three-nested fixpoint with early detection, recycling and the initial-state check."""
+    mgr = game.mgr
+    true, false = mgr.true, mgr.false
+    not_fair = [~a for a in game.fairness]
+    z = game.dom
+    # recycling memory: (goal, assumption) -> list of X per rank; and whether that Y loop converged
+    memory: dict[tuple[int, int], list[Any]] = {}
+    converged: dict[int, bool] = {}
+    while True:
+        stats.z += 1
+        zp = game.prime(z)
+        new_z = z
+        all_paths: list[tuple[Any, ...]] = []
+        all_ranks: list[tuple[Any, ...]] = []
+        new_memory: dict[tuple[int, int], list[Any]] = {}
+        for j, goal in enumerate(game.goals):
+            live = goal & zp
+            y = false
+            paths_j: list[Any] = []
+            ranks_j: list[Any] = []
+            r = 0
+            natural = False
+            while True:
+                deadline.check()
+                stats.y += 1
+                live_y = live | game.prime(y)
+                new_y = y
+                step_paths = []
+                for i, na in enumerate(not_fair):
+                    if na == false:
+                        stats.x += 1
+                        paths = live_y
+                        x = z & game.cpre(paths, stats)
+                    else:
+                        x = z
+                        if recycle:
+                            old = memory.get((j, i))
+                            if old and (r < len(old) or converged.get(j)):
+                                x = z & old[min(r, len(old) - 1)]
+                        while True:
+                            deadline.check()
+                            stats.x += 1
+                            paths = live_y | (game.prime(x) & na)
+                            nx = z & game.cpre(paths, stats)
+                            if nx == x:
+                                break
+                            x = nx
+                    new_memory.setdefault((j, i), []).append(x)
+                    step_paths.append(paths)
+                    new_y |= x
+                if new_y == y:
+                    natural = True
+                    for i in range(len(not_fair)):
+                        new_memory[(j, i)].pop()
+                    break
+                paths_j.extend(step_paths)
+                ranks_j.append(new_y)
+                y = new_y
+                r += 1
+                if y == z:
+                    break
+            converged[j] = natural
+            all_paths.append(tuple(paths_j))
+            all_ranks.append(tuple(ranks_j))
+            new_z &= y
+            if stop_early and not game.initial_ok(new_z):
+                return SysFixpoint(new_z, False, False, (), ())
+        memory = new_memory
+        if new_z == z:
+            return SysFixpoint(z, game.initial_ok(z), True, tuple(all_paths), tuple(all_ranks))
+        z = new_z

@@ -1,0 +1,363 @@
+"""Strategy extraction with a goal counter, the forced run, the symbolic automaton size, stepping.
+
+From the iterates of the last ``Z`` round (``game.solve_game``), the positional strategy for
+goal ``j`` takes, for every state and next input, the first target in the order
+(rank, assumption) that the system can reach: so within the winning region it always moves to
+the lowest attractor rank, and on deterministic problems its run is a shortest plan (Bloem et
+al., JCSS 2012, section 5; Slugs does the same). It is made a function by fixing the next
+outputs bit by bit in Slugs' variable order (least significant bit first, 0 preferred), so the
+automaton counted here is the one Slugs' ``--explicitStrategy`` prints: a state is a full
+valuation of all variables plus the index of the goal being pursued, every winning initial
+state included, and the goal index jumps over every goal the transition satisfies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping
+
+from adlne.errors import PlannersError
+from adlne.gr1spec import GR1Spec
+
+from .game import Game, Stats, SysFixpoint
+
+
+class StrategyError(PlannersError):
+    """A state handed to a controller is outside the winning region or unreachable under the strategy."""
+
+
+def slugs_output_order(game: Game) -> tuple[str, ...]:
+    """Next-output bits in Slugs' order (declaration order, least significant bit first)."""
+    return tuple(b for v in game.enc.outputs for b in reversed(v.next_bits))
+
+
+def slugs_state_order(game: Game, primed: bool = False) -> tuple[str, ...]:
+    """All current (or next) bits in Slugs' order: inputs, then outputs, least significant first."""
+    enc = game.enc
+    return tuple(b for v in enc.inputs + enc.outputs
+                 for b in reversed(v.next_bits if primed else v.bits))
+
+
+def determinize(game: Game, u: Any, bits: tuple[str, ...]) -> Any:
+    """Keep, for every valuation of the other variables, one valuation of ``bits``: 0 first, in order."""
+    mgr = game.mgr
+    for k, b in enumerate(bits):
+        lit = mgr.var(b)
+        can_zero = mgr.exist(bits[k:], u & ~lit)
+        u &= ~can_zero | ~lit
+    return u
+
+
+def positional(game: Game, paths: tuple[Any, ...]) -> Any:
+    """For each (state, next input) the moves of the first target that covers it."""
+    mgr = game.mgr
+    covered = mgr.false
+    strat = mgr.false
+    for p in paths:
+        cases = mgr.and_exists(game.rho_s, p, game.enc.next_outputs) & ~covered
+        strat |= cases & p & game.rho_s
+        covered |= cases
+    return strat
+
+
+def goal_advance(game: Game) -> tuple[tuple[Any, ...], ...]:
+    """``adv[j][k]``: the transitions after which the counter moves from goal ``j`` to goal ``k``."""
+    mgr = game.mgr
+    goals = game.goals
+    m = len(goals)
+    every = mgr.true
+    for g in goals:
+        every &= g
+    out = []
+    for j in range(m):
+        row = []
+        for k in range(m):
+            if k == j:
+                row.append(mgr.true if m == 1 else (~goals[j] | every))
+                continue
+            u = mgr.true
+            d = j
+            while d != k:
+                u &= goals[d]
+                d = (d + 1) % m
+            row.append(u & ~goals[k])
+        out.append(tuple(row))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Run:
+    """A forced run from the initial state: full valuations, step by step, or why there is none."""
+
+    states: tuple[dict[str, int], ...]
+    reason: str = ""
+
+    @property
+    def forced(self) -> bool:
+        """True when the run exists (one initial state, one environment move at every step)."""
+        return not self.reason
+
+
+class Strategy:
+    """A winning strategy (or, when unrealizable, the evidence against one) for one specification."""
+
+    def __init__(self, spec: GR1Spec, game: Game, fixpoint: SysFixpoint, stats: Stats,
+                 witness: Any = None, counter: Any = None):
+        self.spec = spec
+        self.game = game
+        self.fixpoint = fixpoint
+        self.stats = stats
+        self.realizable = fixpoint.realizable
+        self.witness = witness
+        self.counter = counter
+        self._moves: tuple[Any, ...] | None = None
+        self._adv: tuple[tuple[Any, ...], ...] | None = None
+        self._steps: tuple[tuple[Any, ...], ...] | None = None
+
+    # --- symbolic parts ----------------------------------------------------------------------
+    @property
+    def winning(self) -> Any:
+        """The system's winning region (a BDD over current inputs and outputs)."""
+        return self.fixpoint.winning
+
+    @property
+    def moves(self) -> tuple[Any, ...]:
+        """Per goal: the determinized strategy relation over (state, next inputs, next outputs)."""
+        if self._moves is None:
+            self._need_realizable()
+            order = slugs_output_order(self.game)
+            self._moves = tuple(determinize(self.game, positional(self.game, p), order)
+                                for p in self.fixpoint.paths)
+        return self._moves
+
+    @property
+    def advance(self) -> tuple[tuple[Any, ...], ...]:
+        """Goal-counter update relations ``adv[j][k]``."""
+        if self._adv is None:
+            self._adv = goal_advance(self.game)
+        return self._adv
+
+    @property
+    def steps(self) -> tuple[tuple[Any, ...], ...]:
+        """``steps[j][k]``: strategy moves from goal ``j`` that the environment allows and that lead to goal ``k``."""
+        if self._steps is None:
+            self._steps = tuple(tuple(mv & self.game.rho_e & a for a in row)
+                                for mv, row in zip(self.moves, self.advance))
+        return self._steps
+
+    def initial_states(self) -> Any:
+        """Winning initial states (full valuations): where the automaton starts, with goal 0."""
+        g = self.game
+        return self.winning & g.theta_e & g.theta_s & g.dom
+
+    def winning_initial_count(self) -> int:
+        """Number of winning initial states (full valuations)."""
+        return self.game.state_count(self.initial_states())
+
+    def size(self, deadline: Any = None) -> int:
+        """States of the explicit automaton (valuation plus goal index), by symbolic reachability."""
+        g = self.game
+        mgr = g.mgr
+        m = len(g.goals)
+        reached = [mgr.false] * m
+        reached[0] = self.initial_states()
+        frontier = list(reached)
+        steps = self.steps
+        while any(f != mgr.false for f in frontier):
+            if deadline is not None:
+                deadline.check()
+            new = [mgr.false] * m
+            for j in range(m):
+                if frontier[j] == mgr.false:
+                    continue
+                for k in range(m):
+                    img = mgr.and_exists(frontier[j], steps[j][k], g.enc.cur_bits)
+                    new[k] |= g.unprime(img)
+            for k in range(m):
+                frontier[k] = new[k] & ~reached[k]
+                reached[k] |= frontier[k]
+        return sum(g.state_count(r) for r in reached)
+
+    # --- explicit views ------------------------------------------------------------------------
+    def winning_region_states(self, limit: int = 100_000) -> list[dict[str, int]]:
+        """Input valuations (the model's states) from which the system wins with some initial output."""
+        g = self.game
+        enc = g.enc
+        u = g.mgr.exist(enc.cur_outputs, g.theta_s & self.winning) & g.dom_inputs
+        return self._enumerate(u, enc.cur_inputs, enc.inputs, limit)
+
+    def winning_states(self, limit: int = 100_000) -> list[dict[str, int]]:
+        """Full valuations (inputs and outputs) in the winning region."""
+        g = self.game
+        enc = g.enc
+        return self._enumerate(self.winning & g.dom, enc.cur_bits, enc.inputs + enc.outputs, limit)
+
+    def _enumerate(self, u: Any, care: tuple[str, ...], which: tuple, limit: int) -> list[dict[str, int]]:
+        n = self.game.mgr.count(u, len(care))
+        if n > limit:
+            raise StrategyError(f"{n} states exceed the limit of {limit} for an explicit listing")
+        out = [self.game.enc.decode(a, which) for a in self.game.mgr.pick_iter(u, care)]
+        out.sort(key=lambda d: tuple(d[v.name] for v in which))
+        return out
+
+    # --- stepping ------------------------------------------------------------------------------
+    def controller(self) -> "Controller":
+        """A fresh controller at the start of a run."""
+        self._need_realizable()
+        return Controller(self)
+
+    def rank(self, goal: int, assignment: Mapping[str, bool]) -> int:
+        """Attractor rank of a state (current bits) for ``goal``: 0 for the first layer; -1 outside."""
+        layers = self.fixpoint.ranks[goal]
+        mgr = self.game.mgr
+        lo, hi = 0, len(layers)
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if mgr.cofactor(layers[mid], assignment) == mgr.true:
+                hi = mid
+            else:
+                lo = mid + 1
+        return lo if lo < len(layers) else -1
+
+    def forced_run(self, stop: Callable[[dict[str, int]], bool], max_steps: int = 100_000) -> Run:
+        """The run from the one initial input valuation while the environment has one move each step."""
+        g = self.game
+        enc, mgr = g.enc, g.mgr
+        init_x = mgr.exist(enc.cur_outputs, g.theta_e)
+        n = mgr.count(init_x, len(enc.cur_inputs))
+        if n != 1:
+            return Run((), f"{n} initial states: the run is not forced")
+        x0 = enc.decode(next(iter(mgr.pick_iter(init_x, enc.cur_inputs))), enc.inputs)
+        ctl = self.controller()
+        states = [dict(x0, **ctl.step(x0))]
+        seen = {(tuple(sorted(states[0].items())), ctl.goal)}
+        while not stop(states[-1]):
+            if len(states) > max_steps:
+                return Run(tuple(states), f"no goal within {max_steps} steps")
+            options = mgr.cofactor(g.rho_e, ctl.assignment)
+            k = mgr.count(options, len(enc.next_inputs))
+            if k != 1:
+                return Run(tuple(states), f"the environment has {k} moves at step {len(states)}: "
+                                          f"the run is not forced")
+            nxt = enc.decode(next(iter(mgr.pick_iter(options, enc.next_inputs))), enc.inputs, primed=True)
+            states.append(dict(nxt, **ctl.step(nxt)))
+            key = (tuple(sorted(states[-1].items())), ctl.goal)
+            if key in seen:
+                return Run(tuple(states), "the run cycles without reaching the goal")
+            seen.add(key)
+        return Run(tuple(states))
+
+    def _need_realizable(self) -> None:
+        if not self.realizable or not self.fixpoint.complete:
+            raise StrategyError("the specification is unrealizable: there is no winning strategy")
+
+    def tag_of(self, output: str) -> str | None:
+        """The SYS tag of an action variable (``act_SYS_1`` -> ``SYS_1``), None for other outputs."""
+        if not any(out == output for out, _ in self.spec.action_names):
+            return None
+        return output[4:] if output.startswith("act_") else output
+
+    def action_name(self, output: str, value: int) -> str | None:
+        """The action an output value stands for (None for idle, 0)."""
+        if value == 0:
+            return None
+        return self.spec.action_name(output, value) or f"{output}={value}"
+
+
+class Controller:
+    """Drives the strategy step by step; the goal counter is its memory between calls."""
+
+    def __init__(self, strategy: Strategy):
+        self.strategy = strategy
+        self.goal = 0
+        self.assignment: dict[str, bool] | None = None
+        self.values: dict[str, int] | None = None
+
+    def step(self, inputs: Mapping[str, int]) -> dict[str, int]:
+        """Outputs for the next input valuation (the first call takes an initial state)."""
+        s = self.strategy
+        g = s.game
+        enc, mgr = g.enc, g.mgr
+        try:
+            x = {v.name: int(inputs[v.name]) for v in enc.inputs}
+        except KeyError as exc:
+            raise StrategyError(f"the state gives no value to input {exc.args[0]}") from None
+        try:
+            xbits = enc.cube(x)
+        except ValueError as exc:
+            raise StrategyError(str(exc)) from None
+        if self.assignment is None:
+            ybits = self._initial(xbits)
+            goal = 0
+        else:
+            nbits = {enc.prime_pairs[b]: val for b, val in xbits.items()}
+            here = dict(self.assignment, **nbits)
+            if mgr.cofactor(g.rho_e, here) != mgr.true:
+                raise StrategyError(f"unreachable under the strategy: ENV_TRANS does not allow {x} "
+                                    f"after {self.values}")
+            choice = mgr.cofactor(s.moves[self.goal], here)
+            if choice == mgr.false:
+                raise StrategyError(f"no strategy move from {self.values} to {x}")
+            nyb = next(iter(mgr.pick_iter(choice, enc.next_outputs)))
+            full = dict(here, **nyb)
+            goal = next(k for k, adv in enumerate(s.advance[self.goal])
+                        if mgr.cofactor(adv, full) == mgr.true)
+            ybits = {enc.unprime_names[b]: val for b, val in nyb.items()}
+        self.goal = goal
+        self.assignment = dict(xbits, **ybits)
+        y = enc.decode(self.assignment, enc.outputs)
+        self.values = dict(x, **y)
+        return y
+
+    def _initial(self, xbits: dict[str, bool]) -> dict[str, bool]:
+        s = self.strategy
+        g = s.game
+        mgr = g.mgr
+        order = tuple(b for v in g.enc.outputs for b in reversed(v.bits))
+        for layer in s.fixpoint.ranks[0]:
+            options = mgr.cofactor(layer & g.theta_s, xbits)
+            if options != mgr.false:
+                options = determinize(g, options, order)
+                return next(iter(mgr.pick_iter(options, g.enc.cur_outputs)))
+        raise StrategyError(f"initial state {g.enc.decode(xbits, g.enc.inputs)} is outside the winning region")
+
+    def move(self, state: Mapping[str, int]) -> dict[str, str | None]:
+        """SYS tag -> grounded action name (None for idle) for the next state."""
+        outputs = self.step(state)
+        out: dict[str, str | None] = {}
+        for name, value in outputs.items():
+            tag = self.strategy.tag_of(name)
+            if tag is not None:
+                out[tag] = self.strategy.action_name(name, value)
+        return out
+
+    def env_move(self, limit: int = 4096) -> dict[str, int]:
+        """The environment's delaying move: next inputs after which the strategy's rank is highest.
+
+        Moves that let the goal counter advance count as worst for the environment; the
+        fairness assumptions are not taken into account (a fair adversary must still meet them).
+        """
+        if self.assignment is None:
+            raise StrategyError("env_move needs a current state: call step or move first")
+        s = self.strategy
+        g = s.game
+        enc, mgr = g.enc, g.mgr
+        options = mgr.cofactor(g.rho_e, self.assignment)
+        best: tuple[tuple[int, int], dict[str, int]] | None = None
+        for n, a in enumerate(mgr.pick_iter(options, enc.next_inputs)):
+            if n >= limit:
+                break
+            here = dict(self.assignment, **a)
+            choice = mgr.cofactor(s.moves[self.goal], here)
+            nyb = next(iter(mgr.pick_iter(choice, enc.next_outputs)))
+            full = dict(here, **nyb)
+            goal = next(k for k, adv in enumerate(s.advance[self.goal])
+                        if mgr.cofactor(adv, full) == mgr.true)
+            cur = {enc.unprime_names[b]: val for b, val in full.items() if b in enc.unprime_names}
+            score = (0 if goal != self.goal else 1, s.rank(self.goal, cur))
+            x = enc.decode(a, enc.inputs, primed=True)
+            if best is None or score > best[0]:
+                best = (score, x)
+        if best is None:
+            raise StrategyError(f"the environment has no move from {self.values}")
+        return best[1]

@@ -1,0 +1,317 @@
+"""Planning as satisfiability: a grounded task unrolled step by step into one incremental SAT solver.
+
+The encoding is Kautz & Selman's (ECAI 1992; KR 1996, "Pushing the envelope") with explanatory
+frame axioms, and the ∀-step parallel semantics of Rintanen, Heljanko & Niemelä (AIJ 2006,
+"Planning as satisfiability: parallel plans and algorithms for plan search"). For every step
+``t`` there is a variable per atom and per operator; an operator implies its preconditions at
+``t`` and its effects at ``t + 1``; an atom changes only if an operator that changes it is
+taken (explanatory frame axioms). Sequential plans take exactly one operator per step (an
+at-most-one constraint from ``pysat.card``); ∀-step plans take any non-empty set of pairwise
+non-interfering operators (none falsifies another's precondition or contradicts its effects,
+so every order gives the same state). Each integer variable's atoms form an exactly-one group
+at every step. Guarantees are already compiled into the operators by the grounder.
+
+Atoms and operators that the relaxed planning graph (``adlne.grounding.relaxed``) does not reach
+by layer ``t`` are constants at ``t``, so early layers are small. The horizon grows in the same
+solver: the goal at horizon ``T`` is activated by an assumption literal ``g_T``, so the first
+satisfiable horizon is the optimum and every smaller one has been refuted. Two further groups
+of clauses are optional: landmark constraints under ``g_T`` (each disjoint landmark occurs, and
+at least ``k`` steps hold a landmark operator), and loop-free path constraints (all states
+differ) under one literal ``λ``, used to prove that no longer plan can exist.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from pysat.card import CardEnc, EncType
+from pysat.solvers import Solver
+
+from adlne.errors import BackendError
+from adlne.grounding.relaxed import Levels, relaxed_levels
+from adlne.grounding.task import GroundTask
+
+from .landmarks import Landmarks
+
+AMO_ENCODINGS = {"pairwise": EncType.pairwise, "seqcounter": EncType.seqcounter,
+                 "ladder": EncType.ladder, "bitwise": EncType.bitwise, "totalizer": EncType.totalizer,
+                 "cardnetwrk": EncType.cardnetwrk, "sortnetwrk": EncType.sortnetwrk}
+
+
+@dataclass
+class Encoding:
+    """The incremental formula of a task up to the current horizon, with its solver."""
+
+    task: GroundTask
+    solver_name: str = "cadical195"
+    parallel: bool = False
+    amo: str = "ladder"
+    landmarks: Landmarks | None = None
+    loopfree: bool = False
+    horizon: int = 0
+    levels: Levels = field(init=False)
+    seconds_encoding: float = 0.0
+    seconds_solving: float = 0.0
+
+    def __post_init__(self) -> None:
+        try:
+            self.solver = Solver(name=self.solver_name)
+        except Exception as exc:  # pysat raises a bare exception for unknown names
+            raise BackendError(f"cannot start SAT solver {self.solver_name!r}: {exc}") from None
+        task = self.task
+        self.levels = relaxed_levels(task)
+        self.top = 1
+        self.true = 1
+        self.solver.add_clause([self.true])
+        self.atom_vars: list[dict[int, int]] = []  # per step: atom -> variable
+        self.op_vars: list[dict[int, int]] = []    # per step: operator -> variable
+        self.goal_lits: dict[int, int] = {}
+        self.lam: int | None = None
+        n = len(task.atoms)
+        self.adders: list[list[int]] = [[] for _ in range(n)]
+        self.deleters: list[list[int]] = [[] for _ in range(n)]
+        self.need_pos: list[list[int]] = [[] for _ in range(n)]
+        self.need_neg: list[list[int]] = [[] for _ in range(n)]
+        for j, op in enumerate(task.operators):
+            if self.levels.ops[j] is None:
+                continue
+            for a in op.add:
+                self.adders[a].append(j)
+            for a in op.delete:
+                self.deleters[a].append(j)
+            for a in op.pre_pos:
+                self.need_pos[a].append(j)
+            for a in op.pre_neg:
+                self.need_neg[a].append(j)
+        self.landmark_union = frozenset().union(*self.landmarks.disjoint) if self.landmarks else frozenset()
+        start = time.perf_counter()
+        self._state_layer(0)
+        if self.loopfree:
+            self.lam = self._new()
+        self.seconds_encoding += time.perf_counter() - start
+
+    # --- variables and clauses -------------------------------------------------------------
+    def _new(self) -> int:
+        self.top += 1
+        return self.top
+
+    def atom(self, a: int, t: int) -> int:
+        """The literal of atom ``a`` at step ``t`` (``±true`` when the relaxation fixes it)."""
+        v = self.atom_vars[t].get(a)
+        if v is not None:
+            return v
+        return self.true if a in self.task.initial else -self.true
+
+    def _add(self, clauses: list[list[int]]) -> None:
+        t, f = self.true, -self.true
+        out = []
+        for c in clauses:
+            if t in c:
+                continue
+            c2 = [x for x in c if x != f]
+            out.append(c2 if c2 else [f])
+        self.solver.append_formula(out)
+
+    def _amo(self, lits: list[int], guard: int = 0) -> list[list[int]]:
+        if len(lits) <= 1:
+            return []
+        if len(lits) <= 5 or self.amo == "pairwise":
+            return [[-lits[i], -lits[j]] for i in range(len(lits)) for j in range(i + 1, len(lits))]
+        enc = CardEnc.atmost(lits=lits, bound=1, top_id=self.top, encoding=AMO_ENCODINGS[self.amo])
+        self.top = max(self.top, enc.nv)
+        return [list(c) for c in enc.clauses]
+
+    def _state_layer(self, t: int) -> None:
+        lv = self.levels
+        layer: dict[int, int] = {}
+        for a in range(len(self.task.atoms)):
+            p, q = lv.pos[a], lv.neg[a]
+            if p is not None and q is not None and p <= t and q <= t:
+                layer[a] = self._new()
+        self.atom_vars.append(layer)
+        clauses: list[list[int]] = []
+        for g in self.task.groups:
+            lits = [self.atom(a, t) for a in g]
+            if self.true in lits:
+                clauses += [[-x] for x in lits if x != self.true]
+                continue
+            lits = [x for x in lits if x != -self.true]
+            clauses.append(lits)
+            clauses += self._amo(lits)
+        self._add(clauses)
+
+    def extend(self) -> None:
+        """Add the transition from the current horizon ``t`` to ``t + 1``."""
+        start = time.perf_counter()
+        t = self.horizon
+        task, lv = self.task, self.levels
+        ops_t = {j: self._new() for j, level in enumerate(lv.ops) if level is not None and level <= t}
+        self.op_vars.append(ops_t)
+        self._state_layer(t + 1)
+        clauses: list[list[int]] = []
+        atom = self.atom
+        for j, o in ops_t.items():
+            op = task.operators[j]
+            clauses += [[-o, atom(a, t)] for a in op.pre_pos]
+            clauses += [[-o, -atom(a, t)] for a in op.pre_neg]
+            clauses += [[-o, atom(a, t + 1)] for a in op.add]
+            clauses += [[-o, -atom(a, t + 1)] for a in op.delete]
+        for a in range(len(task.atoms)):
+            now, nxt = atom(a, t), atom(a, t + 1)
+            if abs(now) == self.true and abs(nxt) == self.true:
+                continue
+            clauses.append([now, -nxt] + [ops_t[j] for j in self.adders[a] if j in ops_t])
+            clauses.append([-now, nxt] + [ops_t[j] for j in self.deleters[a] if j in ops_t])
+        lits = list(ops_t.values())
+        clauses.append(lits)
+        if self.parallel:
+            clauses += self._interference(ops_t)
+        else:
+            clauses += self._amo(lits)
+        if self.lam is not None:
+            clauses += self._distinct_from_earlier(t + 1)
+        self._add(clauses)
+        self.horizon = t + 1
+        self.seconds_encoding += time.perf_counter() - start
+
+    def _interference(self, ops_t: dict[int, int]) -> list[list[int]]:
+        """∀-step: no operator deletes what another needs or adds, nor adds what another must not hold."""
+        clauses: list[list[int]] = []
+        for a in range(len(self.task.atoms)):
+            dels = [j for j in self.deleters[a] if j in ops_t]
+            adds = [j for j in self.adders[a] if j in ops_t]
+            if dels:
+                others = sorted(set(self.need_pos[a] + adds) & ops_t.keys())
+                clauses += self._forbid(ops_t, dels, others)
+            if adds:
+                others = [j for j in self.need_neg[a] if j in ops_t]
+                clauses += self._forbid(ops_t, adds, others)
+        return clauses
+
+    def _forbid(self, ops_t: dict[int, int], xs: list[int], ys: list[int]) -> list[list[int]]:
+        """No ``x`` of ``xs`` with a different ``y`` of ``ys`` (linear with two auxiliaries)."""
+        if not ys or (len(xs) == 1 and ys == xs):
+            return []
+        both = set(xs) & set(ys)
+        if len(xs) * len(ys) <= 24:
+            return [[-ops_t[x], -ops_t[y]] for x in xs for y in ys if x != y and not (x in both and y in both and y < x)]
+        x0 = [x for x in xs if x not in both]
+        y0 = [y for y in ys if y not in both]
+        out: list[list[int]] = []
+        if x0 and (y0 or both):
+            z = self._new()
+            out += [[-ops_t[x], z] for x in x0]
+            out += [[-z, -ops_t[y]] for y in y0 + sorted(both)]
+        if both:
+            if y0:
+                z = self._new()
+                out += [[-ops_t[b], z] for b in both]
+                out += [[-z, -ops_t[y]] for y in y0]
+            out += self._amo([ops_t[b] for b in sorted(both)])
+        return out
+
+    def _distinct_from_earlier(self, t: int) -> list[list[int]]:
+        """Under ``λ``: the state at ``t`` differs from every earlier state."""
+        clauses: list[list[int]] = []
+        for i in range(t):
+            diff = [-self.lam]
+            for a in range(len(self.task.atoms)):
+                x, y = self.atom(a, i), self.atom(a, t)
+                if x == y:
+                    continue
+                if x == -y:  # one constant true, the other constant false
+                    diff = []
+                    break
+                d = self._new()
+                clauses += [[-d, x, y], [-d, -x, -y]]
+                diff.append(d)
+            if diff:
+                clauses.append(diff)
+        return clauses
+
+    # --- goal and landmarks ----------------------------------------------------------------
+    def goal_literal(self, horizon: int) -> int:
+        """The assumption that activates the goal (and the landmark constraints) at ``horizon``."""
+        if horizon in self.goal_lits:
+            return self.goal_lits[horizon]
+        start = time.perf_counter()
+        g = self._new()
+        self.goal_lits[horizon] = g
+        clauses = [[-g, self.atom(a, horizon)] for a in self.task.goal_pos]
+        clauses += [[-g, -self.atom(a, horizon)] for a in self.task.goal_neg]
+        if self.landmarks and not self.parallel and self.landmarks.disjoint:
+            for lm in self.landmarks.sets:
+                clauses.append([-g] + [ops[j] for ops in self.op_vars[:horizon] for j in lm if j in ops])
+            marks = []
+            for ops in self.op_vars[:horizon]:
+                lm_ops = [ops[j] for j in self.landmark_union if j in ops]
+                m = self._new()
+                clauses.append([-m] + lm_ops)
+                marks.append(m)
+            k = self.landmarks.bound
+            if k > len(marks):
+                clauses.append([-g])
+            elif marks:
+                enc = CardEnc.atleast(lits=marks, bound=k, top_id=self.top, encoding=EncType.seqcounter)
+                self.top = max(self.top, enc.nv)
+                clauses += [[-g] + list(c) for c in enc.clauses]
+        self._add(clauses)
+        self.seconds_encoding += time.perf_counter() - start
+        return g
+
+    def refute(self, horizon: int) -> None:
+        """Record that the goal is unreachable at ``horizon`` (frees its activation literal)."""
+        g = self.goal_lits.get(horizon)
+        if g is not None:
+            self.solver.add_clause([-g])
+
+    # --- solving -----------------------------------------------------------------------------
+    def solve(self, assumptions: list[int], deadline: float | None) -> bool | None:
+        """Satisfiable, unsatisfiable, or None when the deadline passed first."""
+        start = time.perf_counter()
+        try:
+            if deadline is None:
+                return bool(self.solver.solve(assumptions=assumptions))
+            budget = 2000
+            while True:
+                left = deadline - time.perf_counter()
+                if left <= 0:
+                    return None
+                t0 = time.perf_counter()
+                try:
+                    self.solver.conf_budget(budget)
+                except NotImplementedError:
+                    return bool(self.solver.solve(assumptions=assumptions))
+                result = self.solver.solve_limited(assumptions=assumptions)
+                if result is not None:
+                    return bool(result)
+                spent = time.perf_counter() - t0
+                if spent < 0.05:
+                    budget *= 2
+                elif spent > 0.3 and budget > 100:
+                    budget //= 2
+        finally:
+            self.seconds_solving += time.perf_counter() - start
+
+    def plan_steps(self) -> list[list[int]]:
+        """The operators taken at each step of the last model (indices into ``task.operators``)."""
+        model = self.solver.get_model()
+        if model is None:
+            raise BackendError("no model to read a plan from")
+        true = {v for v in model if v > 0}
+        return [sorted(j for j, v in ops.items() if v in true) for ops in self.op_vars]
+
+    def state_at(self, t: int) -> frozenset[int]:
+        """The atoms true at step ``t`` in the last model."""
+        model = self.solver.get_model()
+        true = {v for v in model if v > 0} | {self.true}
+        return frozenset(a for a in range(len(self.task.atoms)) if self.atom(a, t) in true)
+
+    def size(self) -> tuple[int, int]:
+        """Variables and clauses of the formula."""
+        return self.solver.nof_vars(), self.solver.nof_clauses()
+
+    def close(self) -> None:
+        """Free the solver."""
+        self.solver.delete()
