@@ -53,15 +53,20 @@ class SearchResult:
 
 
 def shortest_failure(world: World, controller: Controller, starts: tuple[State, ...],
-                     max_nodes: int = 20000) -> SearchResult:
+                     max_nodes: int = 20000, max_plans: int | None = None) -> SearchResult:
     """The shortest environment behaviour from some start state that makes ``controller`` fail."""
     return search_from(world, controller,
-                       [(s, controller.start(s), world.goals_met(s)) for s in starts], max_nodes)
+                       [(s, controller.start(s), world.goals_met(s)) for s in starts], max_nodes, max_plans)
 
 
 def search_from(world: World, controller: Controller, nodes: list[Node],
-                max_nodes: int = 20000) -> SearchResult:
-    """Breadth-first search for a failure from the given nodes, in their order."""
+                max_nodes: int = 20000, max_plans: int | None = None) -> SearchResult:
+    """Breadth-first search for a failure from the given nodes, in their order.
+
+    ``max_nodes`` bounds the nodes, ``max_plans`` the new planning calls of a classical
+    controller (plans it has cached cost nothing).
+    """
+    plans_before = getattr(controller, "planning_calls", 0)
     parent: dict[Node, tuple[Node, Decision] | None] = {}
     queue: deque[Node] = deque()
     for node in nodes:
@@ -75,6 +80,8 @@ def search_from(world: World, controller: Controller, nodes: list[Node],
         if seen == world.all_goals:
             continue
         explored += 1
+        if max_plans is not None and getattr(controller, "planning_calls", 0) - plans_before > max_plans:
+            return SearchResult(None, explored, False, frozenset(parent))
         decision = controller.decide(s, memory)
         for s2 in world.moves(s, decision.choice):
             broken = world.violations(s, s2)
@@ -108,26 +115,36 @@ class Adversary:
     """The environment playing to make one controller fail as soon as it can.
 
     From a node, it follows a shortest path to a failure when one exists within the search
-    bound; where none exists (a controller that cannot be made to fail, such as a winning
+    bound. Where none exists (a controller that cannot be made to fail, such as a winning
     strategy) it moves uniformly at random, which keeps its fairness assumptions with
     probability one. Answers are remembered per node, so repeated runs cost one search.
     """
 
-    def __init__(self, world: World, controller: Controller, max_nodes: int = 20000):
+    def __init__(self, world: World, controller: Controller, max_nodes: int = 20000,
+                 max_plans: int | None = None):
         self.world = world
         self.controller = controller
         self.max_nodes = max_nodes
+        self.max_plans = max_plans
         self._next: dict[Node, State] = {}
         self._safe: set[Node] = set()
+        self._first: dict[tuple[State, ...], State | None] = {}
+
+    def prime(self, candidates: tuple[State, ...], found: SearchResult) -> None:
+        """Take the result of a search already made from ``candidates`` (by ``simulate``)."""
+        if found.witness is None:
+            self._safe.update(found.visited)
+            self._first[candidates] = None
+        else:
+            self._remember(found.witness)
+            self._first[candidates] = found.witness.states[0]
 
     def start(self, candidates: tuple[State, ...], rng: random.Random) -> State:
         """The initial state from which the controller fails soonest (uniform when none fails)."""
-        found = shortest_failure(self.world, self.controller, candidates, self.max_nodes)
-        if found.witness is None:
-            self._safe.update(found.visited)
-            return rng.choice(candidates)
-        self._remember(found.witness)
-        return found.witness.states[0]
+        if candidates not in self._first:
+            self.prime(candidates, shortest_failure(self.world, self.controller, candidates, self.max_nodes, self.max_plans))
+        chosen = self._first[candidates]
+        return rng.choice(candidates) if chosen is None else chosen
 
     def pick(self, state: State, memory: Hashable, seen: int, decision: Decision,
              moves: tuple[State, ...], rng: random.Random) -> State:
@@ -137,7 +154,7 @@ class Adversary:
         if nxt is not None and nxt in moves:
             return nxt
         if node not in self._safe:
-            found = search_from(self.world, self.controller, [node], self.max_nodes)
+            found = search_from(self.world, self.controller, [node], self.max_nodes, self.max_plans)
             if found.witness is not None:
                 self._remember(found.witness, memory, seen)
                 nxt = self._next.get(node)

@@ -10,10 +10,12 @@ nothing the next time.
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass
 from typing import Any, Callable, Hashable, Mapping, Protocol
 
+from adlne.errors import PlannersError
 from adlne.model import Model
 from adlne.semantics import State, state_formula
 from planners.base import Backend, Result, Status, solve
@@ -185,3 +187,36 @@ class StrategyController:
         actions, after = answer
         choice = tuple((t, actions.get(t)) for t in model.sys_tags)
         return Decision(choice, after)
+
+
+def strategy_controller(name: str, world: World, strategy: Any) -> StrategyController:
+    """A ``StrategyController`` over a strategy object with ``controller().move(state)``.
+
+    The strategy's own controller keeps its memory (the goal counter and the last outputs) in
+    attributes that each step replaces, never mutates; a shallow copy is therefore a snapshot,
+    and the memory handed around here is a hashable key of such snapshots.
+    """
+    snapshots: dict[Hashable, Any] = {}
+
+    def key_of(ctl: Any) -> Hashable:
+        values = getattr(ctl, "values", None)
+        goal = getattr(ctl, "goal", 0)
+        return (tuple(sorted(values.items())) if values else None, goal)
+
+    def first(state: State) -> Hashable:
+        fresh = strategy.controller()
+        key = ("start",)
+        snapshots.setdefault(key, fresh)
+        return key
+
+    def step(state: State, memory: Hashable) -> tuple[Mapping[str, str | None], Hashable] | None:
+        ctl = copy.copy(snapshots[memory])
+        try:
+            actions = ctl.move(state)
+        except PlannersError:
+            return None
+        key = key_of(ctl)
+        snapshots.setdefault(key, ctl)
+        return actions, key
+
+    return StrategyController(name, world, first, step)

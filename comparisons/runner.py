@@ -129,6 +129,7 @@ def _child(conn: Connection, fn: Callable[..., Any], args: tuple[Any, ...], memo
         os.setpgid(0, 0)  # own process group: a time-out kills whatever the backend started
     except OSError:
         pass
+    _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles ^C and stops its workers
     if memory_mb is not None:
         limit = memory_mb * 1024 * 1024
@@ -157,6 +158,21 @@ def _child(conn: Connection, fn: Callable[..., Any], args: tuple[Any, ...], memo
         _send_quietly(conn, ("error", "memory", "out of memory while sending the result", _peak_kb()))
     except Exception as exc:  # noqa: BLE001 - e.g. a value that cannot be pickled
         _send_quietly(conn, ("error", "exception", f"cannot send the result: {exc}", _peak_kb()))
+
+
+def _die_with_parent() -> None:
+    """Linux: the worker gets SIGKILL when its parent dies (it is in a process group of its own)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() == 1:  # the parent is already gone
+        os._exit(1)
 
 
 def _send_quietly(conn: Connection, message: tuple[Any, ...]) -> None:

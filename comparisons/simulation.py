@@ -16,7 +16,7 @@ from __future__ import annotations
 import random
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Hashable, Mapping
+from typing import Any, Callable, Mapping
 
 from adlne.model import Agent
 from adlne.semantics import State
@@ -108,16 +108,26 @@ def run_seed(seed: int, run: int) -> int:
 
 def simulate(world: World, controller: Controller, runs: int, seed: int = 0, env: str = "uniform",
              max_steps: int = DEFAULT_MAX_STEPS, agents: tuple[Agent, ...] = (),
-             strategy_seconds: float = 0.0, search_nodes: int = 20000,
+             strategy_seconds: float = 0.0, search_nodes: int = 20000, search_plans: int | None = 25,
              progress: Callable[[int, int], None] | None = None) -> SimulationStats:
-    """``runs`` runs of ``controller`` in ``world``; the witness is searched for exhaustively first."""
+    """``runs`` runs of ``controller`` in ``world``, and a search for the shortest failure.
+
+    The search (``adversary.shortest_failure``) explores at most ``search_nodes`` nodes and asks
+    a classical controller for at most ``search_plans`` new plans; with the uniform environment
+    it runs after the runs, so that it reuses their plans. When it is cut short, the witness is
+    the shortest failure seen in the runs.
+    """
     if env not in ENVIRONMENTS:
         raise ValueError(f"env must be one of {', '.join(ENVIRONMENTS)}, not {env!r}")
     begin = time.perf_counter()
     starts = world.initial_states()
     spatial = world.spatial_vars(agents)
-    search = shortest_failure(world, controller, starts, search_nodes)
-    adversary = Adversary(world, controller, search_nodes) if env == "adversarial" else None
+    adversary = None
+    search = None
+    if env == "adversarial":
+        search = shortest_failure(world, controller, starts, search_nodes, search_plans)
+        adversary = Adversary(world, controller, search_nodes, search_plans)
+        adversary.prime(starts, search)
     tally = _Tally()
     observed: Witness | None = None
     samples: list[Run] = []
@@ -132,6 +142,8 @@ def simulate(world: World, controller: Controller, runs: int, seed: int = 0, env
             samples.append(run)
         if progress is not None and ((r + 1) % every == 0 or r + 1 == runs):
             progress(r + 1, runs)
+    if search is None:
+        search = shortest_failure(world, controller, starts, search_nodes, search_plans)
     witness = search.witness or observed
     return SimulationStats(
         backend=controller.name, kind=controller.kind, env=env, runs=runs,
@@ -209,7 +221,7 @@ def _label(g: Any) -> str:
     return f"{g.origin}{where}"
 
 
-def witness_json(witness: Witness | None, world: World) -> dict[str, Any] | None:
+def witness_json(witness: Witness | None) -> dict[str, Any] | None:
     """A witness as JSON: each step's state, the system's actions, and whether it was an interrupt."""
     if witness is None:
         return None
@@ -222,7 +234,7 @@ def witness_json(witness: Witness | None, world: World) -> dict[str, Any] | None
             "broken": witness.reason, "steps": steps, "final_state": dict(witness.states[-1])}
 
 
-def stats_json(stats: SimulationStats, world: World) -> dict[str, Any]:
+def stats_json(stats: SimulationStats) -> dict[str, Any]:
     """The ``simulation`` entry of one backend in ``planners compare --json``."""
     return {
         "kind": stats.kind, "env": stats.env, "runs": stats.runs, "seed": stats.seed,
@@ -239,12 +251,10 @@ def stats_json(stats: SimulationStats, world: World) -> dict[str, Any]:
         "seconds": round(stats.seconds, 6),
         "broken_guarantees": dict(stats.broken),
         "witness_search": {"nodes": stats.search_nodes, "complete": stats.search_complete},
-        "witness": witness_json(stats.witness, world),
+        "witness": witness_json(stats.witness),
     }
 
 
 def _round(x: float | None) -> float | None:
     return None if x is None else round(x, 3)
 
-
-Memory = Hashable

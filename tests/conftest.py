@@ -26,3 +26,11 @@ def shared_dir() -> Path:
 def examples_dir() -> Path:
     """The project's examples folder."""
     return EXAMPLES
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    """``--backend NAME``: run the equivalence suite against one installed backend (repeatable)."""
+    parser.addoption(
+        "--backend", action="append", default=[], metavar="NAME",
+        help="tests/equivalence: check only this backend (an entry point of planners.backends, "
+             "or MODULE:FACTORY); repeat for several; default: every installed backend")

@@ -200,6 +200,10 @@ def test_switching_north3steps_is_disabled_at_a_y_9(switching: Model) -> None:
     assert "north3Steps" not in [a.name for a in enabled_actions(switching, s, "SYS_1")]
     r = validate_plan(switching, ("north3Steps",), initial=s)
     assert r.reason == "step 1, north3Steps: precondition false: a_y <= 8 is false (a_y is 9)"
+    # mode 0 has PRECOND TRUE: its domain guard (PRE*) keeps it on the grid
+    top = at(switching, s0, a_x=5, a_y=11)
+    r = validate_plan(switching, ("north1Step",), initial=top)
+    assert r.reason == "step 1, north1Step: domain guard false: a_y + 1 <= 11 is false (a_y is 11)"
 
 
 def test_switching_battery_drops_away_from_home_and_resets_at_home(switching: Model) -> None:
@@ -339,7 +343,7 @@ def test_navigation_walls_tasks_and_the_step_budget(navigation: Model) -> None:
     assert enabled(navigation, at(navigation, s0, a_x=7, a_y=9), "doTask4")
     spent = at(navigation, s0, step=50)
     r = validate_plan(navigation, ("moveEast",), initial=spent)
-    assert r.reason == "step 1, moveEast: domain guard false: step + 1 <= 50 is false (step is 50)"
+    assert r.reason == "step 1, moveEast: precondition false: step < 50 is false (step is 50)"
     r = validate_plan(navigation, ("moveNorth",))
     assert r.reason.startswith("step 1, moveNorth: guarantee broken: a_x' != 0 & a_y' != 0 & a_x' != 9 & a_y' != 12 (Guarantee at ")
     assert r.reason.endswith("a_x' is 4, a_y' is 12)")
@@ -352,3 +356,36 @@ def test_navigation_has_a_classical_plan(navigation: Model) -> None:
     assert r.ok
     assert r.states[-1]["step"] == 24
     assert sorted(a for a in plan if a.startswith("doTask")) == ["doTask1", "doTask2", "doTask3", "doTask4"]
+
+
+# ---------------------------------------------------------------------------------------------
+# realizability with the GR(1) backend, when it is installed (slow: whole games on BDDs)
+
+
+def _gr1_or_skip():
+    from adlne.errors import PlannersError
+    from planners.registry import get
+    try:
+        return get("gr1")
+    except (PlannersError, ImportError, AttributeError) as exc:
+        pytest.skip(f"the gr1 backend is not available yet ({exc})")
+
+
+def _solved(m: Model) -> bool | None:
+    from planners.base import solve
+    return solve(_gr1_or_skip(), m, timeout=600).status.solved
+
+
+@pytest.mark.slow
+def test_navigation_is_realizable_only_with_fairness_on_human_1(navigation: Model) -> None:
+    from dataclasses import replace
+    assert _solved(navigation) is True
+    assert _solved(replace(navigation, fairness=navigation.fairness[1:])) is False
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("k", sorted(TABLE_4_5))
+def test_case_minimum_battery_is_the_thesis_threshold(k: int) -> None:
+    b = TABLE_4_5[k][2]
+    assert _solved(load_file(str(CASES[k - 1]))) is True
+    assert _solved(load_file(str(CASES[k - 1]), {"B": b + 1})) is False

@@ -130,6 +130,46 @@ def test_hmax_and_lmcut_are_admissible_and_ordered_on_random_tasks():
             assert a <= b <= hstar[s], (seed, s, a, b, hstar[s])
 
 
+def with_counter(task: GroundTask, values: int = 5) -> GroundTask:
+    """``task`` with a step counter 0..values-1 that every operator advances (not in the goal)."""
+    n = len(task.atoms)
+    c = list(range(n, n + values))
+    ops = [GroundOperator(f"{o.name}@{k}", o.action, o.pre_pos | {c[k]}, o.pre_neg,
+                          o.add | {c[k + 1]}, o.delete | {c[k]}, o.cost)
+           for o in task.operators for k in range(values - 1)]
+    return GroundTask(task.atoms + tuple(f"step={k}" for k in range(values)), tuple(ops),
+                      task.initial | {c[0]}, task.goal_pos, task.goal_neg, groups=(tuple(c),))
+
+
+def test_counters_are_projected_away_and_the_heuristics_stay_admissible():
+    checked = 0
+    for seed in range(25):
+        task = with_counter(random_task(seed, n_atoms=5, n_ops=8))
+        bt = BitTask.of(task)
+        assert H.counter_atoms(bt) == sum(1 << a for a in task.groups[0])
+        rt = H.RelaxedTask(bt)
+        assert len(rt.pre) <= len(task.operators) // 4 + 1  # the copies merge
+        hstar = perfect(bt)
+        hmax, lmcut = H.HMax(bt, rt), H.LMCut(bt, rt)
+        for s in range(1 << bt.n_atoms):
+            if bin(s >> 5).count("1") != 1:
+                continue  # not one counter value
+            assert hmax(s) <= lmcut(s) <= hstar[s] or hstar[s] == float("inf"), (seed, s)
+        best = hstar[bt.initial]
+        cost = best_first(bt, H.make("lmcut", bt)).cost
+        assert cost == (None if best == float("inf") else best)
+        checked += best != float("inf")
+    assert checked >= 8
+
+
+def test_a_variable_read_by_one_value_only_is_not_a_counter():
+    task = with_counter(random_task(3, n_atoms=5, n_ops=8))
+    extra = op("needs2", [task.groups[0][2]], [], [0])  # only at step=2
+    bt = BitTask.of(GroundTask(task.atoms, task.operators + (extra,), task.initial, task.goal_pos,
+                               task.goal_neg, groups=task.groups))
+    assert H.counter_atoms(bt) == 0
+
+
 def test_astar_with_lmcut_and_hmax_finds_the_uniform_cost_optimum():
     solved = 0
     for seed in range(120):
@@ -287,6 +327,26 @@ def test_replan_after_the_battery_interrupt(vault_model):
         assert semantics.validate_plan(vault_model, r.plan, initial=state).ok
 
 
+@needs_models
+def test_replanning_reuses_a_grounding_only_when_it_covers_the_state(vault_model):
+    b = GOAPBackend()
+    start = {v.name: 0 for v in vault_model.variables}
+    start.update({"docked": 1, "at_dockingArea": 1})
+    first = b.replan(vault_model, start)
+    assert first.plan == THESIS_STACK and first.details["grounding_reused"] is False
+    # the battery goes low: chargeBattery was pruned from that grounding, so ground again
+    low = {**start, "docked": 0, "at_dockingArea": 0, "at_cabinet[3]": 1, "battery_low": 1,
+           "surveyed[1]": 1, "surveyed[2]": 1}
+    second = b.replan(vault_model, low)
+    assert second.details["grounding_reused"] is False and second.length == 12
+    # one step later (back at the docking area) the battery-low grounding covers the state
+    later = {**low, "at_cabinet[3]": 0, "at_dockingArea": 1}
+    third = b.replan(vault_model, later)
+    assert third.details["grounding_reused"] is True
+    assert third.plan == second.plan[1:]
+    assert semantics.validate_plan(vault_model, third.plan, initial=later).ok
+
+
 GRID = """
 domain grid
 const WALL = 100
@@ -328,6 +388,28 @@ def test_nondeterministic_problem_is_planned_on_the_determinisation():
     assert r.status is Status.PLAN and r.plan == ("step[0][1]", "step[1][2]")
     assert r.details["guarantee"] == "none: the environment was assumed static"
     assert semantics.validate_plan(model, r.plan).ok
+
+
+@needs_models
+@pytest.mark.parametrize("determinisation", ["first", "all-outcomes"])
+def test_switching_protocol_on_both_determinisations(determinisation):
+    model = load.load_file(ROOT / "examples" / "switching.adl")
+    r = solve(GOAPBackend(), model, {"determinisation": determinisation})
+    assert r.status is Status.PLAN and r.details["optimal"] is True
+    assert r.details["plans_on"] == f"the {determinisation.replace('first', 'first-outcome')} determinisation"
+    assert semantics.validate_plan(model, r.plan, determinisation=determinisation).ok
+    assert r.cost == semantics.cheapest_plan(model, determinisation=determinisation)[1]
+
+
+@needs_models
+def test_navigation_step_counter_is_projected_in_the_relaxation():
+    from adlne.grounding import ground
+
+    model = load.load_file(ROOT / "examples" / "dynamic_navigation.adl")
+    bt = BitTask.of(ground(model))
+    counted = {bt.task.atoms[a] for a in range(bt.n_atoms) if H.counter_atoms(bt) >> a & 1}
+    assert counted == {f"step={k}" for k in range(51)}
+    assert H.counter_atoms(BitTask.of(ground(load.load_file(VAULT)))) == 0
 
 
 @needs_models

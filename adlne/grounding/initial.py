@@ -1,7 +1,9 @@
 """The classical initial state (docs/architecture.md reading 5): the smallest state allowed by ``Init``.
 
 Variables are fixed in the order of declaration, each to its smallest value that still leaves
-``Init`` satisfiable; a variable is *open* when ``Init`` allows another value for it.
+``Init`` satisfiable; a variable is *open* when ``Init`` allows another value for it. ``Init``
+is split into conjuncts; single-variable conjuncts become sets of allowed values, and only the
+conjuncts that link several variables need a (backtracking) satisfiability check.
 """
 
 from __future__ import annotations
@@ -10,22 +12,50 @@ from typing import Mapping
 
 from ..errors import UnsupportedError
 from ..expr import FALSE, TRUE, Formula
-from ..model import Model, Variable
-from .simplify import keys, reduce_formula
+from ..model import Model
+from .simplify import conjuncts, keys, reduce_formula
+
+Allowed = dict[str, frozenset[int]]
 
 
-def _satisfiable(formula: Formula, variables: Mapping[str, Variable]) -> bool:
-    """Whether some valuation of the variables that ``formula`` still reads makes it true."""
-    if formula == TRUE:
-        return True
-    if formula == FALSE:
+def _narrow(formulas: list[Formula], allowed: Allowed) -> tuple[list[Formula], Allowed] | None:
+    """Fold single-variable conjuncts into ``allowed``; None when some variable has no value left."""
+    allowed = dict(allowed)
+    multi: list[Formula] = []
+    for f in formulas:
+        for c in conjuncts(f):
+            if c == FALSE:
+                return None
+            names = {n for n, _ in keys(c)}
+            if len(names) != 1:
+                multi.append(c)
+                continue
+            (name,) = names
+            vals = frozenset(k for k in allowed[name] if reduce_formula(c, {(name, False): k}) == TRUE)
+            if not vals:
+                return None
+            allowed[name] = vals
+    return multi, allowed
+
+
+def _satisfiable(formulas: list[Formula], allowed: Allowed) -> bool:
+    """Whether some valuation within ``allowed`` makes every formula true."""
+    narrowed = _narrow(formulas, allowed)
+    if narrowed is None:
         return False
+    multi, allowed = narrowed
+    if not multi:
+        return True
     counts: dict[str, int] = {}
-    for name, _ in keys(formula):
-        counts[name] = counts.get(name, 0) + 1
-    name = min(counts, key=lambda n: (variables[n].size, n))
-    return any(_satisfiable(reduce_formula(formula, {(name, False): k}), variables)
-               for k in variables[name].domain)
+    for f in multi:
+        for n, _ in keys(f):
+            counts[n] = counts.get(n, 0) + 1
+    name = min(counts, key=lambda n: (len(allowed[n]), -counts[n], n))
+    for k in sorted(allowed[name]):
+        env = {(name, False): k}
+        if _satisfiable([reduce_formula(f, env) for f in multi], {**allowed, name: frozenset((k,))}):
+            return True
+    return False
 
 
 def classical_initial(model: Model, given: Mapping[str, int] | None = None
@@ -43,25 +73,33 @@ def classical_initial(model: Model, given: Mapping[str, int] | None = None
         v = model.var[name]
         if not v.lo <= int(value) <= v.hi:
             raise UnsupportedError(f"initial value {name} = {value} is outside {v.type_text()}")
-    env = {(n, False): int(k) for n, k in given.items()}
-    constraint = reduce_formula(model.init, env)
-    if given and not _satisfiable(constraint, model.var):
-        constraint = TRUE
-    if not _satisfiable(constraint, model.var):
+    domains: Allowed = {v.name: frozenset(v.domain) for v in model.variables}
+    for name, value in given.items():
+        domains[name] = frozenset((int(value),))
+    init = [model.init]
+    if given and not _satisfiable(init, domains):
+        init = []
+    narrowed = _narrow(init, domains)
+    if narrowed is None or not _satisfiable(*narrowed):
         raise UnsupportedError("Init allows no state")
+    multi, allowed = narrowed
+    linked = {n for f in multi for n, _ in keys(f)}
     state: dict[str, int] = {}
-    formula = constraint
+    open_vars: list[str] = []
+    fixed = dict(allowed)
     for v in model.variables:
+        vals = sorted(fixed[v.name])
+        if v.name not in linked:
+            state[v.name] = vals[0]
+        else:
+            for k in vals:
+                if _satisfiable(multi, {**fixed, v.name: frozenset((k,))}):
+                    state[v.name] = k
+                    break
+        fixed[v.name] = frozenset((state[v.name],))
         if v.name in given:
-            state[v.name] = int(given[v.name])
             continue
-        for k in v.domain:
-            candidate = reduce_formula(formula, {(v.name, False): k})
-            if _satisfiable(candidate, model.var):
-                state[v.name] = k
-                formula = candidate
-                break
-    open_vars = [v.name for v in model.variables if v.name not in given and any(
-        _satisfiable(reduce_formula(constraint, {(v.name, False): k}), model.var)
-        for k in v.domain if k != state[v.name])]
+        others = allowed[v.name] - {state[v.name]}
+        if others and (v.name not in linked or _satisfiable(multi, {**allowed, v.name: others})):
+            open_vars.append(v.name)
     return state, tuple(open_vars)

@@ -26,7 +26,9 @@ The reading of PDDL:
   world; the goal is ``Goal`` (reached and held: the idle action keeps the state). GR(1)
   realizability of this game is *strong* solvability of the FOND problem. With
   ``fairness="outcomes"`` (``adlne.pddl.fairness``) the environment also has to be fair to
-  outcomes that are retried at once; see that module for what this adds and what it cannot.
+  outcomes that are retried within a window of steps: realizable then means strong-cyclic
+  solvable (sound), but not every strong-cyclic problem is realizable (not complete); see that
+  module for why GR(1) justice cannot say more.
 """
 
 from __future__ import annotations
@@ -44,7 +46,11 @@ __all__ = ["load_pddl", "load_pddl_text", "model_to_adl", "export_pddl", "FAIRNE
 
 
 def load_pddl(domain_path: str | Path, problem_path: str | Path, **options: Any) -> Model:
-    """Read a PDDL domain and problem file into a ``Model`` (options: ``fairness=none|outcomes``)."""
+    """Read a PDDL domain and problem file into a ``Model``.
+
+    Options (also as strings, from ``--opt``): ``fairness=none|outcomes`` and
+    ``fairness_window=INT`` (see ``adlne.pddl.fairness``).
+    """
     texts = []
     for p in (domain_path, problem_path):
         try:
@@ -62,33 +68,43 @@ def load_pddl_text(domain_text: str, problem_text: str, domain_file: str = "<dom
     from .resolve import resolve
     from .to_model import to_model
 
-    fairness = _options(options)
+    fairness, window = _options(options)
     domain = parse_domain(domain_text, domain_file)
     problem = parse_problem(problem_text, problem_file)
     model = to_model(instantiate(resolve(domain, problem)))
-    return with_outcome_fairness(model) if fairness == "outcomes" else model
+    return with_outcome_fairness(model, window) if fairness == "outcomes" else model
 
 
-def _options(options: dict[str, Any]) -> str:
-    unknown = sorted(set(options) - {"fairness"})
+def _options(options: dict[str, Any]) -> tuple[str, int]:
+    from .fairness import DEFAULT_WINDOW
+
+    unknown = sorted(set(options) - {"fairness", "fairness_window"})
     if unknown:
         raise OptionError(f"unknown PDDL option {unknown[0]!r} (the PDDL reader has: "
-                          f"fairness={'|'.join(FAIRNESS_CHOICES)})")
+                          f"fairness={'|'.join(FAIRNESS_CHOICES)}, fairness_window=INT)")
     fairness = str(options.get("fairness", "none")).strip().lower()
     if fairness not in FAIRNESS_CHOICES:
         raise OptionError(f"PDDL option fairness={fairness!r}: expected one of {', '.join(FAIRNESS_CHOICES)}")
-    return fairness
+    raw = options.get("fairness_window", DEFAULT_WINDOW)
+    try:
+        window = int(str(raw).strip())
+    except ValueError:
+        raise OptionError(f"PDDL option fairness_window={raw!r}: expected a non-negative integer") from None
+    if window < 0:
+        raise OptionError(f"PDDL option fairness_window={raw!r}: expected a non-negative integer")
+    return fairness, window
 
 
-def model_to_adl(model: Model) -> str:
-    """The ADLnE text of a model (see ``adlne.pddl.to_adl``)."""
+def model_to_adl(model: Model, header: str = "") -> str:
+    """The ADLnE text of a model (see ``adlne.pddl.to_adl``); ``header`` lines become comments."""
     from .to_adl import model_to_adl as write
 
-    return write(model)
+    return write(model, header)
 
 
-def export_pddl(model: Model, out_dir: str | Path) -> tuple[Path, Path]:
+def export_pddl(model: Model, out_dir: str | Path, determinisation: str = "first",
+                costs: bool = False) -> tuple[Path, Path]:
     """Write the classical reading of ``model`` as STRIPS ``domain.pddl`` and ``problem.pddl``."""
     from .export import export_pddl as write
 
-    return write(model, out_dir)
+    return write(model, out_dir, determinisation, costs)

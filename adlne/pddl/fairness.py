@@ -3,29 +3,36 @@
 Strong-cyclic FOND solutions (Cimatti, Pistore, Roveri & Traverso 2003, "Weak, strong, and
 strong cyclic planning via symbolic model checking") assume that an action retried forever in
 a state eventually shows each of its outcomes. That is a compassion (Streett) condition,
-``[]<>took_a -> []<>(took_a & outcome_k)``; GR(1) assumptions are justice ``[]<>p`` only. This
-module adds the justice that is sound for it:
+``[]<>took_a -> []<>(took_a & outcome_k)``; GR(1) assumptions are justice ``[]<>p`` only, and
+deciding it exactly needs another predecessor operator in the solver (the almost-sure
+predecessor of Banerjee, Majumdar, Mallik, Schmuck & Soudjani 2022, "Fast symbolic algorithms
+for omega-regular games under strong transition fairness"). This module adds the justice that
+is sound for it:
 
 - a record ``last_outcome`` in ``0..R`` that the environment sets with its choice: outcome ``k``
-  of the non-deterministic action ``a`` also assigns ``last_outcome' = code(a, k)``, and every
-  deterministic action assigns ``last_outcome' = 0``;
+  of the non-deterministic action ``a`` also assigns ``last_outcome' = code(a, k)`` and
+  ``outcome_age' = 0``; a deterministic action keeps the record and ages it while
+  ``outcome_age < W`` (the window) and clears it to 0 when the age reaches ``W``;
 - a toggle ``step_toggle`` that every action flips, and the ``Guarantee``
   ``step_toggle' != step_toggle | GOAL``: the system does not idle before the goal (idling there
   never helps it; forbidding it stops the system from freezing the record at a bad outcome and
   winning because an assumption then fails);
-- one ``Fairness`` per non-deterministic action ``a`` and outcome ``k``: ``[]<>!(last_outcome in
-  codes(a) \\ {code(a, k)})``, i.e. ``[]<>(!took_a | outcome_k)`` over the last step.
+- one ``Fairness`` per non-deterministic action ``a`` and outcome ``k`` that writes something:
+  ``[]<>!(last_outcome in codes(a) \\ {code(a, k)})``: infinitely often the record is not "a
+  with another outcome than k".
 
-Sound: every run in which the environment is fair to outcomes meets these justices (a run that
-violates one takes ``a`` at almost every step with another outcome than ``k``), and with the
-outcomes drawn at random such runs have probability 1; the record does not change the planning
-dynamics, so a winning GR(1) strategy gives a strong-cyclic policy. Realizable therefore means
-strong-cyclic solvable. Not complete: a justice over the current state cannot say "``a`` is
-taken infinitely often", so a policy that must do something else between two tries of ``a``
-(reload water before unloading it again) is not covered: the environment meets
-``[]<>!took_a`` at the steps in between and never grants outcome ``k``. Unrealizable with this
-option therefore means "not strong-cyclic solvable by immediate retries", not "not strong-cyclic
-solvable". Every action gets the record writes, so use this option with the GR(1) backend only.
+Sound: a run that violates one of these takes ``a`` with other outcomes than ``k`` at least
+once every ``W + 1`` steps from some point on (deterministic steps clear the record after
+``W``, other non-deterministic steps overwrite it, idling is only allowed at the goal), so it
+is unfair to outcome ``k``; with outcomes drawn at random such runs have probability 0, and the
+record does not change the planning dynamics, so a winning GR(1) strategy gives a strong-cyclic
+policy. Realizable therefore means strong-cyclic solvable. Not complete: a justice over states
+cannot say "``a`` is taken infinitely often", so a policy that takes another non-deterministic
+action, or more than ``W`` deterministic ones, between two tries of ``a`` is not covered (the
+environment then meets the justice between the tries and never grants ``k``). Unrealizable with
+this option means "no strong-cyclic policy that retries within the window", not "not
+strong-cyclic solvable". Every action gets the record writes, so use the option with the GR(1)
+backend only.
 """
 
 from __future__ import annotations
@@ -33,16 +40,20 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..errors import UnsupportedError
-from ..expr import Cmp, Const, Formula, Not, Var, conj, disj
+from ..expr import Arith, Cmp, Const, Formula, Not, Var, conj, disj
 from ..model import Action, Condition, Constraint, Model, Outcome, Variable
 from .names import Namer
 
 RECORD = "last_outcome"
+AGE = "outcome_age"
 TOGGLE = "step_toggle"
+DEFAULT_WINDOW = 2
 
 
-def with_outcome_fairness(model: Model) -> Model:
+def with_outcome_fairness(model: Model, window: int = DEFAULT_WINDOW) -> Model:
     """The model with the outcome record, the no-idling guarantee and one Fairness per outcome."""
+    if window < 0:
+        raise ValueError("the fairness window is a non-negative number of steps")
     if model.env_tags or len(model.sys_tags) > 1:
         raise UnsupportedError("outcome fairness needs one SYS tag and no ENV tags")
     if len(model.goals) != 1:
@@ -51,29 +62,38 @@ def with_outcome_fairness(model: Model) -> Model:
     if not nondet:
         return model
     namer = Namer({v.name for v in model.variables})
-    rec, tog = namer.unique(RECORD), namer.unique(TOGGLE)
+    rec, age, tog = namer.unique(RECORD), namer.unique(AGE), namer.unique(TOGGLE)
     codes: dict[tuple[str, int], int] = {}
     for a in nondet:
         for k in range(len(a.outcomes)):
             codes[(a.name, k)] = len(codes) + 1
     flip = Cmp("!=", Var(tog, True), Var(tog))
+    keep = disj(conj(Cmp("<", Var(age), Const(window)), Cmp("=", Var(rec, True), Var(rec)),
+                     Cmp("=", Var(age, True), Arith("+", Var(age), Const(1)))),
+                conj(Cmp(">=", Var(age), Const(window)), Cmp("=", Var(rec, True), Const(0)),
+                     Cmp("=", Var(age, True), Const(window))))
     actions: list[Action] = []
     for a in model.actions:
         outs = []
         for k, o in enumerate(a.outcomes):
-            code = codes.get((a.name, k), 0)
-            outs.append(Outcome(conj(o.formula, Cmp("=", Var(rec, True), Const(code)), flip),
-                                o.writes | {rec, tog}, o.pos))
+            if (a.name, k) in codes:
+                record = conj(Cmp("=", Var(rec, True), Const(codes[(a.name, k)])),
+                              Cmp("=", Var(age, True), Const(0)))
+            else:
+                record = keep
+            outs.append(Outcome(conj(o.formula, record, flip), o.writes | {rec, age, tog}, o.pos))
         actions.append(replace(a, outcomes=tuple(outs)))
     fairness: list[Condition] = []
     for a in nondet:
         lo, hi = codes[(a.name, 0)], codes[(a.name, len(a.outcomes) - 1)]
-        for k in range(len(a.outcomes)):
-            fairness.append(Condition(_not_other_outcome(rec, lo, hi, codes[(a.name, k)]), a.pos))
+        for k, o in enumerate(a.outcomes):
+            if o.writes:   # granting an outcome that changes nothing never helps the system
+                fairness.append(Condition(_not_other_outcome(rec, lo, hi, codes[(a.name, k)]), a.pos))
     goal = model.goals[0]
     no_idle = Constraint(disj(flip, goal.formula), "Guarantee", goal.pos)
-    variables = model.variables + (Variable(rec, 0, len(codes)), Variable(tog, 0, 1, is_bool=True))
-    init = conj(model.init, Cmp("=", Var(rec), Const(0)), Not(Var(tog)))
+    variables = model.variables + (Variable(rec, 0, len(codes)), Variable(age, 0, window),
+                                   Variable(tog, 0, 1, is_bool=True))
+    init = conj(model.init, Cmp("=", Var(rec), Const(0)), Cmp("=", Var(age), Const(window)), Not(Var(tog)))
     return replace(model, variables=variables, actions=tuple(actions), init=init,
                    fairness=model.fairness + tuple(fairness), guarantees=model.guarantees + (no_idle,))
 
@@ -81,4 +101,3 @@ def with_outcome_fairness(model: Model) -> Model:
 def _not_other_outcome(rec: str, lo: int, hi: int, code: int) -> Formula:
     """``rec`` is not the code of another outcome of the same action (codes ``lo..hi``)."""
     return disj(Cmp("<", Var(rec), Const(lo)), Cmp(">", Var(rec), Const(hi)), Cmp("=", Var(rec), Const(code)))
-

@@ -18,6 +18,8 @@ from . import ast as A
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
 
+_KEYWORDS = {"DEFINE", "DOMAIN", "PROBLEM", "AND", "OR", "NOT", "IMPLY", "EXISTS", "FORALL", "WHEN",
+             "ONEOF", "EITHER", "PREFERENCE", "PROBABILISTIC", "EQUALS"}
 _READABLE = {"LPAR": "(", "RPAR": ")", "NAME": "a name", "VARIABLE": "a ?variable",
              "REQUIREMENT": "a :requirement", "NUMBER": "a number", "MINUS": "-", "$END": "end of file"}
 
@@ -68,11 +70,14 @@ def _parse(text: str, file: str, start: str) -> Tree:
 
 def _syntax_diagnostic(exc: UnexpectedInput, text: str, file: str) -> Diagnostic:
     line, col = max(getattr(exc, "line", 1) or 1, 1), max(getattr(exc, "column", 1) or 1, 1)
-    if isinstance(exc, UnexpectedToken):
-        tok = exc.token
-        what = "end of file" if tok.type == "$END" else f"{tok.value!r}"
+    if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
+        msg = "syntax error: unexpected end of file (a parenthesis is not closed)"
         expected = _expected(exc.expected)
-        msg = f"syntax error: unexpected {what}"
+        lines = text.splitlines() or [""]
+        line, col = len(lines), len(lines[-1]) + 1
+    elif isinstance(exc, UnexpectedToken):
+        msg = f"syntax error: unexpected {exc.token.value!r}"
+        expected = _expected(exc.expected)
     elif isinstance(exc, UnexpectedCharacters):
         ch = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
         msg = f"syntax error: unexpected character {ch!r}"
@@ -94,6 +99,10 @@ def _expected(names) -> str:
     for n in names:
         if n in _READABLE:
             out.add(_READABLE[n])
+        elif n.startswith("_K_"):
+            out.add(repr(":" + n[3:].lower().replace("_", "-")))
+        elif n in _KEYWORDS:
+            out.add(repr(n.lower()))
         elif n in terminals and terminals[n].pattern.type == "str":
             out.add(repr(terminals[n].pattern.value))
         else:

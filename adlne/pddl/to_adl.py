@@ -93,7 +93,10 @@ def _kind(v: Variable) -> str:
 
 def _action(a: Action) -> str:
     pre = "TRUE" if a.pre == TRUE else ", ".join("{" + ", ".join(_items(c.formula)) + "}" for c in a.precondition)
-    eff = ", ".join("{" + ", ".join(_effect_items(o.formula)) + "}" for o in a.outcomes)
+    outcomes = ["{" + ", ".join(_effect_items(o.formula)) + "}" for o in a.outcomes]
+    eff = ", ".join(outcomes)
+    if len(eff) + 11 > WIDTH:   # one outcome per line
+        eff = (",\n" + " " * 11).join(outcomes)
     lines = [f"Action({a.name}, {a.tag},", f"  PRECOND: {pre}", f"  EFFECT:  {eff}"]
     if a.cost != Const(1):
         lines.append(f"  COST: {to_text(a.cost)}")

@@ -10,7 +10,14 @@ The model is read classically (spec section 7) and grounded to a ``GroundTask`` 
   ``task_planning`` for what it does and what differs).
 
 ``GOAPBackend.replan`` plans again from a given current state (the interrupts of thesis
-sections 4.1.2 and 4.2.2).
+sections 4.1.2 and 4.2.2). Models with an environment are planned on the determinisation
+(first outcome, or ``determinisation=all``) with the environment frozen, and ``details`` says
+that the plan has no guarantee.
+
+    planners solve examples/vault.adl --backend goap
+    planners solve examples/vault.adl --backend goap --opt mode=task_planning
+    planners solve examples/vault.adl --backend goap --opt heuristic=hff --opt search=gbfs
+    planners solve examples/vault.adl --backend goap --opt search=wastar --opt weight=3
 """
 
 from __future__ import annotations
@@ -19,14 +26,15 @@ import time
 from dataclasses import replace
 from typing import Any, Mapping
 
-from adlne.errors import BackendError, OptionError, UnsupportedError
+from adlne.errors import BackendError, PlannersError, UnsupportedError
 from adlne.expr import Const
 from adlne.grounding.task import GroundTask
 from adlne.model import Model
 from planners.base import Capabilities, Option, Result, Status, parse_options, unsupported_reason
 
 from . import heuristics
-from .bitset import BitTask
+from .bitset import BitTask, SuccessorGenerator, mask
+from .replanning import GroundingCache
 from .search import SEARCHES, SearchOutcome, best_first
 from .task_planning import task_planning_search
 
@@ -39,6 +47,10 @@ def _weight(text: str) -> float:
     if not w >= 1:
         raise ValueError("the weight must be a number >= 1")
     return w
+
+
+def _determinisation(text: str) -> str:
+    return "all-outcomes" if text.strip() == "all" else text.strip()
 
 
 def declares_costs(model: Model) -> bool:
@@ -73,65 +85,88 @@ class GOAPBackend:
         "heuristic": Option("lmcut", str, "blind, goalcount, hmax, lmcut (admissible: blind, "
                             "hmax, lmcut), hadd or hff", heuristics.NAMES),
         "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
-        "determinisation": Option("first", str, "first outcome of each action, or all "
-                                  "(one operator per outcome)", ("first", "all")),
+        "determinisation": Option("first", _determinisation, "first (the first outcome of each "
+                                  "action) or all-outcomes (one operator per outcome)",
+                                  ("first", "all-outcomes")),
     }
+
+    def __init__(self) -> None:
+        self._groundings = GroundingCache()
 
     def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
         """Ground the classical reading of ``model`` and search it."""
         start = time.perf_counter()
         task = self._ground(model, options, None)
-        return self._search(model, task, options, timeout, start)
+        return self._search(model, task, task.initial, {}, options, timeout, start)
 
     def replan(self, model: Model, state: Mapping[str, int], options: Mapping[str, Any] | None = None,
                timeout: float | None = None) -> Result:
-        """A new plan from the current ``state`` (a value for every variable of ``model``)."""
+        """A new plan from the current ``state`` (a value for every variable of ``model``).
+
+        The grounding of an earlier call is reused when it covers ``state`` (see ``replanning``).
+        """
         opts = parse_options(self, options or {})
         reason = unsupported_reason(self.capabilities, model)
         if reason is not None:
             return Result(Status.UNSUPPORTED, self.name, details={"reason": reason}, file=model.file)
         missing = [v.name for v in model.variables if v.name not in state]
         if missing:
-            raise OptionError(f"replan: the state gives no value to {', '.join(missing[:5])}")
+            raise PlannersError(f"replan: the state gives no value to {', '.join(missing[:5])}"
+                                + (" ..." if len(missing) > 5 else ""))
         start = time.perf_counter()
         try:
-            task = self._ground(model, opts, dict(state))
-            result = self._search(model, task, opts, timeout, start)
+            task, initial, prepared, reused = self._groundings.task(
+                model, state, opts["determinisation"], lambda: self._ground(model, opts, state))
+            result = self._search(model, task, initial, prepared, opts, timeout, start)
         except UnsupportedError as exc:
             return Result(Status.UNSUPPORTED, self.name, seconds=time.perf_counter() - start,
                           details={"reason": str(exc)}, file=model.file)
         except BackendError as exc:
             return Result(Status.ERROR, self.name, seconds=time.perf_counter() - start,
                           details={"reason": str(exc)}, file=model.file)
-        return replace(result, details={**result.details, "replanned_from": dict(state)})
+        return replace(result, details={**result.details, "replanned_from": dict(state),
+                                        "grounding_reused": reused})
 
     # -- internals -------------------------------------------------------------------------
     @staticmethod
     def _ground(model: Model, options: Mapping[str, Any], initial: Mapping[str, int] | None) -> GroundTask:
-        from adlne.grounding.ground import ground
+        from adlne.grounding import ground
 
         return ground(model, determinisation=options["determinisation"], initial=initial)
 
-    def _search(self, model: Model, task: GroundTask, options: Mapping[str, Any],
-                timeout: float | None, start: float) -> Result:
+    @staticmethod
+    def _prepare(model: Model, task: GroundTask, options: Mapping[str, Any], prepared: dict):
+        """The task in search order, its ``BitTask``, successor generator and heuristic."""
+        mode = options["mode"]
+        key = (mode, options["heuristic"])
+        if key in prepared:
+            return prepared[key]
+        if mode == "task_planning":
+            task = _action_order(model, task)
+            bt = BitTask.of(task, None if declares_costs(model) else [0] * len(task.operators))
+            h = None
+        else:
+            bt = BitTask.of(task)
+            h = heuristics.make(options["heuristic"], bt)
+        prepared[key] = (task, bt, SuccessorGenerator(bt), h)
+        return prepared[key]
+
+    def _search(self, model: Model, task: GroundTask, initial: frozenset[int], prepared: dict,
+                options: Mapping[str, Any], timeout: float | None, start: float) -> Result:
         deadline = None if timeout is None else start + timeout
         mode = options["mode"]
         details: dict[str, Any] = {"mode": mode, "atoms": len(task.atoms),
                                    "operators": len(task.operators),
                                    "determinisation": options["determinisation"]}
+        task, bt, succ, h = self._prepare(model, task, options, prepared)
+        s0 = mask(initial)
         if mode == "task_planning":
-            task = _action_order(model, task)
-            given = declares_costs(model)
-            costs = None if given else [0] * len(task.operators)
-            bt = BitTask.of(task, costs)
-            outcome = task_planning_search(bt, deadline)
+            outcome = task_planning_search(bt, deadline, s0, succ)
             details.update(search="task_planning", heuristic="goal mismatch count",
-                           action_costs="model" if given else "0 (no COST or Penalty declared)",
-                           optimal=False)
+                           action_costs="model" if declares_costs(model)
+                           else "0 (no COST or Penalty declared)", optimal=False)
         else:
-            bt = BitTask.of(task)
-            h = heuristics.make(options["heuristic"], bt)
-            outcome = best_first(bt, h, options["search"], options["weight"], deadline)
+            outcome = best_first(bt, h, options["search"], options["weight"], deadline, s0, succ)
             optimal = options["search"] == "astar" and options["heuristic"] in heuristics.ADMISSIBLE
             details.update(search=options["search"], heuristic=options["heuristic"], optimal=optimal)
             if options["search"] == "wastar":
@@ -147,7 +182,9 @@ class GOAPBackend:
             details["notes"] = list(task.notes)
         if model.has_environment:
             details["guarantee"] = STATIC_GUARANTEE
-            details["plans_on"] = f"the {details['determinisation']}-outcome determinisation"
+            details["plans_on"] = {"first": "the first-outcome determinisation",
+                                   "all-outcomes": "the all-outcomes determinisation"
+                                   }[details["determinisation"]]
         seconds = time.perf_counter() - start
         if outcome.status == "plan":
             assert outcome.ops is not None

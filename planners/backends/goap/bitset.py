@@ -106,34 +106,43 @@ _Node = list
 
 
 class SuccessorGenerator:
-    """Applicable operators of a state, found through a decision tree over the atoms."""
+    """Applicable operators of a state, found through a decision tree over the atoms.
+
+    Atoms are tested in one global order, most often used in preconditions first (Fast
+    Downward orders by variable); each operator's conditions are sorted in that order, so the
+    tree is built in one pass over the conditions.
+    """
 
     def __init__(self, bt: BitTask):
-        items = [(i, frozenset(bits(bt.pre_pos[i])), frozenset(bits(bt.pre_neg[i])))
-                 for i in range(len(bt.pre_pos))]
-        self.root = self._build(items)
+        counts: dict[int, int] = {}
+        for m in bt.pre_mask:
+            for a in bits(m):
+                counts[a] = counts.get(a, 0) + 1
+        rank = {a: r for r, a in enumerate(sorted(counts, key=lambda a: (-counts[a], a)))}
+        items = []
+        for i, (m, v) in enumerate(zip(bt.pre_mask, bt.pre_pos)):
+            conds = sorted(((rank[a], a, (v >> a) & 1) for a in bits(m)))
+            items.append((i, tuple((a, val) for _, a, val in conds), 0))
+        self.root = self._build(items, rank)
 
     @staticmethod
-    def _build(items: list[tuple[int, frozenset[int], frozenset[int]]]) -> _Node:
+    def _build(items: list[tuple[int, tuple[tuple[int, int], ...], int]], rank: dict[int, int]) -> _Node:
         root: _Node = [(), 0, None, None, None]
         stack = [(root, items)]
         while stack:
             node, node_items = stack.pop()
-            immediate = tuple(i for i, p, n in node_items if not p and not n)
-            rest = [it for it in node_items if it[1] or it[2]]
-            node[0] = immediate
+            node[0] = tuple(i for i, conds, k in node_items if k == len(conds))
+            rest = [it for it in node_items if it[2] < len(it[1])]
             if not rest:
                 continue
-            counts: dict[int, int] = {}
-            for _, p, n in rest:
-                for a in p:
-                    counts[a] = counts.get(a, 0) + 1
-                for a in n:
-                    counts[a] = counts.get(a, 0) + 1
-            atom = min(counts, key=lambda a: (-counts[a], a))
-            on = [(i, p - {atom}, n) for i, p, n in rest if atom in p]
-            off = [(i, p, n - {atom}) for i, p, n in rest if atom in n]
-            other = [it for it in rest if atom not in it[1] and atom not in it[2]]
+            atom = min((it[1][it[2]][0] for it in rest), key=rank.__getitem__)
+            on, off, other = [], [], []
+            for i, conds, k in rest:
+                a, val = conds[k]
+                if a != atom:
+                    other.append((i, conds, k))
+                else:
+                    (on if val else off).append((i, conds, k + 1))
             node[1] = 1 << atom
             for slot, part in ((2, on), (3, off), (4, other)):
                 if part:

@@ -13,8 +13,12 @@ preconditions are the goal facts).
 - h_FF: Hoffmann and Nebel 2001, "The FF planning system", JAIR 14; the relaxed plan is read
   off h_add's best supporters (Keyder and Geffner 2008).
 - LM-cut: Helmert and Domshlak 2009, "Landmarks, critical paths and abstractions: what's the
-  difference anyway?", ICAPS; h_max is recomputed incrementally after each cut, as in
-  Fast Downward's implementation.
+  difference anyway?", ICAPS. Each round: h_max with each operator's precondition choice
+  (the precondition reached last), the goal zone (facts with a zero-cost path to ``G`` in the
+  justification graph), and the cut: the operators whose preconditions are all reachable
+  from the state without entering the goal zone and that add a goal-zone fact (the set
+  pyperplan uses; it is contained in the justification-graph cut and is a landmark by the
+  same argument). h_max is then updated incrementally, as in Fast Downward.
 
 Every heuristic is a callable from a state to an int, or ``INF`` for a proven dead end.
 """
@@ -22,7 +26,7 @@ Every heuristic is a callable from a state to an int, or ``INF`` for a proven de
 from __future__ import annotations
 
 from heapq import heappop, heappush
-from typing import Callable
+from typing import Callable, Iterable
 
 from .bitset import BitTask, bits
 
@@ -57,29 +61,71 @@ class GoalCount:
         return ((s ^ self.gpos) & self.gmask).bit_count()
 
 
-class RelaxedTask:
-    """The delete relaxation of a ``BitTask`` with facts for false atoms, ``I`` and ``G``."""
+def counter_atoms(bt: BitTask) -> int:
+    """The atoms of integer variables that act as counters, as a mask (see ``RelaxedTask``).
 
-    def __init__(self, bt: BitTask):
+    A variable (an exactly-one group of atoms) is a counter when the goal does not mention it
+    and every operator that reads or writes it comes in copies that differ only in it, for all
+    but at most two of its values: the thesis's ``step`` counter, which splits every move into
+    one operator per value, is one.
+    """
+    out = 0
+    for group in bt.task.groups:
+        if len(group) < 4:
+            continue
+        gm = 0
+        for a in group:
+            gm |= 1 << a
+        if gm & bt.goal_mask:
+            continue
+        reads: dict[tuple, set[tuple[int, int]]] = {}
+        for i in range(len(bt.pre_pos)):
+            if not (bt.pre_mask[i] | bt.add[i] | bt.delete[i]) & gm:
+                continue
+            key = (bt.pre_pos[i] & ~gm, bt.pre_neg[i] & ~gm, bt.add[i] & ~gm, bt.delete[i] & ~gm,
+                   bt.cost[i])
+            reads.setdefault(key, set()).add((bt.pre_pos[i] & gm, bt.pre_neg[i] & gm))
+        if reads and all(len(v) >= len(group) - 2 or v == {(0, 0)} for v in reads.values()):
+            out |= gm
+    return out
+
+
+class RelaxedTask:
+    """The delete relaxation of a ``BitTask`` with facts for false atoms, ``I`` and ``G``.
+
+    Counter variables (``counter_atoms``) are projected away and operators that become equal
+    are merged (keeping the cheapest); operators that add no fact a precondition or the goal
+    needs are dropped. A projection of a relaxation is still a relaxation, so every heuristic
+    stays admissible where it was, and dead ends stay proven.
+    """
+
+    def __init__(self, bt: BitTask, project: bool = True):
         n = bt.n_atoms
         ops = range(len(bt.pre_pos))
+        keep = ~counter_atoms(bt) if project else -1
         want_true = bt.goal_pos
         want_false = bt.goal_mask & ~bt.goal_pos
         for i in ops:
             want_true |= bt.pre_pos[i]
             want_false |= bt.pre_neg[i]
+        want_true &= keep
+        want_false &= keep
         self.n = n
         self.want_true, self.want_false = want_true, want_false
         self.fact_i, self.fact_g = 2 * n, 2 * n + 1
         self.n_facts = 2 * n + 2
-        pre: list[list[int]] = []
-        add: list[list[int]] = []
-        cost: list[int] = []
+        merged: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
         for i in ops:
-            p = bits(bt.pre_pos[i]) + [n + a for a in bits(bt.pre_neg[i])]
-            pre.append(p or [self.fact_i])
-            add.append(bits(bt.add[i] & want_true) + [n + a for a in bits(bt.delete[i] & want_false)])
-            cost.append(bt.cost[i])
+            a = tuple(bits(bt.add[i] & want_true) + [n + x for x in bits(bt.delete[i] & want_false)])
+            if not a:
+                continue
+            p = tuple(bits(bt.pre_pos[i] & keep) + [n + x for x in bits(bt.pre_neg[i] & keep)])
+            key = (p or (self.fact_i,), a)
+            if key not in merged or bt.cost[i] < merged[key]:
+                merged[key] = bt.cost[i]
+        pre = [list(k[0]) for k in merged]
+        add = [list(k[1]) for k in merged]
+        cost = list(merged.values())
         goal = bits(bt.goal_pos) + [n + a for a in bits(bt.goal_mask & ~bt.goal_pos)]
         self.goal_facts = goal
         self.goal_op = len(pre)
@@ -120,25 +166,26 @@ class HMax:
     def __call__(self, s: int) -> int | float:
         """The heuristic value of ``s``."""
         rt = self.rt
-        hf, _ = hmax_exploration(rt, rt.facts(s), rt.cost, stop_at_goal=True)
+        hf, _, _ = hmax_exploration(rt, rt.facts(s), rt.cost, stop_at_goal=True)
         return hf[rt.fact_g]
 
 
 def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at_goal: bool = False):
     """h_max of every fact from ``start`` and each reached operator's supporter (else -1).
 
-    With ``stop_at_goal`` the exploration ends once ``G`` is final (enough for h_max itself;
-    LM-cut needs the whole justification graph).
+    With ``stop_at_goal`` the exploration ends once the goal operator applies, when ``G`` is
+    final (enough for h_max itself; LM-cut needs the whole justification graph).
     """
     pre_of, add = rt.pre_of, rt.add
     hf: list = [INF] * rt.n_facts
     unsat = rt.n_pre[:]
     supp = [-1] * len(unsat)
+    sup: list[list[int]] | None = None if stop_at_goal else [[] for _ in range(rt.n_facts)]
     for f in start:
         hf[f] = 0
     buckets: dict[int, list[int]] = {0: list(start)}
     keys = [0]
-    goal = rt.fact_g
+    goal_op = rt.goal_op if stop_at_goal else -1
     while keys:
         v = heappop(keys)
         b = buckets[v]
@@ -148,14 +195,17 @@ def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at
             i += 1
             if hf[f] != v:
                 continue
-            if f == goal and stop_at_goal:
-                return hf, supp
             for o in pre_of[f]:
                 u = unsat[o] - 1
                 unsat[o] = u
                 if u:
                     continue
                 supp[o] = f
+                if o == goal_op:
+                    hf[rt.fact_g] = v
+                    return hf, supp, sup
+                if sup is not None:
+                    sup[f].append(o)
                 nv = v + cost[o]
                 for e in add[o]:
                     if nv < hf[e]:
@@ -167,7 +217,7 @@ def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at
                         else:
                             nb.append(e)
         del buckets[v]
-    return hf, supp
+    return hf, supp, sup
 
 
 class HAdd:
@@ -184,34 +234,52 @@ class HAdd:
 
 
 def hadd_exploration(rt: RelaxedTask, start: list[int]):
-    """h_add of every fact from ``start`` and each fact's best supporter (else -1)."""
+    """h_add of the facts from ``start`` and each fact's best supporter (else -1).
+
+    The exploration ends once the goal operator applies: then every goal fact, and every fact
+    on the way to one through best supporters, is final.
+    """
     pre_of, add, pre, cost = rt.pre_of, rt.add, rt.pre, rt.cost
     hf: list = [INF] * rt.n_facts
     unsat = rt.n_pre[:]
     best = [-1] * rt.n_facts
-    heap = [(0, f) for f in start]
     for f in start:
         hf[f] = 0
-    goal = rt.fact_g
-    while heap:
-        v, f = heappop(heap)
-        if hf[f] != v:
-            continue
-        if f == goal:
-            break
-        for o in pre_of[f]:
-            u = unsat[o] - 1
-            unsat[o] = u
-            if u:
+    buckets: dict[int, list[int]] = {0: list(start)}
+    keys = [0]
+    goal_op = rt.goal_op
+    while keys:
+        v = heappop(keys)
+        b = buckets[v]
+        i = 0
+        while i < len(b):
+            f = b[i]
+            i += 1
+            if hf[f] != v:
                 continue
-            nv = cost[o]
-            for p in pre[o]:
-                nv += hf[p]
-            for e in add[o]:
-                if nv < hf[e]:
-                    hf[e] = nv
-                    best[e] = o
-                    heappush(heap, (nv, e))
+            for o in pre_of[f]:
+                u = unsat[o] - 1
+                unsat[o] = u
+                if u:
+                    continue
+                nv = cost[o]
+                for p in pre[o]:
+                    nv += hf[p]
+                if o == goal_op:
+                    hf[rt.fact_g] = nv
+                    best[rt.fact_g] = o
+                    return hf, best
+                for e in add[o]:
+                    if nv < hf[e]:
+                        hf[e] = nv
+                        best[e] = o
+                        nb = buckets.get(nv)
+                        if nb is None:
+                            buckets[nv] = [e]
+                            heappush(keys, nv)
+                        else:
+                            nb.append(e)
+        del buckets[v]
     return hf, best
 
 
@@ -257,63 +325,63 @@ class LMCut:
         rt = self.rt
         start = rt.facts(s)
         cost = rt.cost[:]
-        hf, supp = hmax_exploration(rt, start, cost)
+        hf, supp, sup = hmax_exploration(rt, start, cost)
         goal = rt.fact_g
         if hf[goal] == INF:
             return INF
-        pre_of, add, pre, achievers = rt.pre_of, rt.add, rt.pre, rt.achievers
-        n_facts, n_pre = rt.n_facts, rt.n_pre
-        n_ops = len(cost)
+        pre_of, add, achievers, n_pre = rt.pre_of, rt.add, rt.achievers, rt.n_pre
+        blank = bytearray(rt.n_facts)
+        reached0 = bytearray(rt.n_facts)
+        for f in start:
+            reached0[f] = 1
         total = 0
         while hf[goal]:
             # the goal zone: facts with a zero-cost path to G in the justification graph
-            zone = bytearray(n_facts)
+            zone = blank[:]
             zone[goal] = 1
             stack = [goal]
+            push, pop = stack.append, stack.pop
             while stack:
-                f = stack.pop()
-                for o in achievers[f]:
+                for o in achievers[pop()]:
                     if not cost[o]:
                         p = supp[o]
                         if p >= 0 and not zone[p]:
                             zone[p] = 1
-                            stack.append(p)
-            # the cut: operators from the zone before the goal zone into the goal zone
-            seen = bytearray(n_facts)
-            for f in start:
-                seen[f] = 1
+                            push(p)
+            # the cut: operators reachable without the goal zone that add a goal-zone fact
+            reached = reached0[:]
             stack = start[:]
-            in_cut = bytearray(n_ops)
-            cut = []
+            push, pop = stack.append, stack.pop
+            cut = set()
             unsat = n_pre[:]
             while stack:
-                f = stack.pop()
-                for o in pre_of[f]:
+                for o in pre_of[pop()]:
                     u = unsat[o] - 1
                     unsat[o] = u
                     if u:
                         continue
                     for e in add[o]:
                         if zone[e]:
-                            if not in_cut[o]:
-                                in_cut[o] = 1
-                                cut.append(o)
-                        elif not seen[e]:
-                            seen[e] = 1
-                            stack.append(e)
-            m = min(cost[o] for o in cut)
+                            cut.add(o)
+                        elif not reached[e]:
+                            reached[e] = 1
+                            push(e)
+            m = min(map(cost.__getitem__, cut))
             assert m > 0, "a cut has positive cost"
             total += m
             for o in cut:
                 cost[o] -= m
-            _hmax_decrease(rt, hf, supp, cost, cut)
+            _hmax_decrease(rt, hf, supp, sup, cost, cut)
         return total
 
 
-def _hmax_decrease(rt: RelaxedTask, hf: list, supp: list[int], cost: list[int],
-                   changed: list[int]) -> None:
-    """Update h_max values and supporters after the costs of ``changed`` operators fell."""
-    pre_of, add, pre = rt.pre_of, rt.add, rt.pre
+def _hmax_decrease(rt: RelaxedTask, hf: list, supp: list[int], sup: list[list[int]],
+                   cost: list[int], changed: Iterable[int]) -> None:
+    """Update h_max values and supporters after the costs of ``changed`` operators fell.
+
+    ``sup[f]`` lists (with stale entries, skipped) the operators whose supporter is ``f``.
+    """
+    add, pre = rt.add, rt.pre
     heap: list[tuple[int, int]] = []
     for o in changed:
         nv = hf[supp[o]] + cost[o]
@@ -325,7 +393,7 @@ def _hmax_decrease(rt: RelaxedTask, hf: list, supp: list[int], cost: list[int],
         v, f = heappop(heap)
         if hf[f] != v:
             continue
-        for o in pre_of[f]:
+        for o in sup[f]:
             if supp[o] != f:
                 continue
             best = f
@@ -334,7 +402,9 @@ def _hmax_decrease(rt: RelaxedTask, hf: list, supp: list[int], cost: list[int],
                 hp = hf[p]
                 if hp > m:
                     m, best = hp, p
-            supp[o] = best
+            if best != f:
+                supp[o] = best
+                sup[best].append(o)
             nv = m + cost[o]
             for e in add[o]:
                 if nv < hf[e]:

@@ -72,8 +72,8 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
     """Search ``bt`` from ``initial`` (default: the task's) with heuristic ``h``."""
     if search not in SEARCHES:
         raise ValueError(f"unknown search {search!r} (known: {', '.join(SEARCHES)})")
-    t0 = time.perf_counter()
     succ = successors or SuccessorGenerator(bt)
+    t0 = time.perf_counter()
     s0 = bt.initial if initial is None else initial
     gmask, gpos = bt.goal_mask, bt.goal_pos
     keep, add, cost = bt.keep, bt.add, bt.cost

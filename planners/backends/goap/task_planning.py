@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import time
 from heapq import heappop, heappush
+from typing import Callable
 
 from .bitset import BitTask, SuccessorGenerator
 from .search import SearchOutcome, SearchStats
@@ -43,12 +44,12 @@ from .search import SearchOutcome, SearchStats
 _OPEN, _CLOSED = 0, 1
 
 
-def task_planning_search(bt: BitTask, deadline: float | None = None,
-                         initial: int | None = None) -> SearchOutcome:
+def task_planning_search(bt: BitTask, deadline: float | None = None, initial: int | None = None,
+                         successors: Callable[[int], list[int]] | None = None) -> SearchOutcome:
     """``createPlan`` on ``bt`` (operators in the model's action order, ``bt.cost`` as costs)."""
+    succ = successors or SuccessorGenerator(bt)
     t0 = time.perf_counter()
     clock = time.perf_counter
-    succ = SuccessorGenerator(bt)
     keep, add, cost = bt.keep, bt.add, bt.cost
     gpos, care = bt.goal_pos, bt.goal_mask
     s0 = bt.initial if initial is None else initial

@@ -47,6 +47,8 @@ OPTIONS: dict[str, Option] = {
                       "from the previous outer round"),
     "strategy_json": Option("", str, "write the explicit strategy as JSON (Slugs' --jsonOutput shape)"),
     "strategy_dot": Option("", str, "write the explicit strategy as Graphviz DOT"),
+    "order": Option("heuristic", str, "static variable order: heuristic (outputs first, inputs by "
+                    "FORCE) or declaration (outputs first, inputs as declared)", ("heuristic", "declaration")),
     "bdd": Option("cudd", str, "BDD package: cudd (dd.cudd) or autoref (pure Python)", KINDS),
     "max_strategy_states": Option(100_000, _positive_int, "largest explicit automaton to export"),
 }
@@ -73,7 +75,7 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], timeout: float | 
     details["bdd"] = mgr.kind
     if mgr.kind != options["bdd"]:
         details["bdd_fallback"] = f"{options['bdd']} unavailable, used {mgr.kind}"
-    game = build_game(spec, mgr)
+    game = build_game(spec, mgr, options["order"] == "heuristic")
     enc = game.enc
     details["variables"] = {"inputs": len(spec.inputs), "outputs": len(spec.outputs),
                             "bits": len(enc.cur_bits)}

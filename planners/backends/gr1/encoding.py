@@ -5,10 +5,11 @@ A variable with domain ``lo..hi`` is stored as the unsigned offset ``v - lo`` in
 power of two, ``v - lo <= hi - lo`` is conjoined for ``v`` (initial conditions) and ``v'``
 (transition relations), so no strategy ever uses a value outside the declared domain.
 
-Variable order, chosen on purpose: variables in declaration order (inputs, then outputs), each
-variable's bits most significant first, and each bit directly followed by its primed copy. The
-interleaving keeps frame conditions ``x' = x`` and increments ``x' = x + c`` linear in size,
-and renaming between a set and its primed copy swaps adjacent levels only.
+Variable order, chosen on purpose: outputs first, then the inputs in the order of
+``order.variable_order`` (FORCE on the formulas' variable sets), each variable's bits most
+significant first, and each bit directly followed by its primed copy. The interleaving keeps
+frame conditions ``x' = x`` and increments ``x' = x + c`` linear in size, and renaming between
+a set and its primed copy swaps adjacent levels only.
 
 Integer expressions are two's-complement bit vectors whose width follows from interval
 arithmetic, so ``+``, ``-`` and ``*`` by a constant never overflow; comparisons subtract and
@@ -27,6 +28,7 @@ from adlne.expr import (And, Arith, BoolConst, Cmp, Const, Formula, Iff, Implies
 from adlne.gr1spec import GR1Spec
 
 from .manager import Manager
+from .order import variable_order
 
 
 @dataclass(frozen=True)
@@ -84,12 +86,14 @@ class _Vec:
 class Encoding:
     """The BDD variables of a specification and the translation of its formulas."""
 
-    def __init__(self, spec: GR1Spec, mgr: Manager):
+    def __init__(self, spec: GR1Spec, mgr: Manager, heuristic_order: bool = True):
         self.spec = spec
         self.mgr = mgr
         variables: list[BitVar] = []
         order: list[str] = []
-        for v, is_input in [(v, True) for v in spec.inputs] + [(v, False) for v in spec.outputs]:
+        input_names = {v.name for v in spec.inputs}
+        for name in variable_order(spec, heuristic_order):
+            v, is_input = spec.variable(name), name in input_names
             w = bit_width(v.hi - v.lo + 1)
             cur = tuple(f"{v.name}@{k}" for k in reversed(range(w)))
             nxt = tuple(b + "'" for b in cur)
@@ -99,8 +103,9 @@ class Encoding:
         mgr.declare(order)
         self.order = tuple(order)
         self.vars: dict[str, BitVar] = {v.name: v for v in variables}
-        self.inputs = tuple(v for v in variables if v.is_input)
-        self.outputs = tuple(v for v in variables if not v.is_input)
+        by_name = {v.name: v for v in variables}
+        self.inputs = tuple(by_name[v.name] for v in spec.inputs)     # declaration order
+        self.outputs = tuple(by_name[v.name] for v in spec.outputs)
         self.cur_inputs = tuple(b for v in self.inputs for b in v.bits)
         self.cur_outputs = tuple(b for v in self.outputs for b in v.bits)
         self.next_inputs = tuple(b for v in self.inputs for b in v.next_bits)

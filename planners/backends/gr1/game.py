@@ -78,6 +78,8 @@ class Game:
     rho_s: Any
     not_rho_e: Any
     not_rho_s: Any
+    rho_s_out: Any      # the SYS_TRANS parts that read next outputs, and the output domains
+    safe_pre: Any       # forall x'. rho_e -> (the SYS_TRANS parts that read no next output)
     theta_e: Any
     theta_s: Any
     dom: Any
@@ -101,16 +103,24 @@ class Game:
         return self.mgr.swap(u, self.enc.prime_pairs)
 
     def cpre(self, target: Any, stats: Stats) -> Any:
-        """States from which the system forces a transition in ``target`` (one relational product)."""
+        """States from which the system forces a transition in ``target`` (one relational product).
+
+        ``rho_s = G & P`` where ``G`` (no next outputs) moves out of ``exists y'`` and, as
+        ``forall x'`` distributes over ``&``, into the precomputed ``safe_pre``.
+        """
         stats.cpre += 1
-        e = self.mgr.and_exists(self.rho_s, target, self.enc.next_outputs)
-        return self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
+        e = self.mgr.and_exists(self.rho_s_out, target, self.enc.next_outputs)
+        return self.safe_pre & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
 
     def epre(self, target: Any, stats: Stats) -> Any:
-        """States from which the environment forces a transition in ``target`` (the dual product)."""
+        """States from which the environment forces a transition in ``target`` (the dual product).
+
+        With ``rho_s = G & P`` as in ``cpre``: ``exists x'`` distributes over ``|``, so the
+        moves that break ``G`` contribute the precomputed ``~safe_pre``.
+        """
         stats.epre += 1
-        a = self.mgr.or_forall(self.not_rho_s, target, self.enc.next_outputs)
-        return self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
+        a = self.mgr.or_forall(~self.rho_s_out, target, self.enc.next_outputs)
+        return ~self.safe_pre | self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
 
     def initial_ok(self, winning: Any) -> bool:
         """For every initial input valuation some initial output valuation is winning."""
@@ -140,9 +150,9 @@ def part_name(p: Part, kind: str, index: int) -> str:
     return f"{kind} {index + 1}: {text}{origin}"
 
 
-def build_game(spec: GR1Spec, mgr: Manager) -> Game:
+def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True) -> Game:
     """Encode a specification: domains, the two transition relations, initial sets and liveness."""
-    enc = Encoding(spec, mgr)
+    enc = Encoding(spec, mgr, heuristic_order)
     outputs = {v.name for v in spec.outputs}
     for p in spec.env_trans:
         bad = next_names(p.formula) & outputs
@@ -151,7 +161,12 @@ def build_game(spec: GR1Spec, mgr: Manager) -> Game:
                                f"{to_text(p.formula)}")
     dom_x, dom_y = enc.domains(enc.inputs, False), enc.domains(enc.outputs, False)
     rho_e = _conj(enc, spec.env_trans) & enc.domains(enc.inputs, True)
-    rho_s = _conj(enc, spec.sys_trans) & enc.domains(enc.outputs, True)
+    reads_out = tuple(p for p in spec.sys_trans if next_names(p.formula) & outputs)
+    no_out = tuple(p for p in spec.sys_trans if not next_names(p.formula) & outputs)
+    rho_s_out = _conj(enc, reads_out) & enc.domains(enc.outputs, True)
+    rho_s_in = _conj(enc, no_out)
+    rho_s = rho_s_out & rho_s_in
+    safe_pre = mgr.or_forall(~rho_e, rho_s_in, enc.next_inputs)
     theta_e = _conj(enc, spec.env_init) & dom_x
     theta_s = _conj(enc, spec.sys_init) & dom_y
     goals = tuple(enc.formula(p.formula) for p in spec.sys_liveness) or (mgr.true,)
@@ -160,7 +175,7 @@ def build_game(spec: GR1Spec, mgr: Manager) -> Game:
     fair_names = (tuple(part_name(p, "Fairness", k) for k, p in enumerate(spec.env_liveness))
                   or ("Fairness: TRUE",))
     enc.clear_cache()
-    return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, theta_e, theta_s, dom_x & dom_y, dom_x,
+    return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, theta_e, theta_s, dom_x & dom_y, dom_x,
                 goals, fairness, goal_names, fair_names)
 
 

@@ -7,7 +7,8 @@ below an admissible lower bound (the relaxed planning graph's goal level, or the
 disjoint landmarks), without it. ``no_plan`` is answered only with a proof: the goal is
 relaxed-unreachable, no loop-free path of the refuted length exists, or the refuted horizon
 reaches the number of states of the task; otherwise the answer is ``unknown`` (or ``timeout``)
-with the horizon reached.
+with the horizon reached. Counters are abstracted away first (``abstraction``) and the plan is
+replayed with them.
 """
 
 from __future__ import annotations
@@ -15,18 +16,22 @@ from __future__ import annotations
 import logging
 import math
 import time
-from typing import Any, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
 
 from adlne.errors import OptionError
 from adlne.expr import eval_int, holds
 from adlne.grounding import apply, atoms_to_state, goal_relaxed_reachable, ground
+from adlne.grounding.ground import check_classical
 from adlne.grounding.initial import classical_initial
 from adlne.grounding.relaxed import relaxed_levels
+from adlne.grounding.task import GroundTask
 from adlne.model import Model
 from planners.base import Capabilities, Option, Result, Status, parse_bool
 
+from .abstraction import Abstraction, abstract_counters, replay
 from .encode import AMO_ENCODINGS, Encoding
-from .landmarks import find_landmarks
+from .landmarks import Landmarks, find_landmarks
 from .smt import SmtEncoding
 
 log = logging.getLogger(__name__)
@@ -36,6 +41,7 @@ SOLVERS = ("cadical103", "cadical153", "cadical195", "glucose3", "glucose4", "gl
            "gluecard4", "lingeling", "maplechrono", "maplecm", "maplesat", "mergesat3", "minicard",
            "minisat22", "minisatgh")
 STATIC_WORLD = "none: the environment was assumed static"
+LOOPFREE_AUTO_ATOMS = 400
 
 
 def _horizon(text: str) -> int:
@@ -43,6 +49,17 @@ def _horizon(text: str) -> int:
     if value < 0:
         raise ValueError("a horizon is not negative")
     return value
+
+
+@dataclass
+class _Run:
+    """What one horizon loop found."""
+
+    status: Status
+    horizon: int
+    plan: tuple[str, ...] | None = None
+    states: list[dict[str, int]] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
 
 
 class SATBackend:
@@ -62,10 +79,13 @@ class SATBackend:
         "max_horizon": Option(500, _horizon, "give up (unknown) after this horizon"),
         "determinisation": Option("first", str, "first outcome, or one action a#k per outcome",
                                   ("first", "all", "all-outcomes")),
-        "landmarks": Option(True, parse_bool, "sequential SAT: start at the landmark bound and add "
-                            "landmark-count constraints"),
-        "loopfree": Option("auto", str, "loop-free path constraints to prove no_plan: on, off, "
-                           "auto (on for tasks of at most 400 atoms)", ("auto", "on", "off")),
+        "landmarks": Option(True, parse_bool, "sequential: skip the horizons below the landmark bound "
+                            "and add landmark-count constraints"),
+        "abstraction": Option(True, parse_bool, "plan without counter variables first, then replay "
+                              "the plan with them"),
+        "loopfree": Option("auto", str, "loop-free path constraints that prove no_plan: on (from the "
+                           "start), off, auto (added once the horizon passes twice the lower bound + 8, "
+                           f"tasks of at most {LOOPFREE_AUTO_ATOMS} atoms)", ("auto", "on", "off")),
         "amo": Option("ladder", str, "at-most-one encoding of pysat.card", tuple(AMO_ENCODINGS)),
     }
 
@@ -74,148 +94,151 @@ class SATBackend:
         deadline = start + timeout if timeout is not None else None
         if options["encoding"] == "smt" and options["steps"] == "parallel":
             raise OptionError("steps=parallel needs encoding=sat (the SMT encoding is sequential)")
+        check_classical(model)
         details: dict[str, Any] = {"encoding": options["encoding"], "steps_semantics": options["steps"]}
         if model.has_environment:
             details["guarantee"] = STATIC_WORLD
-        if options["encoding"] == "smt":
-            return self._run_smt(model, options, deadline, start, details)
-        return self._run_sat(model, options, deadline, start, details)
-
-    # --- SAT ---------------------------------------------------------------------------------
-    def _run_sat(self, model: Model, options: Mapping[str, Any], deadline: float | None, start: float,
-                 details: dict[str, Any]) -> Result:
-        task = ground(model, options["determinisation"], costs=False)
-        seconds = {"grounding": time.perf_counter() - start, "encoding": 0.0, "solving": 0.0}
-        details.update(solver=options["solver"], atoms=len(task.atoms), operators=len(task.operators),
-                       notes=list(task.notes), seconds=seconds)
-        if not goal_relaxed_reachable(task):
-            details.update(proof="the goal is unreachable even with deletes ignored (relaxed reachability)",
-                           horizon=0)
-            return self._result(model, Status.NO_PLAN, start, details)
-        parallel = options["steps"] == "parallel"
-        levels = relaxed_levels(task)
-        bound, source = levels.goal_level(task) or 0, "relaxed planning graph"
-        landmarks = None
-        if options["landmarks"] and not parallel:
-            landmarks = find_landmarks(task)
-            if landmarks.bound > bound:
-                bound, source = landmarks.bound, f"{landmarks.bound} disjoint action landmarks"
-        details["lower_bound"] = {"value": bound, "source": source}
-        states = _state_bound(task)
-        loopfree = options["loopfree"] == "on" or (options["loopfree"] == "auto" and len(task.atoms) <= 400)
-        enc = Encoding(task, options["solver"], parallel, options["amo"], landmarks, loopfree)
-        try:
-            return self._loop(model, enc, options, deadline, start, details, bound, states, seconds,
-                              lambda: _sat_plan(enc, model, parallel, details))
-        finally:
-            enc.close()
-
-    # --- SMT ---------------------------------------------------------------------------------
-    def _run_smt(self, model: Model, options: Mapping[str, Any], deadline: float | None, start: float,
-                 details: dict[str, Any]) -> Result:
-        from adlne.grounding.ground import check_classical
-        check_classical(model)
-        initial, open_vars = classical_initial(model)
         seconds = {"grounding": 0.0, "encoding": 0.0, "solving": 0.0}
-        details.update(solver="z3 " + ".".join(map(str, _z3_version())), seconds=seconds)
-        if open_vars:
-            details["notes"] = [f"Init leaves {n} open: fixed to {initial[n]}" for n in open_vars]
-        determinisation = "first" if options["determinisation"] == "first" else "all"
-        loopfree = options["loopfree"] != "off"
-        enc = SmtEncoding(model, initial, determinisation, loopfree)
-        states = 1
-        for v in enc.dynamic:
-            states *= v.size
-        details["lower_bound"] = {"value": 0, "source": "none (lifted)"}
-        return self._loop(model, enc, options, deadline, start, details, 0, states, seconds,
-                          lambda: _smt_plan(enc, model, initial, details))
+        details["seconds"] = seconds
+        initial, _ = classical_initial(model)
+        abstraction = None
+        if options["abstraction"]:
+            abstraction = abstract_counters(model, initial, options["determinisation"])
+        target = abstraction.model if abstraction is not None else model
+        run = self._attempt(target, options, deadline, details, seconds, 0)
+        if abstraction is not None:
+            info: dict[str, Any] = {"counters": list(abstraction.counters)}
+            details["abstraction"] = info
+            if run.plan is not None:
+                why, full = replay(abstraction, run.plan, run.states)
+                if why is None:
+                    run.states = full
+                    info["replay"] = "the plan keeps every condition of the counters"
+                else:
+                    info["replay"] = why
+                    info["fallback"] = f"planned again on the full model from horizon {run.horizon}"
+                    run = self._attempt(model, options, deadline, details, seconds, run.horizon)
+        details.update(run.info)
+        details["horizon"] = run.horizon
+        cost = None
+        if run.plan is not None:
+            cost = sum(_step_cost(model, n, run.states[t], run.states[t + 1]) for t, n in enumerate(run.plan))
+        return Result(run.status, self.name, plan=run.plan,
+                      length=len(run.plan) if run.plan is not None else None, cost=cost,
+                      seconds=time.perf_counter() - start, details=details, file=model.file)
 
-    # --- the horizon loop --------------------------------------------------------------------
-    def _loop(self, model: Model, enc: Any, options: Mapping[str, Any], deadline: float | None,
-              start: float, details: dict[str, Any], bound: int, states: int,
-              seconds: dict[str, float], extract: Any) -> Result:
+    # --- one horizon loop on one model ---------------------------------------------------------
+    def _attempt(self, model: Model, options: Mapping[str, Any], deadline: float | None,
+                 details: dict[str, Any], seconds: dict[str, float], first: int) -> _Run:
+        parallel = options["steps"] == "parallel"
+        t0 = time.perf_counter()
+        task: GroundTask | None = None
+        landmarks: Landmarks | None = None
+        bound, source = 0, "none"
+        if options["encoding"] == "sat" or options["landmarks"]:
+            task = ground(model, options["determinisation"], costs=False)
+            details.update(atoms=len(task.atoms), operators=len(task.operators), notes=list(task.notes))
+            if not goal_relaxed_reachable(task):
+                seconds["grounding"] += time.perf_counter() - t0
+                return _Run(Status.NO_PLAN, 0, info={
+                    "proof": "the goal is unreachable even with deletes ignored (relaxed reachability)"})
+            bound, source = relaxed_levels(task).goal_level(task) or 0, "relaxed planning graph"
+            if options["landmarks"] and not parallel:
+                landmarks = find_landmarks(task)
+                if landmarks.bound > bound:
+                    bound, source = landmarks.bound, f"{landmarks.bound} disjoint action landmarks"
+        seconds["grounding"] += time.perf_counter() - t0
+        if first > bound:
+            bound, source = first, "horizons refuted on the counter abstraction"
+        info: dict[str, Any] = {"lower_bound": {"value": bound, "source": source}}
+        determinisation = "first" if options["determinisation"] == "first" else "all"
+        if options["encoding"] == "sat":
+            assert task is not None
+            info["solver"] = options["solver"]
+            states = _state_bound(task)
+            small = len(task.atoms) <= LOOPFREE_AUTO_ATOMS
+            enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
+                                options["loopfree"] == "on")
+            extract: Callable[[], tuple[tuple[str, ...], list[dict[str, int]]]] = \
+                lambda: _sat_plan(enc, parallel, info)
+        else:
+            initial, open_vars = classical_initial(model)
+            import z3
+            info["solver"] = "z3 " + ".".join(map(str, z3.get_version()))
+            if open_vars and task is None:
+                info["notes"] = [f"Init leaves {n} open: fixed to {initial[n]}" for n in open_vars]
+            groups = _action_landmarks(task, landmarks) if landmarks is not None else ()
+            enc = SmtEncoding(model, initial, determinisation, options["loopfree"] == "on", groups)
+            states = 1
+            for v in enc.dynamic:
+                states = min(states * v.size, 1 << 62)
+            small = True
+            extract = lambda: _smt_plan(enc, info)
+        try:
+            run = self._loop(enc, options, deadline, info, bound, states, extract, small)
+        finally:
+            seconds["encoding"] += enc.seconds_encoding
+            seconds["solving"] += enc.seconds_solving
+            variables, clauses = enc.size()
+            info["variables"] = variables
+            info["clauses" if options["encoding"] == "sat" else "assertions"] = clauses
+            enc.close()
+        return run
+
+    def _loop(self, enc: Any, options: Mapping[str, Any], deadline: float | None, info: dict[str, Any],
+              bound: int, states: int, extract: Callable[[], Any], small: bool) -> _Run:
+        """Grow the horizon until a plan, a proof that none exists, the limit or the deadline."""
         max_horizon = options["max_horizon"]
-        refuted_by_solver = 0
-        proof = None
-        status = Status.UNKNOWN
-        horizon = 0
+        loopfree_from = max(2 * bound, bound + 8) if options["loopfree"] == "auto" and small else None
+        refuted = 0
         if bound > states - 1:
-            details["horizon"] = 0
-            details["proof"] = (f"every plan has at least {bound} steps, more than a loop-free path "
-                                f"through at most {states} states can have")
-            self._sizes(enc, details, seconds)
-            return self._result(model, Status.NO_PLAN, start, details)
+            return _Run(Status.NO_PLAN, bound, info={**info, "proof": (
+                f"every plan has at least {bound} steps, more than a loop-free path through at most "
+                f"{states} states has")})
         for horizon in range(0, max_horizon + 1):
             while enc.horizon < horizon:
                 if deadline is not None and time.perf_counter() > deadline:
-                    return self._timeout(model, enc, start, details, seconds, horizon - 1)
+                    return self._timeout(info, horizon - 1)
                 enc.extend()
             if horizon < bound:
                 continue
             found = enc.solve([enc.goal_literal(horizon)], deadline)
             if found is None:
-                return self._timeout(model, enc, start, details, seconds, horizon)
+                return self._timeout(info, horizon)
             if found:
-                details["horizon"] = horizon
-                details["refuted_horizons"] = {"by_solver": refuted_by_solver, "by_lower_bound": bound}
-                self._sizes(enc, details, seconds)
-                plan, cost = extract()
-                return self._result(model, Status.PLAN, start, details, plan, cost)
+                info["refuted_horizons"] = {"by_solver": refuted, "below_lower_bound": bound}
+                plan, states_seen = extract()
+                return _Run(Status.PLAN, horizon, plan, states_seen, info)
             enc.refute(horizon)
-            refuted_by_solver += 1
+            refuted += 1
             if horizon >= states - 1:
-                proof = (f"every horizon up to {horizon} is refuted and the task has at most "
-                         f"{states} states, so no loop-free plan is longer")
-                break
+                return _Run(Status.NO_PLAN, horizon, info={**info, "proof": (
+                    f"every horizon up to {horizon} is refuted and the task has at most {states} "
+                    f"states, so no loop-free plan is longer")})
+            if enc.lam is None and loopfree_from is not None and horizon >= loopfree_from:
+                enc.enable_loopfree()
             if enc.lam is not None:
                 path = enc.solve([enc.lam], deadline)
                 if path is None:
-                    return self._timeout(model, enc, start, details, seconds, horizon)
+                    return self._timeout(info, horizon)
                 if not path:
-                    proof = (f"every horizon up to {horizon} is refuted and no loop-free path has "
-                             f"{horizon} steps, so no longer plan exists")
-                    break
-        details["horizon"] = horizon
-        self._sizes(enc, details, seconds)
-        if proof is not None:
-            details["proof"] = proof
-            status = Status.NO_PLAN
-        else:
-            details["reason"] = f"no plan up to the horizon {horizon} (max_horizon); not proven unsolvable"
-        return self._result(model, status, start, details)
+                    return _Run(Status.NO_PLAN, horizon, info={**info, "proof": (
+                        f"every horizon up to {horizon} is refuted and no loop-free path has {horizon} "
+                        f"steps, so no longer plan exists")})
+        return _Run(Status.UNKNOWN, max_horizon, info={
+            **info, "reason": f"no plan up to the horizon {max_horizon} (max_horizon); not proven unsolvable"})
 
     @staticmethod
-    def _sizes(enc: Any, details: dict[str, Any], seconds: dict[str, float]) -> None:
-        variables, clauses = enc.size()
-        details["variables"] = variables
-        details["clauses" if isinstance(enc, Encoding) else "assertions"] = clauses
-        seconds["encoding"] = enc.seconds_encoding
-        seconds["solving"] = enc.seconds_solving
-
-    def _timeout(self, model: Model, enc: Any, start: float, details: dict[str, Any],
-                 seconds: dict[str, float], horizon: int) -> Result:
-        details["horizon"] = max(horizon, 0)
-        details["reason"] = f"time limit reached at horizon {max(horizon, 0)}"
-        self._sizes(enc, details, seconds)
-        return self._result(model, Status.TIMEOUT, start, details)
-
-    def _result(self, model: Model, status: Status, start: float, details: dict[str, Any],
-                plan: tuple[str, ...] | None = None, cost: int | None = None) -> Result:
-        return Result(status, self.name, plan=plan, length=len(plan) if plan is not None else None,
-                      cost=cost, seconds=time.perf_counter() - start, details=details, file=model.file)
+    def _timeout(info: dict[str, Any], horizon: int) -> _Run:
+        h = max(horizon, 0)
+        return _Run(Status.TIMEOUT, h, info={**info, "reason": f"time limit reached at horizon {h}"})
 
 
-def _z3_version() -> tuple[int, ...]:
-    import z3
-    return z3.get_version()
-
-
-def _state_bound(task: Any) -> int:
+def _state_bound(task: GroundTask) -> int:
     """An upper bound on the number of states: the product of group sizes times 2^(other atoms)."""
     in_group = {a for g in task.groups for a in g}
     bits = len(task.atoms) - len(in_group)
-    log2 = bits + sum(math.log2(len(g)) for g in task.groups if g)
-    if log2 > 62:
+    if bits + sum(math.log2(len(g)) for g in task.groups if g) > 62:
         return 1 << 62
     total = 1 << bits
     for g in task.groups:
@@ -223,41 +246,51 @@ def _state_bound(task: Any) -> int:
     return total
 
 
+def _action_landmarks(task: GroundTask | None, landmarks: Landmarks) -> tuple[frozenset[str], ...]:
+    """Landmarks as sets of plan names with pairwise disjoint names (for the lifted encoding)."""
+    if task is None:
+        return ()
+    chosen: list[frozenset[str]] = []
+    taken: set[str] = set()
+    sets = sorted((frozenset(task.operators[j].action for j in s) for s in landmarks.sets),
+                  key=lambda s: (len(s), sorted(s)))
+    for names in sets:
+        if not (names & taken):
+            chosen.append(names)
+            taken |= names
+    return tuple(chosen)
+
+
 def _step_cost(model: Model, name: str, s: Mapping[str, int], s2: Mapping[str, int]) -> int:
     action = model.action[name.split("#")[0]]
     return eval_int(action.cost, s) + sum(p.weight for p in model.penalties if holds(p.formula, s2))
 
 
-def _sat_plan(enc: Encoding, model: Model, parallel: bool, details: dict[str, Any]
-              ) -> tuple[tuple[str, ...], int]:
+def _sat_plan(enc: Encoding, parallel: bool, info: dict[str, Any]) -> tuple[tuple[str, ...], list[dict[str, int]]]:
     task = enc.task
     steps = enc.plan_steps()
     plan: list[str] = []
     atoms = task.initial
-    state = atoms_to_state(task, atoms)
-    cost = 0
+    states = [atoms_to_state(task, atoms)]
     listed = []
     for t, ops in enumerate(steps):
         for j in ops:
             op = task.operators[j]
             atoms = apply(op, atoms)
-            nxt = atoms_to_state(task, atoms)
-            cost += _step_cost(model, op.action, state, nxt)
-            state = nxt
+            states.append(atoms_to_state(task, atoms))
             plan.append(op.action)
             listed.append([t, op.action])
-    details["steps"] = listed
+    info["steps"] = listed
     if parallel:
-        details["parallel_steps"] = [[task.operators[j].action for j in ops] for ops in steps]
-        details["optimal"] = "fewest ∀-step parallel steps (the sequential length is not minimised)"
+        info["parallel_steps"] = [[task.operators[j].action for j in ops] for ops in steps]
+        info["optimal"] = "fewest ∀-step parallel steps (the number of actions is not minimised)"
     else:
-        details["optimal"] = "shortest plan (fewest actions)"
-    details["operators_used"] = [task.operators[j].name for ops in steps for j in ops]
-    return tuple(plan), cost
+        info["optimal"] = "shortest plan (fewest actions)"
+    info["operators_used"] = [task.operators[j].name for ops in steps for j in ops]
+    return tuple(plan), states
 
 
-def _smt_plan(enc: SmtEncoding, model: Model, initial: Mapping[str, int], details: dict[str, Any]
-              ) -> tuple[tuple[str, ...], int]:
+def _smt_plan(enc: SmtEncoding, info: dict[str, Any]) -> tuple[tuple[str, ...], list[dict[str, int]]]:
     import z3
     names = enc.plan_actions()
     m = enc.solver.model()
@@ -268,7 +301,6 @@ def _smt_plan(enc: SmtEncoding, model: Model, initial: Mapping[str, int], detail
             val = m.eval(enc.layers[t][v.name], model_completion=True)
             s[v.name] = (1 if z3.is_true(val) else 0) if v.is_bool else val.as_long()
         states.append(s)
-    cost = sum(_step_cost(model, n, states[t], states[t + 1]) for t, n in enumerate(names))
-    details["steps"] = [[t, n] for t, n in enumerate(names)]
-    details["optimal"] = "shortest plan (fewest actions)"
-    return tuple(names), cost
+    info["steps"] = [[t, n] for t, n in enumerate(names)]
+    info["optimal"] = "shortest plan (fewest actions)"
+    return tuple(names), states

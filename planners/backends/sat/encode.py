@@ -15,9 +15,11 @@ Atoms and operators that the relaxed planning graph (``adlne.grounding.relaxed``
 by layer ``t`` are constants at ``t``, so early layers are small. The horizon grows in the same
 solver: the goal at horizon ``T`` is activated by an assumption literal ``g_T``, so the first
 satisfiable horizon is the optimum and every smaller one has been refuted. Two further groups
-of clauses are optional: landmark constraints under ``g_T`` (each disjoint landmark occurs, and
-at least ``k`` steps hold a landmark operator), and loop-free path constraints (all states
-differ) under one literal ``λ``, used to prove that no longer plan can exist.
+of clauses are optional: landmark constraints (each landmark occurs by ``T``; with ``k``
+disjoint landmarks and one operator per step, at most ``T - k`` steps are not the first
+occurrence of a landmark, a counting argument that CDCL cannot find by itself, as on the
+pigeonhole formulas), and loop-free path constraints (all states differ) under one literal
+``λ``, used to prove that no longer plan can exist.
 """
 
 from __future__ import annotations
@@ -84,12 +86,15 @@ class Encoding:
                 self.need_pos[a].append(j)
             for a in op.pre_neg:
                 self.need_neg[a].append(j)
-        self.landmark_union = frozenset().union(*self.landmarks.disjoint) if self.landmarks else frozenset()
+        self.counting = bool(self.landmarks and self.landmarks.disjoint and not self.parallel)
+        self.landmark_union = frozenset().union(*self.landmarks.disjoint) if self.counting else frozenset()
+        self.occ: list[list[int]] = [[-self.true] for _ in (self.landmarks.disjoint if self.counting else ())]
+        self.repeat: list[int] = []
         start = time.perf_counter()
         self._state_layer(0)
-        if self.loopfree:
-            self.lam = self._new()
         self.seconds_encoding += time.perf_counter() - start
+        if self.loopfree:
+            self.enable_loopfree()
 
     # --- variables and clauses -------------------------------------------------------------
     def _new(self) -> int:
@@ -171,6 +176,8 @@ class Encoding:
             clauses += self._amo(lits)
         if self.lam is not None:
             clauses += self._distinct_from_earlier(t + 1)
+        if self.counting:
+            clauses += self._landmark_step(t, ops_t)
         self._add(clauses)
         self.horizon = t + 1
         self.seconds_encoding += time.perf_counter() - start
@@ -211,6 +218,18 @@ class Encoding:
             out += self._amo([ops_t[b] for b in sorted(both)])
         return out
 
+    def enable_loopfree(self) -> None:
+        """Add the loop-free path constraints (under ``λ``) for every step so far and to come."""
+        if self.lam is not None:
+            return
+        start = time.perf_counter()
+        self.lam = self._new()
+        clauses: list[list[int]] = []
+        for t in range(1, self.horizon + 1):
+            clauses += self._distinct_from_earlier(t)
+        self._add(clauses)
+        self.seconds_encoding += time.perf_counter() - start
+
     def _distinct_from_earlier(self, t: int) -> list[list[int]]:
         """Under ``λ``: the state at ``t`` differs from every earlier state."""
         clauses: list[list[int]] = []
@@ -230,6 +249,26 @@ class Encoding:
                 clauses.append(diff)
         return clauses
 
+    def _landmark_step(self, t: int, ops_t: dict[int, int]) -> list[list[int]]:
+        """``occ_i`` (landmark ``i`` occurred before ``t + 1``) and ``repeat_t`` (step ``t`` is not
+        the first occurrence of a landmark): with one operator per step and ``k`` disjoint
+        landmarks, a plan of ``T`` steps has exactly ``T - k`` such steps."""
+        clauses: list[list[int]] = []
+        rep = self._new()
+        self.repeat.append(rep)
+        mark = self._new()
+        clauses.append([-mark] + [ops_t[j] for j in self.landmark_union if j in ops_t])
+        clauses.append([mark, rep])
+        for i, lm in enumerate(self.landmarks.disjoint):  # type: ignore[union-attr]
+            before, after = self.occ[i][t], self._new()
+            self.occ[i].append(after)
+            here = [ops_t[j] for j in lm if j in ops_t]
+            clauses.append([-before, after])
+            clauses += [[-o, after] for o in here]
+            clauses.append([-after, before] + here)
+            clauses += [[-o, -before, rep] for o in here]
+        return clauses
+
     # --- goal and landmarks ----------------------------------------------------------------
     def goal_literal(self, horizon: int) -> int:
         """The assumption that activates the goal (and the landmark constraints) at ``horizon``."""
@@ -240,20 +279,20 @@ class Encoding:
         self.goal_lits[horizon] = g
         clauses = [[-g, self.atom(a, horizon)] for a in self.task.goal_pos]
         clauses += [[-g, -self.atom(a, horizon)] for a in self.task.goal_neg]
-        if self.landmarks and not self.parallel and self.landmarks.disjoint:
+        if self.counting:
+            disjoint = set(self.landmarks.disjoint)
+            clauses += [[-g, occ[horizon]] for occ in self.occ]
             for lm in self.landmarks.sets:
-                clauses.append([-g] + [ops[j] for ops in self.op_vars[:horizon] for j in lm if j in ops])
-            marks = []
-            for ops in self.op_vars[:horizon]:
-                lm_ops = [ops[j] for j in self.landmark_union if j in ops]
-                m = self._new()
-                clauses.append([-m] + lm_ops)
-                marks.append(m)
-            k = self.landmarks.bound
-            if k > len(marks):
+                if lm not in disjoint:
+                    clauses.append([-g] + [ops[j] for ops in self.op_vars[:horizon] for j in lm if j in ops])
+            slack = horizon - self.landmarks.bound
+            if slack < 0:
                 clauses.append([-g])
-            elif marks:
-                enc = CardEnc.atleast(lits=marks, bound=k, top_id=self.top, encoding=EncType.seqcounter)
+            elif slack == 0:
+                clauses += [[-g, -x] for x in self.repeat]
+            elif slack < len(self.repeat):
+                enc = CardEnc.atmost(lits=self.repeat, bound=slack, top_id=self.top,
+                                     encoding=EncType.seqcounter)
                 self.top = max(self.top, enc.nv)
                 clauses += [[-g] + list(c) for c in enc.clauses]
         self._add(clauses)

@@ -2,12 +2,16 @@
 
 No grounding to atoms: every model variable written by a ``SYS`` action is one z3 integer (or
 Boolean) per step, bounded by its domain; the others are constants (their initial value). Step
-``t`` chooses one action ``act_t``; the chosen action's ``PRE*`` holds at ``t``, its kept outcome
-relates ``t`` and ``t + 1`` as linear arithmetic, every variable it does not write keeps its
-value, and every ``Guarantee`` holds on the transition. An outcome that leaves some written
+``t`` chooses exactly one action (a pseudo-Boolean constraint over one Boolean per action); the
+chosen action's ``PRE*`` holds at ``t`` and its kept outcome relates ``t`` and ``t + 1`` as linear
+arithmetic; a variable changes only if the chosen action writes it (explanatory frame axiom);
+every ``Guarantee`` holds on the transition. An outcome that leaves some written
 values free (``x' >= 8``) takes the smallest next state that keeps the guarantees, as the
 reference semantics does. The horizon grows in the same solver with goal-activation
 assumptions, as in the SAT encoding (bounded model checking, Biere et al. TACAS 1999).
+Optionally, action landmarks (from the grounder, with pairwise disjoint action sets) are
+counted under the goal assumption as in the SAT encoding: each occurs, and at most ``T - k``
+steps are not the first occurrence of a landmark.
 """
 
 from __future__ import annotations
@@ -26,6 +30,17 @@ from adlne.grounding.simplify import conjuncts
 from adlne.model import Action, Model, Outcome
 
 _MAX_FREE_TUPLES = 4096
+
+
+def _and(parts: list[Any]) -> Any:
+    """``z3.And`` without the Python-side checks (they cost about a millisecond per call)."""
+    if not parts:
+        return z3.BoolVal(True)
+    if len(parts) == 1:
+        return parts[0]
+    ctx = parts[0].ctx
+    arr = (z3.Ast * len(parts))(*[p.as_ast() for p in parts])
+    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), len(parts), arr), ctx)
 
 
 @dataclass(frozen=True)
@@ -54,6 +69,7 @@ class SmtEncoding:
     initial: Mapping[str, int]
     determinisation: str = "first"
     loopfree: bool = False
+    landmarks: tuple[frozenset[str], ...] = ()
     horizon: int = 0
     seconds_encoding: float = 0.0
     seconds_solving: float = 0.0
@@ -67,14 +83,23 @@ class SmtEncoding:
         names = {v.name for v in self.dynamic}
         self.static = {v.name: int(self.initial[v.name]) for v in self.model.variables if v.name not in names}
         self.solver = z3.SolverFor("QF_LIA")
-        self.acts: list[Any] = []
+        self.acts: list[list[Any]] = []
+        self.parsed = [self._parse(ca) for ca in self.actions]
+        self.writers = {v.name: [i for i, ca in enumerate(self.actions) if v.name in ca.outcome.writes]
+                        for v in self.dynamic}
+        index = {ca.label: i for i, ca in enumerate(self.actions)}
+        self.landmark_ids = [sorted(index[x] for x in labels if x in index) for labels in self.landmarks]
+        self.occ: list[list[Any]] = [[z3.BoolVal(False)] for _ in self.landmarks]
+        self.repeat: list[Any] = []
         self.goal_lits: dict[int, Any] = {}
-        self.lam = z3.Bool("loopfree") if self.loopfree else None
+        self.lam: Any = None
         self.n_vars = 0
         self._layer()
         for v in self.dynamic:
             self.solver.add(self._var(v.name, 0) == self._const(v.name, self.initial[v.name]))
         self.seconds_encoding += time.perf_counter() - start
+        if self.loopfree:
+            self.enable_loopfree()
 
     # --- translation -------------------------------------------------------------------------
     def _layer(self) -> None:
@@ -133,7 +158,7 @@ class SmtEncoding:
         if isinstance(node, Not):
             return z3.Not(self.formula(node.arg, t, override))
         if isinstance(node, And):
-            return z3.And(*[self.formula(a, t, override) for a in node.args]) if node.args else z3.BoolVal(True)
+            return _and([self.formula(a, t, override) for a in node.args])
         if isinstance(node, Or):
             return z3.Or(*[self.formula(a, t, override) for a in node.args]) if node.args else z3.BoolVal(False)
         if isinstance(node, Implies):
@@ -148,31 +173,44 @@ class SmtEncoding:
             return x == (value != 0)
         return x == value
 
-    def _transition(self, ca: _Classical, t: int) -> Any:
-        """``PRE*``, outcome, frame and guarantees of one classical action from ``t`` to ``t + 1``."""
+    def _parse(self, ca: _Classical) -> tuple[dict[str, IntExpr], list[Formula], list[str]]:
+        """An outcome's assignments ``x' = e``, its other conjuncts, and its free written names."""
         o = ca.outcome
-        parts = [self.formula(ca.action.pre_star, t)]
         assigned: dict[str, IntExpr] = {}
         constraints: list[Formula] = []
         for c in conjuncts(o.formula):
             target = assignment(c, o.writes)
-            if target is not None and target[0] not in assigned and target[0] not in self.static:
+            if target is not None and target[0] not in assigned:
                 assigned[target[0]] = target[1]
             else:
                 constraints.append(c)
-        for v in self.dynamic:
-            if v.name not in o.writes:
-                parts.append(self._var(v.name, t + 1) == self._var(v.name, t))
-        for name, e in assigned.items():
-            value = self.term(e, t)
-            var = self.model.var[name]
-            parts += [value >= var.lo, value <= var.hi, self._equal(name, t, value)]
-        checks = constraints + [g.formula for g in self.model.guarantees]
         order = {v.name: i for i, v in enumerate(self.model.variables)}
-        free = sorted((w for w in o.writes if w not in assigned and w not in self.static), key=order.__getitem__)
+        free = sorted((w for w in o.writes if w not in assigned), key=order.__getitem__)
+        return assigned, constraints, free
+
+    def _transition(self, i: int, t: int) -> Any:
+        """``PRE*`` and the kept outcome of classical action ``i`` from ``t`` to ``t + 1``.
+
+        The frame is the explanatory frame axiom of ``extend``; the guarantees hold at every step,
+        and are part of the choice of the smallest next state when the outcome leaves values free.
+        """
+        ca = self.actions[i]
+        assigned, constraints, free = self.parsed[i]
+        parts = [self.formula(ca.action.pre_star, t)]
+        for name, e in assigned.items():
+            var = self.model.var[name]
+            x = self._var(name, t + 1)
+            if isinstance(e, Const):
+                if not var.lo <= e.value <= var.hi:
+                    return z3.BoolVal(False)
+                parts.append((x if e.value else z3.Not(x)) if var.is_bool else x == e.value)
+                continue
+            value = self.term(e, t)
+            parts += [value >= var.lo, value <= var.hi, self._equal(name, t, value)]
         if not free:
-            parts += [self.formula(f, t) for f in checks]
-            return z3.And(*parts)
+            parts += [self.formula(f, t) for f in constraints]
+            return _and(parts)
+        checks = constraints + [g.formula for g in self.model.guarantees]
         domains = [self.model.var[w].domain for w in free]
         size = 1
         for d in domains:
@@ -197,25 +235,62 @@ class SmtEncoding:
         start = time.perf_counter()
         t = self.horizon
         self._layer()
-        act = z3.Int(f"act@{t}")
-        self.n_vars += 1
-        self.acts.append(act)
-        self.solver.add(act >= 0, act < len(self.actions))
-        for i, ca in enumerate(self.actions):
-            self.solver.add(z3.Implies(act == i, self._transition(ca, t)))
-        if self.lam is not None:
-            for i in range(t + 1):
-                diff = [self._var(v.name, i) != self._var(v.name, t + 1) for v in self.dynamic]
-                self.solver.add(z3.Implies(self.lam, z3.Or(*diff) if diff else z3.BoolVal(False)))
+        row = [z3.Bool(f"do@{t}:{ca.label}") for ca in self.actions]
+        self.n_vars += len(row)
+        self.acts.append(row)
+        add = self.solver.add
+        add(z3.PbEq([(x, 1) for x in row], 1) if row else z3.BoolVal(False))
+        for i, x in enumerate(row):
+            add(z3.Implies(x, self._transition(i, t)))
+        for v in self.dynamic:
+            writers = [row[i] for i in self.writers[v.name]]
+            add(z3.Or(self._var(v.name, t + 1) == self._var(v.name, t), *writers))
+        for g in self.model.guarantees:
+            add(self.formula(g.formula, t))
+        if self.landmarks:
+            rep = z3.Bool(f"repeat@{t}")
+            self.repeat.append(rep)
+            union = [row[i] for ids in self.landmark_ids for i in ids]
+            add(z3.Or(rep, *union))
+            for k, ids in enumerate(self.landmark_ids):
+                before, after = self.occ[k][t], z3.Bool(f"occ{k}@{t + 1}")
+                self.occ[k].append(after)
+                here = [row[i] for i in ids]
+                add(after == z3.Or(before, *here))
+                add(z3.Implies(z3.And(before, z3.Or(*here)), rep))
         self.horizon = t + 1
+        if self.lam is not None:
+            self._distinct_from_earlier(t + 1)
         self.seconds_encoding += time.perf_counter() - start
+
+    def enable_loopfree(self) -> None:
+        """Add the loop-free path constraints (under ``λ``) for every step so far and to come."""
+        if self.lam is None:
+            self.lam = z3.Bool("loopfree")
+            for t in range(1, self.horizon + 1):
+                self._distinct_from_earlier(t)
+
+    def _distinct_from_earlier(self, t: int) -> None:
+        for i in range(t):
+            diff = [self._var(v.name, i) != self._var(v.name, t) for v in self.dynamic]
+            self.solver.add(z3.Implies(self.lam, z3.Or(*diff) if diff else z3.BoolVal(False)))
 
     def goal_literal(self, horizon: int) -> Any:
         """The assumption that activates the goal at ``horizon``."""
         if horizon not in self.goal_lits:
+            start = time.perf_counter()
             g = z3.Bool(f"goal@{horizon}")
             self.goal_lits[horizon] = g
             self.solver.add(z3.Implies(g, self.formula(self.model.goals[0].formula, horizon)))
+            if self.landmarks:
+                slack = horizon - len(self.landmarks)
+                cond = [o[horizon] for o in self.occ]
+                if slack < 0:
+                    cond = [z3.BoolVal(False)]
+                elif slack < len(self.repeat):
+                    cond.append(z3.AtMost(*self.repeat, slack) if self.repeat else z3.BoolVal(True))
+                self.solver.add(z3.Implies(g, z3.And(*cond)))
+            self.seconds_encoding += time.perf_counter() - start
         return self.goal_lits[horizon]
 
     def refute(self, horizon: int) -> None:
@@ -247,7 +322,11 @@ class SmtEncoding:
     def plan_actions(self) -> list[str]:
         """The action names of the last model, step by step."""
         m = self.solver.model()
-        return [self.actions[m.eval(a, model_completion=True).as_long()].label for a in self.acts]
+        out = []
+        for row in self.acts:
+            chosen = [i for i, x in enumerate(row) if z3.is_true(m.eval(x, model_completion=True))]
+            out.append(self.actions[chosen[0]].label)
+        return out
 
     def size(self) -> tuple[int, int]:
         """Declared variables and assertions of the formula."""

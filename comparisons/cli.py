@@ -1,0 +1,208 @@
+"""The ``planners compare`` and ``planners reproduce`` commands (registered by ``planners.cli``)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any, Callable
+
+import click
+
+from adlne.errors import LoadError, OptionError, PlannersError
+from adlne.model import Agent, Model
+
+from .runner import Event, parse_memory
+from .simulation import DEFAULT_MAX_STEPS, ENVIRONMENTS
+
+
+def _guard(fn: Callable[[], int]) -> None:
+    """Run ``fn``; our errors become messages on stderr and exit status 1, never a traceback."""
+    try:
+        code = fn()
+    except LoadError as exc:
+        for d in exc.diagnostics:
+            click.echo(d.format(), err=True)
+        sys.exit(1)
+    except PlannersError as exc:
+        click.echo(f"planners: {exc}", err=True)
+        sys.exit(1)
+    sys.exit(code)
+
+
+def parse_agents(items: tuple[str, ...], model: Model) -> tuple[Agent, ...]:
+    """``--agent NAME=XVAR,YVAR`` items, checked against the model's variables."""
+    out = []
+    for item in items:
+        name, sep, rest = item.partition("=")
+        xy = [p.strip() for p in rest.split(",")]
+        if not sep or not name.strip() or len(xy) != 2 or not all(xy):
+            raise OptionError(f"--agent {item!r}: expected NAME=XVAR,YVAR, e.g. robot=a_x,a_y")
+        for v in xy:
+            if v not in model.var:
+                raise OptionError(f"--agent {item!r}: {model.file} has no variable {v!r}")
+        out.append(Agent(name.strip(), xy[0], xy[1]))
+    return tuple(out)
+
+
+def _load(files: tuple[str, ...], defines: tuple[str, ...]) -> Model:
+    from planners.inputs import group_files, load_problem, parse_defines
+
+    groups = group_files(list(files))
+    if len(groups) != 1:
+        raise PlannersError("compare takes one problem: an .adl file, or a PDDL domain and problem")
+    problem = load_problem(groups[0], parse_defines(defines))
+    if problem.model is None:
+        raise PlannersError(f"{problem.file}: a GR(1) specification has no classical reading to "
+                            f"compare; compare an .adl or PDDL problem")
+    return problem.model
+
+
+class _Progress:
+    """A rich progress bar on stderr, one line per worker task (silent when not a terminal)."""
+
+    def __init__(self, runs: int, enabled: bool):
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.console = Console(stderr=True)
+        self.enabled = enabled and self.console.is_terminal
+        self.runs = runs
+        self.progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                                 TimeElapsedColumn(), console=self.console, transient=True,
+                                 disable=not self.enabled)
+        self.ids: dict[str, Any] = {}
+
+    def __enter__(self) -> "_Progress":
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.progress.__exit__(*exc)
+
+    def __call__(self, e: Event) -> None:
+        if e.kind == "start":
+            total = self.runs if e.key.startswith("simulate:") else None
+            self.ids[e.key] = self.progress.add_task(e.key.replace(":", " "), total=total)
+        elif e.kind == "progress" and e.key in self.ids:
+            self.progress.update(self.ids[e.key], completed=e.done, total=e.total)
+        elif e.kind == "done" and e.key in self.ids:
+            self.progress.remove_task(self.ids.pop(e.key))
+
+
+@click.command("compare")
+@click.argument("files", nargs=-1, required=True)
+@click.option("-D", "defines", multiple=True, metavar="NAME=INT",
+              help="Override a `const` of the file (repeatable), e.g. -D N=20.")
+@click.option("--backends", "backends", default=None, metavar="NAME,...",
+              help="Backends to compare (default: every installed one). NAME=module:Class names "
+                   "a backend that is not installed.")
+@click.option("--opt", "opts", multiple=True, metavar="BACKEND.KEY=VALUE",
+              help="A backend option, e.g. --opt sat.encoding=smt (repeatable).")
+@click.option("--timeout", type=float, default=60.0, show_default=True,
+              help="Time limit in seconds of each backend's solve (and of each replanning).")
+@click.option("--memory", default="4G", show_default=True, metavar="SIZE",
+              help="Memory limit of each worker process (address space), e.g. 512M, 2G, none.")
+@click.option("-j", "--jobs", type=int, default=1, show_default=True,
+              help="Backends run in parallel.")
+@click.option("--exhaustive", is_flag=True,
+              help="Also check from every state: the GR(1) winning region equals the set of "
+                   "states from which a plan exists (small problems).")
+@click.option("--runs", type=int, default=None, metavar="N",
+              help="Simulated runs per controller (default: 100 on problems with an environment, "
+                   "none otherwise; 0: no simulation).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the simulated environment.")
+@click.option("--env", "env", type=click.Choice(ENVIRONMENTS), default="uniform", show_default=True,
+              help="uniform: the environment picks among its moves at random; adversarial: it "
+                   "plays to make each controller fail as soon as it can.")
+@click.option("--max-steps", type=int, default=DEFAULT_MAX_STEPS, show_default=True,
+              help="Step cap of one simulated run.")
+@click.option("--agent", "agents", multiple=True, metavar="NAME=XVAR,YVAR",
+              help="Declare (or override) which variables hold an agent's grid position, for "
+                   "--plot and spatial steps; the file declares them as `agent NAME = (X, Y)`.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--markdown", "as_markdown", is_flag=True, help="Print a Markdown report.")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
+              help="Write PNG pictures: sample runs on grid problems, bar charts of the simulation.")
+def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: str | None,
+                    opts: tuple[str, ...], timeout: float, memory: str, jobs: int, exhaustive: bool,
+                    runs: int | None, seed: int, env: str, max_steps: int, agents: tuple[str, ...],
+                    as_json: bool, as_markdown: bool, plot_dir: str | None) -> None:
+    """Run every backend on one problem: the verdict of Corollary 3.1.2 and, on problems with an
+    environment, the simulation of every controller against it.
+
+    Exit status: 0, or 1 when the backends disagree where they must agree (not_equivalent) or
+    the problem cannot be loaded.
+    """
+    def run() -> int:
+        from .compare import Settings, compare
+        from .equivalence import NOT_EQUIVALENT
+        from .selection import parse_backend_options, select_backends
+
+        if as_json and as_markdown:
+            raise OptionError("--json and --markdown cannot be combined")
+        if jobs < 1:
+            raise OptionError("--jobs must be at least 1")
+        if max_steps < 1:
+            raise OptionError("--max-steps must be at least 1")
+        try:
+            memory_mb = parse_memory(memory)
+        except ValueError as exc:
+            raise OptionError(f"--memory: {exc}") from None
+        model = _load(files, defines)
+        refs = select_backends(backends)
+        if not refs:
+            raise PlannersError("no backend is installed (see `planners backends`)")
+        settings = Settings(tuple(refs), parse_backend_options(opts, [r.name for r in refs]),
+                            timeout, memory_mb, jobs, exhaustive, runs, seed, env, max_steps,
+                            parse_agents(agents, model))
+        with _Progress(settings.runs_for(model), not (as_json or as_markdown)) as bar:
+            result = compare(model, settings, bar)
+        if plot_dir:
+            from .plots import write_plots
+
+            written = write_plots(result, Path(plot_dir))
+            for p in written:
+                click.echo(f"wrote {p}", err=True)
+        if as_json:
+            from .report import to_json
+
+            click.echo(json.dumps(to_json(result), default=str))
+        elif as_markdown:
+            from .report import to_markdown
+
+            click.echo(to_markdown(result), nl=False)
+        else:
+            from rich.console import Console
+
+            from .report import render
+
+            render(result, Console())
+        return 1 if result.verdict.verdict == NOT_EQUIVALENT else 0
+
+    _guard(run)
+
+
+@click.command("reproduce")
+@click.option("-o", "--output", default="docs/reproduction.md", show_default=True,
+              help="The Markdown file to write.")
+@click.option("--runs", type=int, default=10000, show_default=True,
+              help="Simulated runs on dynamic_navigation (table 4.4).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--examples", "examples_dir", default="examples", show_default=True,
+              type=click.Path(file_okay=False, exists=True), help="Folder of the thesis examples.")
+@click.option("--timeout", type=float, default=600.0, show_default=True,
+              help="Time limit of each synthesis in seconds.")
+def reproduce_command(output: str, runs: int, seed: int, examples_dir: str, timeout: float) -> None:
+    """Reproduce the thesis's tables 4.4 and 4.5 and write them as Markdown (docs/reproduction.md)."""
+    def run() -> int:
+        from .reproduction import reproduce
+
+        text = reproduce(Path(examples_dir), runs=runs, seed=seed, timeout=timeout,
+                         log=lambda msg: click.echo(msg, err=True))
+        Path(output).parent.mkdir(parents=True, exist_ok=True)
+        Path(output).write_text(text, encoding="utf-8")
+        click.echo(f"wrote {output}", err=True)
+        return 0
+
+    _guard(run)

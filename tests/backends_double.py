@@ -1,0 +1,125 @@
+"""Test doubles for ``planners compare``: backends that crash, hang, eat memory, raise, or lie.
+
+They are named on the command line as ``NAME=tests.backends_double:Class`` (the project root is
+on ``sys.path`` in the tests), so nothing has to be installed.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections import deque
+from typing import Any, Mapping
+
+from adlne.model import Model
+from adlne.semantics import State, breadth_first_plan, classical_successor, goal_holds, validate_plan
+from adlne.semantics.classical import classical_actions
+from planners.base import Capabilities, Result, Status
+
+CLASSICAL = Capabilities(environment=False, nondeterminism=False, integers=True, optimal=True,
+                         determinises=True)
+
+
+class _Double:
+    description = "a test double"
+    capabilities = CLASSICAL
+    options: Mapping[str, Any] = {}
+
+
+class CrashingBackend(_Double):
+    """Dies of SIGABRT in the middle of solving."""
+
+    name = "crashing"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        os.abort()
+
+
+class ExitingBackend(_Double):
+    """Leaves the process with exit code 7 and no result."""
+
+    name = "exiting"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        os._exit(7)
+
+
+class SlowBackend(_Double):
+    """Ignores its time limit and never answers."""
+
+    name = "slow"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        while True:
+            time.sleep(0.05)
+
+
+class MemoryHogBackend(_Double):
+    """Allocates until the memory limit stops it."""
+
+    name = "hog"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        blocks = []
+        while True:
+            blocks.append(bytearray(32 * 1024 * 1024))
+
+
+class RaisingBackend(_Double):
+    """Raises an exception that is not one of the project's."""
+
+    name = "raising"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        raise ZeroDivisionError("the double divided by zero")
+
+
+class NoPlanBackend(_Double):
+    """Claims that no plan exists."""
+
+    name = "noplan"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        return Result(Status.NO_PLAN, self.name, file=model.file)
+
+
+class ReversedPlanBackend(_Double):
+    """Returns a shortest plan backwards (invalid on the vault)."""
+
+    name = "reversed"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        plan = tuple(reversed(breadth_first_plan(model) or ()))
+        return Result(Status.PLAN, self.name, plan=plan, length=len(plan), file=model.file)
+
+
+class LongerPlanBackend(_Double):
+    """Returns a valid plan that is longer than the optimum: a shortest plan, then a shortest
+    non-empty round trip from its goal state back to a goal state."""
+
+    name = "longer"
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        plan = breadth_first_plan(model) or ()
+        end = validate_plan(model, plan).states[-1]
+        loop = _round_trip(model, end)
+        full = tuple(plan) + loop
+        return Result(Status.PLAN, self.name, plan=full, length=len(full), file=model.file)
+
+
+def _round_trip(model: Model, start: State) -> tuple[str, ...]:
+    names = [a.name for a in classical_actions(model)]
+    queue: deque[tuple[State, tuple[str, ...]]] = deque([(start, ())])
+    seen = {start}
+    while queue:
+        s, path = queue.popleft()
+        for a in names:
+            s2 = classical_successor(model, s, a)
+            if s2 is None:
+                continue
+            if goal_holds(model, s2, 0):
+                return path + (a,)
+            if s2 not in seen:
+                seen.add(s2)
+                queue.append((s2, path + (a,)))
+    raise AssertionError("no round trip from the goal state")
