@@ -167,11 +167,26 @@ Goal({{y = N}})
     return Problem("counter", n, text, f"<counter {n}>", kind="deterministic")
 
 
-def random_deterministic(size: int, seed: int = 0) -> Problem:
-    """A seeded random deterministic problem with ``size`` variables and ``size + 1`` actions."""
-    limits = Limits(variables=size, actions=size + 1, int_span=3)
-    text = random_problem_text(1000 * size + seed, "deterministic", limits)
-    return Problem("random", size, text, f"<random {size} seed {seed}>", kind="deterministic",
+def random_deterministic(size: int, seed: int = 0, candidates: int = 8) -> Problem:
+    """A seeded random deterministic problem with ``size`` variables and ``2 * size`` actions: of
+    ``candidates`` generated ones, the first whose shortest plan is longest (breadth-first search
+    of at most 100,000 states; a candidate past that bound counts as the longest)."""
+    from adlne.load import load_text
+    from adlne.semantics import SemanticsError, breadth_first_plan
+
+    limits = Limits(variables=size, actions=2 * size, int_span=3, min_variables=size,
+                    min_actions=2 * size, goal_literals=-1)
+    best, best_len = "", -2
+    for k in range(candidates):
+        text = random_problem_text(10_000 * size + 100 * seed + k, "deterministic", limits)
+        try:
+            plan = breadth_first_plan(load_text(text), limit=100_000)
+            length = -1 if plan is None else len(plan)
+        except SemanticsError:
+            length = 10**9
+        if length > best_len:
+            best, best_len = text, length
+    return Problem("random", size, best, f"<random {size} seed {seed}>", kind="deterministic",
                    label=f"random {size}#{seed}")
 
 

@@ -276,6 +276,9 @@ class Limits:
     actions: int = 5
     int_span: int = 3  # an integer variable has at most this many values minus one above lo
     costs: bool = True
+    min_variables: int = 1
+    min_actions: int = 1
+    goal_literals: int = 2  # at most this many conjuncts in a planted goal (-1: every changed variable)
 
 
 GAME_LIMITS = Limits(variables=3, actions=2, int_span=2, costs=False)
@@ -308,7 +311,7 @@ def generate(c: Chooser, profile: str = "deterministic", limits: Limits = Limits
             goals.append((_lit(c, c.choice(variables)),))
     else:
         actions, path = _planted_actions(c, variables, values, profile, limits)
-        goals = [_planted_goal(c, state_vars, path)]
+        goals = [_planted_goal(c, state_vars, path, limits.goal_literals)]
     guarantees = [_guarantee(c, state_vars, values, game, path) for _ in range(c.integer(0, 1))]
     assumptions, fairness = [], []
     env_side = [v for v in variables if v.owner.startswith("ENV") or v.is_input]
@@ -332,7 +335,7 @@ def _declare(c: Chooser, limits: Limits, sys_tags: tuple[str, ...], env_tags: tu
     consts: list[tuple[str, int]] = []
     variables: list[VarDecl] = []
     nb = 0
-    for i in range(c.integer(1, limits.variables)):
+    for i in range(c.integer(min(limits.min_variables, limits.variables), limits.variables)):
         owner = sys_tags[0] if i == 0 else c.choice(owners)
         if c.choice((True, False)):
             in_array = bool(array) and owner != "input"
@@ -350,7 +353,7 @@ def _declare(c: Chooser, limits: Limits, sys_tags: tuple[str, ...], env_tags: tu
 
 
 def _cost(c: Chooser, variables: Sequence[VarDecl], limits: Limits) -> str:
-    if not limits.costs or c.integer(0, 2) > 0:
+    if not limits.costs or c.integer(0, 2) < 2:  # shrinks to no COST
         return ""
     nonneg = [v for v in variables if not v.is_bool and v.lo >= 0 and not v.is_input]
     if nonneg and c.choice((True, False)):
@@ -366,7 +369,7 @@ def _planted_actions(c: Chooser, variables: Sequence[VarDecl], values: dict[str,
     writable = [v for v in variables if v.owner]
     ints = [v for v in variables if not v.is_bool]
     state = dict(values)
-    n = c.integer(1, limits.actions)
+    n = c.integer(min(limits.min_actions, limits.actions), limits.actions)
     planted = max(1, n - c.integer(0, 2))
     actions = []
     before: dict[str, int] = {}
@@ -411,7 +414,8 @@ def _planted_actions(c: Chooser, variables: Sequence[VarDecl], values: dict[str,
     return actions, path
 
 
-def _planted_goal(c: Chooser, state_vars: Sequence[VarDecl], path: Sequence[dict[str, int]]) -> tuple[str, ...]:
+def _planted_goal(c: Chooser, state_vars: Sequence[VarDecl], path: Sequence[dict[str, int]],
+                  most: int = 2) -> tuple[str, ...]:
     """A goal that the initial values miss: the values of the last state of the planted plan
     that differs from the start, on what the plan's last steps changed."""
     values = path[0]
@@ -425,7 +429,8 @@ def _planted_goal(c: Chooser, state_vars: Sequence[VarDecl], path: Sequence[dict
         v = c.choice(state_vars)
         return (_false_lit(c, v, values[v.name]),)
     lits = []
-    for v in _distinct(c, changed, c.integer(1, min(2, len(changed)))):
+    k = len(changed) if most < 0 else min(most, len(changed))
+    for v in _distinct(c, changed, k if most < 0 else c.integer(1, k)):
         lits.append(_exact_lit(v, final[v.name]))
     return tuple(lits)
 

@@ -177,7 +177,7 @@ def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: 
 
             from .report import render
 
-            render(result, Console())
+            render(result, Console(soft_wrap=True))
         return 1 if result.verdict.verdict == NOT_EQUIVALENT else 0
 
     _guard(run)

@@ -101,8 +101,10 @@ def judge(model: Model, conditions: Sequence[ConditionCheck], results: Mapping[s
     undecided = tuple(f"{c.backend}: {c.status} ({c.reason})" for c in checks if c.solved is None)
     broken = [c for c in conditions if not c.holds]
     if broken:
-        text = "; ".join(f"{c.name}: {c.detail}" for c in broken)
-        return Verdict(NOT_APPLICABLE, f"Corollary 3.1.2 does not apply: {text}", optimum, ref_text,
+        text = "; ".join(c.name for c in broken)
+        return Verdict(NOT_APPLICABLE, f"Corollary 3.1.2 does not apply, broken: {text} "
+                       f"(the game and the classical problem differ; the simulation shows how)",
+                       optimum, ref_text,
                        checks, (), undecided)
     decided = [c for c in checks if c.solved is not None]
     if not decided:

@@ -169,31 +169,37 @@ def render(c: Comparison, console: Console) -> None:
     console.print(Text.assemble(("planners compare ", "bold"), c.file,
                                 f"  (domain {m.domain}: {len(m.variables)} variables, "
                                 f"{len(m.actions)} actions)"))
-    cond = Table(title="Corollary 3.1.2 conditions", show_header=False, title_justify="left")
-    cond.add_column("", width=2)
-    cond.add_column("condition")
-    cond.add_column("detail")
+    console.print("[bold]Corollary 3.1.2 conditions[/]")
     for x in c.conditions:
-        detail = x.detail
-        if not x.holds and x.source_line:
-            detail += f"\n  {x.pos.line:>4} | {x.source_line.strip()}"
-        cond.add_row("[green]✓[/]" if x.holds else "[red]✗[/]", x.name, detail)
-    console.print(cond)
+        if x.holds:
+            console.print(f"  [green]✓[/] {x.name}", highlight=False)
+            continue
+        console.print(f"  [red]✗[/] {x.name}: {x.detail}", highlight=False)
+        if x.source_line:
+            console.print(f"      {x.pos.line:>4} | {x.source_line.strip()}", highlight=False)
     table = Table(title="Backends", title_justify="left")
-    for h in BACKEND_HEADER:
-        table.add_column(h, overflow="fold")
-    for row in backend_rows(c):
-        table.add_row(*row)
+    for h in BACKEND_HEADER[:-1]:
+        table.add_column(h, justify="right" if h in ("length", "cost", "seconds", "memory") else "left")
+    rows = backend_rows(c)
+    for row in rows:
+        table.add_row(*row[:-1])
     console.print(table)
+    for row in rows:
+        if row[-1]:
+            console.print(f"  {row[0]}: {row[-1]}", highlight=False)
     for name, r in c.results.items():
         if r.plan is not None:
-            console.print(f"[bold]{name}[/] plan ({len(r.plan)} actions): {plan_text(r.plan)}")
+            console.print(f"[bold]{name}[/] plan ({len(r.plan)} actions): {plan_text(r.plan)}",
+                          highlight=False)
     v = c.verdict
     console.print(Text.assemble(("verdict: ", "bold"), (v.verdict, _verdict_style(v.verdict)),
-                                f" — {v.summary}"))
+                                " — " + (v.summary if v.verdict != NOT_EQUIVALENT else
+                                         f"{len(v.disagreements)} disagreement(s)")))
+    for d in v.disagreements:
+        console.print(f"  - {d}", highlight=False)
     if v.optimum is not None or v.reference:
         ref = f"{v.optimum} actions" if v.optimum is not None else v.reference
-        console.print(f"reference breadth-first search (classical reading): {ref}")
+        console.print(f"reference breadth-first search (classical reading): {ref}", highlight=False)
     for name, e in c.exhaustive.items():
         if e.skipped:
             console.print(f"exhaustive ({name}): skipped: {e.skipped}")
@@ -201,13 +207,13 @@ def render(c: Comparison, console: Console) -> None:
         ok = "[green]equal[/]" if e.equal else "[red]different[/]"
         console.print(f"exhaustive ({name}): {e.states} states; winning region {e.winning}, "
                       f"states with a plan {e.plannable}: {ok}; {e.lengths_checked} runs checked, "
-                      f"{len(e.length_mismatches)} not shortest")
-        for s in e.only_winning:
-            console.print(f"  winning but no plan: {s}")
-        for s in e.only_plannable:
-            console.print(f"  a plan but not winning: {s}")
+                      f"{len(e.length_mismatches)} not shortest", highlight=False)
+        for st in e.only_winning:
+            console.print(f"  winning but no plan: {st}", highlight=False)
+        for st in e.only_plannable:
+            console.print(f"  a plan but not winning: {st}", highlight=False)
         for t in e.length_mismatches:
-            console.print(f"  {t}")
+            console.print(f"  {t}", highlight=False)
     _render_simulation(c, console)
 
 

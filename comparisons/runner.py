@@ -9,6 +9,7 @@ limit gives an ``Outcome`` with a ``Failure`` and a reason; the other tasks go o
 
 from __future__ import annotations
 
+import faulthandler
 import logging
 import multiprocessing
 import os
@@ -130,6 +131,7 @@ def _child(conn: Connection, fn: Callable[..., Any], args: tuple[Any, ...], memo
     except OSError:
         pass
     _die_with_parent()
+    faulthandler.disable()  # a crash is reported by the parent, not dumped by an inherited handler
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles ^C and stops its workers
     if memory_mb is not None:
         limit = memory_mb * 1024 * 1024

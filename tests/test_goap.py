@@ -124,8 +124,8 @@ def test_hmax_and_lmcut_are_admissible_and_ordered_on_random_tasks():
         hmax, lmcut = H.make("hmax", bt), H.make("lmcut", bt)
         for s in range(1 << bt.n_atoms):
             a, b = hmax(s), lmcut(s)
-            if hstar[s] == float("inf"):
-                assert a == b or b <= hstar[s]
+            if a == H.INF:  # a relaxed dead end is a real one, and LM-cut sees it too
+                assert b == H.INF and hstar[s] == float("inf")
                 continue
             assert a <= b <= hstar[s], (seed, s, a, b, hstar[s])
 

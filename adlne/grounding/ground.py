@@ -23,7 +23,7 @@ variables sets to the goal's value in the state entered.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Iterator, Mapping
 
 from ..errors import OptionError, UnsupportedError
@@ -31,12 +31,13 @@ from ..expr import FALSE, TRUE, Cmp, Const, Formula, IntExpr, Not, Var, conj, ha
 from ..model import Action, Model, Outcome, is_sys_tag
 from .initial import classical_initial
 from .relaxed import relaxed_reachable
-from .simplify import Env, conjuncts, keys, reduce_formula, reduce_int
+from .show import format_task  # noqa: F401  (``planners show --grounded`` imports it from here)
+from .simplify import conjuncts, keys, reduce_formula, reduce_int
+from .state import GOAL_ATOM
 from .task import GroundOperator, GroundTask
 
 log = logging.getLogger(__name__)
 
-from .state import GOAL_ATOM
 DETERMINISATIONS = ("first", "all", "all-outcomes")
 Key = tuple[str, bool]
 
@@ -219,7 +220,7 @@ class _Builder:
             assert not primed, "primed conditions are split on"
             known[name] = vals
         for name, vals in known.items():
-            self._literals(name, vals, pre_pos, pre_neg)
+            self.literals(name, vals, pre_pos, pre_neg)
         add: set[str] = set()
         delete: set[str] = set()
         for w in writes:
@@ -265,7 +266,8 @@ class _Builder:
         self.ops.append((name, label, frozenset(pre_pos), frozenset(pre_neg), frozenset(add),
                          frozenset(delete), cost))
 
-    def _literals(self, name: str, vals: frozenset[int], pos: set[str], neg: set[str]) -> None:
+    def literals(self, name: str, vals: frozenset[int], pos: set[str], neg: set[str]) -> None:
+        """Add the atoms that say ``name`` takes a value in ``vals`` (nothing when every value is)."""
         var = self.model.var[name]
         if len(vals) == var.size:
             return
@@ -316,7 +318,8 @@ def ground(model: Model, determinisation: str = "first", initial: Mapping[str, i
     fewer operators.
     """
     if determinisation not in DETERMINISATIONS:
-        raise OptionError(f"determinisation {determinisation!r}: expected one of {', '.join(DETERMINISATIONS)}")
+        raise OptionError(f"determinisation {determinisation!r}: expected one of "
+                          f"{', '.join(DETERMINISATIONS)}")
     check_classical(model)
     s0, open_vars = classical_initial(model, initial)
     actions = sys_actions(model)
@@ -327,15 +330,7 @@ def ground(model: Model, determinisation: str = "first", initial: Mapping[str, i
         static_env[(name, False)] = s0[name]
         static_env[(name, True)] = s0[name]
 
-    goal = reduce_formula(model.goals[0].formula, static_env)
-    goal_single: list[Formula] = []
-    goal_multi_parts: list[Formula] = []
-    for c in conjuncts(goal):
-        (goal_single if len(keys(c)) == 1 else goal_multi_parts).append(c)
-    goal_multi = conj(*goal_multi_parts) if goal_multi_parts else None
-    if goal == FALSE:
-        goal_single, goal_multi = [], FALSE
-
+    goal_single, goal_multi = _split_goal(model, static_env)
     guarantees = tuple(g for g in (reduce_formula(c.formula, static_env) for c in model.guarantees)
                        if g != TRUE)
     penalties = tuple((p.weight, reduce_formula(prime(p.formula), static_env))  # type: ignore[arg-type]
@@ -353,7 +348,7 @@ def ground(model: Model, determinisation: str = "first", initial: Mapping[str, i
             for i, clause in enumerate(a.precondition, start=1):
                 b.ground(label, a, outcome, i, clause.formula, len(a.precondition) > 1)
 
-    # atoms: every variable (statics with their one value), then the derived goal atom
+    # atoms: every variable in declaration order (a static one with its one value), then <goal>
     atoms: list[str] = []
     meaning: list[tuple[str, int]] = []
     for v in model.variables:
@@ -372,22 +367,10 @@ def ground(model: Model, determinisation: str = "first", initial: Mapping[str, i
     init_atoms |= {index[int_atom(v.name, s0[v.name])] for v in model.variables if not v.is_bool}
     if goal_multi is not None and reduce_formula(goal_multi, {(n, False): k for n, k in s0.items()}) == TRUE:
         init_atoms.add(index[GOAL_ATOM])
-
-    goal_pos: set[str] = set()
+    goal_pos: set[str] = {GOAL_ATOM} if goal_multi is not None else set()
     goal_neg: set[str] = set()
-    for c in goal_single:
-        (key,) = keys(c)
-        vals = frozenset(k for k in model.var[key[0]].domain if reduce_formula(c, {key: k}) == TRUE)
-        if not vals:
-            goal_multi = FALSE
-            continue
-        b._literals(key[0], vals, goal_pos, goal_neg)
-    if goal_multi is not None:
-        goal_pos.add(GOAL_ATOM)
-        if GOAL_ATOM not in index:
-            atoms.append(GOAL_ATOM)
-            meaning.append((GOAL_ATOM, 1))
-            index[GOAL_ATOM] = len(atoms) - 1
+    for name, vals in goal_single:
+        b.literals(name, vals, goal_pos, goal_neg)
 
     seen: set[tuple] = set()
     operators: list[GroundOperator] = []
@@ -399,21 +382,19 @@ def ground(model: Model, determinisation: str = "first", initial: Mapping[str, i
         operators.append(GroundOperator(name, label, frozenset(index[x] for x in pp),
                                         frozenset(index[x] for x in pn), frozenset(index[x] for x in ad),
                                         frozenset(index[x] for x in de), cost))
-    grounded = len(operators)
     raw = GroundTask(tuple(atoms), tuple(operators), frozenset(init_atoms),
                      frozenset(index[x] for x in goal_pos), frozenset(index[x] for x in goal_neg),
                      name=model.domain, meaning=tuple(meaning))
-    task = _prune(raw, model, dynamic)
+    task = _prune(raw, model)
 
     for name in open_vars:
         notes.append(f"Init leaves {name} open: fixed to its smallest allowed value {s0[name]}")
-    frozen = [t for t in model.env_tags]
-    if frozen or model.inputs or model.assumptions or model.fairness:
+    if model.env_tags or model.inputs or model.assumptions or model.fairness:
         notes.append("environment frozen: ENV actions never fire; inputs keep their initial values; "
                      "Assume and Fairness ignored")
     if static:
-        notes.append(f"{len(static)} variable(s) no SYS action writes are static: "
-                     + ", ".join(f"{n}={s0[n]}" for n in static[:12]) + (" ..." if len(static) > 12 else ""))
+        shown = ", ".join(f"{n}={s0[n]}" for n in static[:12]) + (" ..." if len(static) > 12 else "")
+        notes.append(f"{len(static)} variable(s) no SYS action writes are static: {shown}")
     if guarantees:
         notes.append(f"{len(guarantees)} guarantee(s) compiled into the operators' preconditions")
     if goal_multi is not None:
@@ -421,14 +402,39 @@ def ground(model: Model, determinisation: str = "first", initial: Mapping[str, i
     if not costs and (model.penalties or any(not isinstance(reduce_int(a.cost, static_env), Const)
                                              for a in actions)):
         notes.append("costs not grounded: Penalty ignored, state-dependent COST counted as 1")
-    notes.append(f"{grounded} operators grounded ({b.noops} without effect dropped), "
+    notes.append(f"{len(operators)} operators grounded ({b.noops} without effect dropped), "
                  f"{len(task.operators)} relaxed-reachable")
     log.debug("grounded %s: %d atoms, %d operators", model.domain, len(task.atoms), len(task.operators))
-    from dataclasses import replace
     return replace(task, notes=tuple(notes))
 
 
-def _prune(task: GroundTask, model: Model, dynamic: frozenset[str]) -> GroundTask:
+def _split_goal(model: Model, static_env: Mapping[Key, int]
+                ) -> tuple[list[tuple[str, frozenset[int]]], Formula | None]:
+    """The goal's single-variable conjuncts (as allowed values) and the rest (None when empty).
+
+    A goal that no value of a variable meets, or that the statics make false, is the rest FALSE:
+    the derived goal atom that nothing adds.
+    """
+    goal = reduce_formula(model.goals[0].formula, static_env)
+    if goal == FALSE:
+        return [], FALSE
+    single: dict[str, frozenset[int]] = {}
+    multi: list[Formula] = []
+    for c in conjuncts(goal):
+        ks = keys(c)
+        if len(ks) != 1:
+            multi.append(c)
+            continue
+        (key,) = ks
+        vals = frozenset(k for k in single.get(key[0], model.var[key[0]].domain)
+                         if reduce_formula(c, {key: k}) == TRUE)
+        if not vals:
+            return [], FALSE
+        single[key[0]] = vals
+    return list(single.items()), (conj(*multi) if multi else None)
+
+
+def _prune(task: GroundTask, model: Model) -> GroundTask:
     """Keep relaxed-reachable operators and the integer values they can reach; build the groups."""
     pos, _neg, reachable = relaxed_reachable(task)
     keep_atom = []

@@ -81,7 +81,7 @@ def plays_games(backend: Backend) -> bool:
 def _steps(plan: tuple[str, ...] | None) -> str:
     if plan is None:
         return "none"
-    return ", ".join(plan) if plan else "the empty plan (the goal holds at the start)"
+    return ", ".join(plan) if plan else "the empty plan"
 
 
 def _fail(problem: Problem, backend: str, lines: list[str]) -> AssertionError:

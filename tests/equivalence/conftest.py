@@ -41,6 +41,11 @@ def pytest_configure(config: pytest.Config) -> None:
         if spec not in registered() and ":" not in spec:
             known = ", ".join(registered()) or "none"
             raise pytest.UsageError(f"--backend {spec}: no such backend is installed (installed: {known})")
+        if ":" in spec and spec not in registered():
+            try:
+                load_backend(spec)
+            except (ImportError, AttributeError) as exc:
+                raise pytest.UsageError(f"--backend {spec}: cannot load it: {exc}") from None
 
 
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:

@@ -17,16 +17,14 @@ from benchmarks import families as F
 from .checks import check_classical, check_deterministic, classical_oracle, reads_classically
 from .properties import classical_property, deterministic_property
 
-slow = pytest.mark.slow
 
-
-def _param(problem: F.Problem, is_slow: bool = False):
-    return pytest.param(problem, id=problem.name, marks=[slow] if is_slow else [])
+def _param(problem: F.Problem):
+    return pytest.param(problem, id=problem.name)
 
 
 DETERMINISTIC = (
-    [_param(F.vault(n), n >= 7) for n in range(1, 9)]
-    + [_param(F.grid(n), n >= 7) for n in range(2, 8)]
+    [_param(F.vault(n)) for n in range(1, 9)]
+    + [_param(F.grid(n)) for n in range(2, 8)]
     + [_param(F.obstacles(k)) for k in (0, 6, 12, 18)]
     + [_param(F.chain(n)) for n in (1, 2, 3, 5, 8)]
     + [_param(F.counter(n)) for n in (1, 2, 3, 5, 7, 10, 13)]
@@ -36,7 +34,7 @@ DETERMINISTIC = (
 CLASSICAL = (
     [_param(F.switching_case(k)) for k in range(1, 10)]
     + [_param(F.switching()), _param(F.tgrid(0)), _param(F.tgrid(1)), _param(F.crossing(4, 1)),
-       _param(F.dynamic_navigation(), True)]
+       _param(F.dynamic_navigation())]
 )
 
 

@@ -6,7 +6,9 @@ false" (added by the operators that delete the atom). This compilation of negati
 conditions keeps the relaxation admissible and informative for ADLnE's Boolean ``!x``
 preconditions. Two artificial facts close the task: ``I`` (true in every state, the
 precondition of operators without one) and ``G`` (added by a zero-cost goal operator whose
-preconditions are the goal facts).
+preconditions are the goal facts). Integer variables that only count (the thesis's ``step``)
+are projected out of the relaxation and the operator copies they caused are merged, which
+keeps every heuristic admissible where it was (a projection of a relaxation is a relaxation).
 
 - h_max and h_add: Bonet and Geffner 2001, "Planning as heuristic search", AIJ 129; computed
   by a generalised Dijkstra exploration (Knuth 1977) with unsatisfied-precondition counters.

@@ -1,13 +1,14 @@
-"""The static variable order: outputs first, then inputs placed by the FORCE heuristic.
+"""The static variable order: hub variables first, the others placed by the FORCE heuristic.
 
-Outputs (for ADLnE games the action variables) go on top: every transition formula branches on
-them, and below them each branch is a small relation over the state (with outputs at the
-bottom the sets must remember, at the action bits, every state bit some precondition reads).
-Inputs are ordered by FORCE (F. A. Aloul, I. L. Markov, K. A. Sakallah, "FORCE: a fast and
-easy-to-implement variable-ordering heuristic", GLSVLSI 2003): each formula is a hyperedge over
-the variables it reads; variables move to the mean centre of gravity of their hyperedges until
-the total span stops shrinking. Hyperedges over more than half the inputs (frame conditions
-list every variable) carry no locality and are left out.
+Each formula of the specification is a hyperedge over the variables it reads; hyperedges over
+more than a third of the variables (frame conditions list every variable) carry no locality
+and are left out. A hub, a variable that shares a formula with at least half of the others
+(for ADLnE games the action variable and the robot's position), goes on top: below it each
+branch is a small relation (with the action variable at the bottom, sets must remember at its
+bits every state bit some precondition reads). The others are ordered by FORCE (F. A. Aloul,
+I. L. Markov, K. A. Sakallah, "FORCE: a fast and easy-to-implement variable-ordering
+heuristic", GLSVLSI 2003): variables move to the mean centre of gravity of their hyperedges
+until the total span stops shrinking. Both start from the order of decreasing degree.
 """
 
 from __future__ import annotations
@@ -48,17 +49,17 @@ def force_order(names: list[str], edges: list[frozenset[str]], rounds: int = 40)
 
 
 def variable_order(spec: GR1Spec, heuristic: bool = True) -> list[str]:
-    """Variable names, top of the BDD order first: the outputs, then the inputs."""
+    """Variable names, top of the BDD order first."""
     outputs = [v.name for v in spec.outputs]
     inputs = [v.name for v in spec.inputs]
-    if not heuristic or len(inputs) < 3:
-        return outputs + inputs
     import os
-    if os.environ.get("GR1_FORCE_ALL"):
-        inputs = outputs + inputs
-        outputs = []
-    known = set(inputs)
-    limit = max(2, len(inputs) // 2)
+    if os.environ.get("GR1_ORDER"):
+        return os.environ["GR1_ORDER"].split(",")
+    if not heuristic:
+        return outputs + inputs
+    names = outputs + inputs
+    known = {v.name for v in spec.variables if v.hi > v.lo}
+    limit = max(3, len(known) // 3)
     edges: list[frozenset[str]] = []
     for parts in (spec.env_init, spec.sys_init, spec.env_trans, spec.sys_trans,
                   spec.env_liveness, spec.sys_liveness):
@@ -66,4 +67,15 @@ def variable_order(spec: GR1Spec, heuristic: bool = True) -> list[str]:
             vs = frozenset(r.name for r in var_refs(p.formula)) & known
             if 2 <= len(vs) <= limit:
                 edges.append(vs)
-    return outputs + force_order(inputs, edges)
+    degree = {v: sum(v in e for e in edges) for v in names}
+    near: dict[str, set[str]] = {v: set() for v in names}
+    for e in edges:
+        for v in e:
+            near[v] |= e - {v}
+    hubs = sorted((v for v in names if v in known and 2 * len(near[v]) >= len(known) - 1),
+                  key=lambda v: -degree[v])
+    rest = sorted((v for v in names if v in known and v not in hubs), key=lambda v: -degree[v])
+    inner = [e - set(hubs) for e in edges]
+    inner = [e for e in inner if len(e) >= 2]
+    constants = [v for v in names if v not in known]
+    return hubs + force_order(rest, inner) + constants

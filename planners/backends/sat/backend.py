@@ -6,7 +6,8 @@ Heljanko & Niemelä 2006): the first satisfiable horizon is the optimum (fewest 
 below an admissible lower bound (the relaxed planning graph's goal level, or the count of
 disjoint landmarks), without it. ``no_plan`` is answered only with a proof: the goal is
 relaxed-unreachable, no loop-free path of the refuted length exists, or the refuted horizon
-reaches the number of states of the task; otherwise the answer is ``unknown`` (or ``timeout``)
+reaches the number of states of the task (counted explicitly when there are at most
+``REACHABLE_LIMIT``, else bounded by the sizes of the variables); otherwise the answer is ``unknown`` (or ``timeout``)
 with the horizon reached. Counters are abstracted away first (``abstraction``) and the plan is
 replayed with them.
 """
@@ -29,10 +30,11 @@ from adlne.grounding.task import GroundTask
 from adlne.model import Model
 from planners.base import Capabilities, Option, Result, Status, parse_bool
 
-from .abstraction import Abstraction, abstract_counters, replay
+from .abstraction import abstract_counters, replay
 from .encode import AMO_ENCODINGS, Encoding
 from .landmarks import Landmarks, find_landmarks
 from .smt import SmtEncoding
+from .smt import classical_actions as smt_actions
 
 log = logging.getLogger(__name__)
 
@@ -42,6 +44,7 @@ SOLVERS = ("cadical103", "cadical153", "cadical195", "glucose3", "glucose4", "gl
            "minisat22", "minisatgh")
 STATIC_WORLD = "none: the environment was assumed static"
 LOOPFREE_AUTO_ATOMS = 400
+REACHABLE_LIMIT = 2000  # count the reachable states of tasks this small (a complete horizon bound)
 
 
 def _horizon(text: str) -> int:
@@ -156,6 +159,7 @@ class SATBackend:
             assert task is not None
             info["solver"] = options["solver"]
             states = _state_bound(task)
+            counter = lambda: _reachable_count(task, REACHABLE_LIMIT)  # noqa: E731
             small = len(task.atoms) <= LOOPFREE_AUTO_ATOMS
             enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
                                 options["loopfree"] == "on")
@@ -168,14 +172,23 @@ class SATBackend:
             if open_vars and task is None:
                 info["notes"] = [f"Init leaves {n} open: fixed to {initial[n]}" for n in open_vars]
             groups = _action_landmarks(task, landmarks) if landmarks is not None else ()
-            enc = SmtEncoding(model, initial, determinisation, options["loopfree"] == "on", groups)
+            earliest: dict[str, int] = {}
+            if task is not None:
+                levels = relaxed_levels(task)
+                for j, op in enumerate(task.operators):
+                    if levels.ops[j] is not None:
+                        earliest[op.action] = min(earliest.get(op.action, levels.ops[j]), levels.ops[j])
+                for label in {ca.label for ca in smt_actions(model, determinisation)} - earliest.keys():
+                    earliest[label] = 1 << 30  # no operator of it is relaxed-reachable
+            enc = SmtEncoding(model, initial, determinisation, options["loopfree"] == "on", groups, earliest)
             states = 1
             for v in enc.dynamic:
                 states = min(states * v.size, 1 << 62)
             small = True
+            counter = None
             extract = lambda: _smt_plan(enc, info)
         try:
-            run = self._loop(enc, options, deadline, info, bound, states, extract, small)
+            run = self._loop(enc, options, deadline, info, bound, states, extract, small, counter)
         finally:
             seconds["encoding"] += enc.seconds_encoding
             seconds["solving"] += enc.seconds_solving
@@ -186,8 +199,13 @@ class SATBackend:
         return run
 
     def _loop(self, enc: Any, options: Mapping[str, Any], deadline: float | None, info: dict[str, Any],
-              bound: int, states: int, extract: Callable[[], Any], small: bool) -> _Run:
-        """Grow the horizon until a plan, a proof that none exists, the limit or the deadline."""
+              bound: int, states: int, extract: Callable[[], Any], small: bool,
+              counter: Callable[[], int | None] | None = None) -> _Run:
+        """Grow the horizon until a plan, a proof that none exists, the limit or the deadline.
+
+        ``counter`` counts the reachable states (None when there are too many); it is called once,
+        when a horizon of at least 8 is refuted.
+        """
         max_horizon = options["max_horizon"]
         loopfree_from = max(2 * bound, bound + 8) if options["loopfree"] == "auto" and small else None
         refuted = 0
@@ -211,10 +229,16 @@ class SATBackend:
                 return _Run(Status.PLAN, horizon, plan, states_seen, info)
             enc.refute(horizon)
             refuted += 1
+            if counter is not None and horizon >= 8:
+                count, counter = counter(), None
+                if count is not None and count < states:
+                    states = count
+                    info["reachable_states"] = count
             if horizon >= states - 1:
+                what = "reachable states" if "reachable_states" in info else "states"
                 return _Run(Status.NO_PLAN, horizon, info={**info, "proof": (
                     f"every horizon up to {horizon} is refuted and the task has at most {states} "
-                    f"states, so no loop-free plan is longer")})
+                    f"{what}, so no loop-free plan is longer")})
             if enc.lam is None and loopfree_from is not None and horizon >= loopfree_from:
                 enc.enable_loopfree()
             if enc.lam is not None:
@@ -244,6 +268,24 @@ def _state_bound(task: GroundTask) -> int:
     for g in task.groups:
         total *= max(len(g), 1)
     return total
+
+
+def _reachable_count(task: GroundTask, limit: int) -> int | None:
+    """The number of states reachable from the initial one, or None past ``limit`` states."""
+    from adlne.grounding import applicable
+    seen = {task.initial}
+    stack = [task.initial]
+    while stack:
+        s = stack.pop()
+        for op in task.operators:
+            if applicable(op, s):
+                s2 = apply(op, s)
+                if s2 not in seen:
+                    if len(seen) >= limit:
+                        return None
+                    seen.add(s2)
+                    stack.append(s2)
+    return len(seen)
 
 
 def _action_landmarks(task: GroundTask | None, landmarks: Landmarks) -> tuple[frozenset[str], ...]:

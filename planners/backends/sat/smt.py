@@ -4,7 +4,8 @@ No grounding to atoms: every model variable written by a ``SYS`` action is one z
 Boolean) per step, bounded by its domain; the others are constants (their initial value). Step
 ``t`` chooses exactly one action (a pseudo-Boolean constraint over one Boolean per action); the
 chosen action's ``PRE*`` holds at ``t`` and its kept outcome relates ``t`` and ``t + 1`` as linear
-arithmetic; a variable changes only if the chosen action writes it (explanatory frame axiom);
+arithmetic; a variable changes only if the chosen action writes it (explanatory frame axiom,
+for a Boolean per direction: it becomes true only by an action that may set it true);
 every ``Guarantee`` holds on the transition. An outcome that leaves some written
 values free (``x' >= 8``) takes the smallest next state that keeps the guarantees, as the
 reference semantics does. The horizon grows in the same solver with goal-activation
@@ -32,15 +33,29 @@ from adlne.model import Action, Model, Outcome
 _MAX_FREE_TUPLES = 4096
 
 
-def _and(parts: list[Any]) -> Any:
-    """``z3.And`` without the Python-side checks (they cost about a millisecond per call)."""
+def _nary(make: Any, parts: list[Any], empty: bool) -> Any:
     if not parts:
-        return z3.BoolVal(True)
+        return z3.BoolVal(empty)
     if len(parts) == 1:
         return parts[0]
     ctx = parts[0].ctx
     arr = (z3.Ast * len(parts))(*[p.as_ast() for p in parts])
-    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), len(parts), arr), ctx)
+    return z3.BoolRef(make(ctx.ref(), len(parts), arr), ctx)
+
+
+def _and(parts: list[Any]) -> Any:
+    """``z3.And`` without the Python-side checks (they cost about a millisecond per call)."""
+    return _nary(z3.Z3_mk_and, parts, True)
+
+
+def _or(parts: list[Any]) -> Any:
+    """``z3.Or`` without the Python-side checks."""
+    return _nary(z3.Z3_mk_or, parts, False)
+
+
+def _not(x: Any) -> Any:
+    """``z3.Not`` without the Python-side checks."""
+    return z3.BoolRef(z3.Z3_mk_not(x.ctx.ref(), x.as_ast()), x.ctx)
 
 
 @dataclass(frozen=True)
@@ -70,6 +85,7 @@ class SmtEncoding:
     determinisation: str = "first"
     loopfree: bool = False
     landmarks: tuple[frozenset[str], ...] = ()
+    earliest: Mapping[str, int] = field(default_factory=dict)
     horizon: int = 0
     seconds_encoding: float = 0.0
     seconds_solving: float = 0.0
@@ -87,6 +103,11 @@ class SmtEncoding:
         self.parsed = [self._parse(ca) for ca in self.actions]
         self.writers = {v.name: [i for i, ca in enumerate(self.actions) if v.name in ca.outcome.writes]
                         for v in self.dynamic}
+        # the constant a Boolean is assigned (x' = 1 or x' = 0), per action: the frame axiom
+        # then says which actions can make it true and which can make it false
+        self.may_set = [{w: e.value for w, e in assigned.items()
+                         if isinstance(e, Const) and self.model.var[w].is_bool}
+                        for assigned, _, _ in self.parsed]
         index = {ca.label: i for i, ca in enumerate(self.actions)}
         self.landmark_ids = [sorted(index[x] for x in labels if x in index) for labels in self.landmarks]
         self.occ: list[list[Any]] = [[z3.BoolVal(False)] for _ in self.landmarks]
@@ -156,11 +177,11 @@ class SmtEncoding:
             return {"=": left == right, "!=": left != right, "<": left < right, "<=": left <= right,
                     ">": left > right, ">=": left >= right}[node.op]
         if isinstance(node, Not):
-            return z3.Not(self.formula(node.arg, t, override))
+            return _not(self.formula(node.arg, t, override))
         if isinstance(node, And):
             return _and([self.formula(a, t, override) for a in node.args])
         if isinstance(node, Or):
-            return z3.Or(*[self.formula(a, t, override) for a in node.args]) if node.args else z3.BoolVal(False)
+            return _or([self.formula(a, t, override) for a in node.args])
         if isinstance(node, Implies):
             return z3.Implies(self.formula(node.left, t, override), self.formula(node.right, t, override))
         if isinstance(node, Iff):
@@ -203,7 +224,7 @@ class SmtEncoding:
             if isinstance(e, Const):
                 if not var.lo <= e.value <= var.hi:
                     return z3.BoolVal(False)
-                parts.append((x if e.value else z3.Not(x)) if var.is_bool else x == e.value)
+                parts.append((x if e.value else _not(x)) if var.is_bool else x == e.value)
                 continue
             value = self.term(e, t)
             parts += [value >= var.lo, value <= var.hi, self._equal(name, t, value)]
@@ -241,23 +262,32 @@ class SmtEncoding:
         add = self.solver.add
         add(z3.PbEq([(x, 1) for x in row], 1) if row else z3.BoolVal(False))
         for i, x in enumerate(row):
-            add(z3.Implies(x, self._transition(i, t)))
+            if self.earliest.get(self.actions[i].label, 0) > t:
+                add(_not(x))
+            else:
+                add(z3.Implies(x, self._transition(i, t)))
         for v in self.dynamic:
-            writers = [row[i] for i in self.writers[v.name]]
-            add(z3.Or(self._var(v.name, t + 1) == self._var(v.name, t), *writers))
+            now, nxt = self._var(v.name, t), self._var(v.name, t + 1)
+            if v.is_bool:
+                up = [row[i] for i in self.writers[v.name] if self.may_set[i].get(v.name, 1) == 1]
+                down = [row[i] for i in self.writers[v.name] if self.may_set[i].get(v.name, 0) == 0]
+                add(_or([now, _not(nxt), *up]))
+                add(_or([_not(now), nxt, *down]))
+            else:
+                add(_or([nxt == now, *[row[i] for i in self.writers[v.name]]]))
         for g in self.model.guarantees:
             add(self.formula(g.formula, t))
         if self.landmarks:
             rep = z3.Bool(f"repeat@{t}")
             self.repeat.append(rep)
             union = [row[i] for ids in self.landmark_ids for i in ids]
-            add(z3.Or(rep, *union))
+            add(_or([rep, *union]))
             for k, ids in enumerate(self.landmark_ids):
                 before, after = self.occ[k][t], z3.Bool(f"occ{k}@{t + 1}")
                 self.occ[k].append(after)
                 here = [row[i] for i in ids]
-                add(after == z3.Or(before, *here))
-                add(z3.Implies(z3.And(before, z3.Or(*here)), rep))
+                add(after == _or([before, *here]))
+                add(_or([_not(before), _not(_or(here)), rep]) if here else z3.BoolVal(True))
         self.horizon = t + 1
         if self.lam is not None:
             self._distinct_from_earlier(t + 1)

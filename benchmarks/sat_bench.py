@@ -1,0 +1,148 @@
+"""Speed of the ``sat`` backend: time to the proven-optimal plan, against peers in the same run.
+
+    python -m benchmarks.sat_bench [--quick] [--timeout SECONDS] [--ablation] [--out FILE]
+
+Problems: the vault of thesis 4.1 with N = 5, 10, 20, 30 cabinets (optimal plans of 2N + 3
+steps), the static (classical) reading of the dynamic-navigation grid of thesis 4.2, and seeded
+random deterministic problems. Solvers: ``sat`` (SAT, the default options), ``sat`` with
+``encoding=smt``, the A* backend ``goap`` (LM-cut, optimal), and pyperplan (A* with LM-cut) on
+the STRIPS export of the grounded task (``adlne.grounding.pddl``). ``--ablation`` adds SAT
+without landmarks and counter abstraction. Ratios are each solver's seconds over SAT's.
+Results go to ``benchmarks/results/sat.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import tempfile
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from adlne.grounding.ground import ground
+from adlne.grounding.pddl import to_pddl
+from planners.base import solve
+
+from . import families as F
+from .peers import available, run_peer
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def problems(quick: bool) -> list[F.Problem]:
+    """The benchmark problems (``quick``: smaller sizes)."""
+    sizes = (5, 10) if quick else (5, 10, 20, 30)
+    out = [F.vault(n) for n in sizes]
+    out.append(F.dynamic_navigation())
+    for size in ((4, 6) if quick else (4, 6, 8, 10)):
+        out += [F.random_deterministic(size, seed) for seed in range(2 if quick else 3)]
+    return out
+
+
+def solvers(ablation: bool) -> list[tuple[str, str, dict[str, str]]]:
+    """(label, backend, options) of every solver; the first is the reference of the ratios."""
+    out = [("sat", "sat", {}), ("smt", "sat", {"encoding": "smt"}), ("goap", "goap", {})]
+    if ablation:
+        out.insert(1, ("sat-plain", "sat", {"landmarks": "false", "abstraction": "false"}))
+        out.insert(2, ("sat-parallel", "sat", {"steps": "parallel"}))
+    return out
+
+
+def _backend(name: str) -> Any:
+    if name == "sat":
+        from planners.backends.sat import SATBackend
+        return SATBackend()
+    try:
+        from planners.backends.goap import GOAPBackend
+    except ImportError:
+        return None
+    return GOAPBackend()
+
+
+def run_backend(label: str, name: str, options: dict[str, str], problem: F.Problem,
+                timeout: float) -> dict[str, Any]:
+    """One backend run as a record."""
+    backend = _backend(name)
+    if backend is None:
+        return {"solver": label, "status": "unsupported", "reason": f"backend {name} is not installed"}
+    model = problem.load()
+    start = time.perf_counter()
+    r = solve(backend, model, options, timeout=timeout)
+    seconds = time.perf_counter() - start
+    rec: dict[str, Any] = {"solver": label, "status": r.status.value, "length": r.length, "cost": r.cost,
+                           "seconds": round(seconds, 4)}
+    for key in ("horizon", "lower_bound", "variables", "clauses", "assertions", "seconds", "reason"):
+        if key in r.details:
+            rec["phases" if key == "seconds" else key] = r.details[key]
+    return rec
+
+
+def run_pyperplan(problem: F.Problem, timeout: float) -> dict[str, Any]:
+    """pyperplan (A* with LM-cut) on the STRIPS export of the grounded task."""
+    why = available("pyperplan")
+    if why:
+        return {"solver": "pyperplan", "status": "unsupported", "reason": why}
+    model = problem.load()
+    start = time.perf_counter()
+    task = ground(model, costs=False)
+    domain, prob = to_pddl(task)
+    with tempfile.TemporaryDirectory(prefix="sat-bench-") as tmp:
+        d, p = Path(tmp, "domain.pddl"), Path(tmp, "problem.pddl")
+        d.write_text(domain, encoding="utf-8")
+        p.write_text(prob, encoding="utf-8")
+        export = time.perf_counter() - start
+        run = run_peer("pyperplan", None, (str(d), str(p)), timeout)
+    return {"solver": "pyperplan", "status": run.status, "length": run.length,
+            "seconds": round(run.seconds + export, 4), "search_seconds": round(run.seconds, 4),
+            "operators": len(task.operators), **({"reason": run.reason} if run.reason else {})}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the campaign, print a table with ratios, write the JSON results."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="smaller sizes")
+    ap.add_argument("--timeout", type=float, default=60.0, help="seconds per run (default 60)")
+    ap.add_argument("--ablation", action="store_true", help="also SAT without landmarks/abstraction, and ∀-step")
+    ap.add_argument("--out", type=Path, default=RESULTS / "sat.json")
+    args = ap.parse_args(argv)
+    rows = []
+    labels = [s[0] for s in solvers(args.ablation)] + ["pyperplan"]
+    print(f"{'problem':24} " + " ".join(f"{x:>14}" for x in labels))
+    for problem in problems(args.quick):
+        records = [run_backend(label, name, opts, problem, args.timeout)
+                   for label, name, opts in solvers(args.ablation)]
+        records.append(run_pyperplan(problem, args.timeout))
+        ref = records[0]
+        for rec in records:
+            if rec.get("status") in ("plan", "no_plan") and ref.get("status") in ("plan", "no_plan") \
+                    and ref["seconds"] > 0:
+                rec["ratio_to_sat"] = round(rec["seconds"] / ref["seconds"], 2)
+        lengths = {r["length"] for r in records if r.get("status") == "plan" and r["solver"] != "goap"}
+        row = {"problem": problem.name, "family": problem.family, "size": problem.size,
+               "agree": len(lengths) <= 1, "runs": records}
+        rows.append(row)
+        cells = []
+        for rec in records:
+            if rec.get("status") in ("plan", "no_plan"):
+                text = f"{rec['seconds']:.3f}s"
+                if "ratio_to_sat" in rec and rec is not ref:
+                    text += f" x{rec['ratio_to_sat']}"
+            else:
+                text = rec.get("status", "?")
+            cells.append(f"{text:>14}")
+        length = ref.get("length")
+        print(f"{problem.name[:18]:18} {str(length):>5} " + " ".join(cells) + ("" if row["agree"] else "  DISAGREE"))
+    out = {"format": "planners-sat-bench/1", "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+           "machine": {"python": platform.python_version(), "platform": platform.platform()},
+           "timeout": args.timeout, "rows": rows}
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(out, indent=1), encoding="utf-8")
+    print(f"results: {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
