@@ -2,7 +2,8 @@
 
 A ratio is our backend's median seconds divided by the peer's on the same problem (below 1: we
 are faster), computed only where both gave an answer (a plan, no plan, realizable or
-unrealizable). Where decided answers disagree on solvability, the problem is marked.
+unrealizable); where only the peer timed out, the ratio is bounded by our median over its time
+limit (``bounds``). Where decided answers disagree on solvability, the problem is marked.
 """
 
 from __future__ import annotations
@@ -48,7 +49,8 @@ def summarise(records: Iterable[dict]) -> list[dict[str, Any]]:
                      "length": next((r["length"] for r in answered if r.get("length") is not None), None),
                      "cost": next((r["cost"] for r in answered if r.get("cost") is not None), None),
                      "peak_mb": max(peaks) if peaks else None,
-                     "run_mb": max(0.0, max(extra)) if extra else None, "reason": reason})
+                     "run_mb": max(0.0, max(extra)) if extra else None, "reason": reason,
+                     "timeout": first.get("timeout")})
     _add_ratios(rows)
     rows.sort(key=lambda r: (_kind_rank(r["kind"]), r["family"], r["size"], r["problem"], r["peer"], r["solver"]))
     return rows
@@ -65,13 +67,16 @@ def _add_ratios(rows: list[dict]) -> None:
     for group in by_problem.values():
         decided = {r["status"] in SOLVED for r in group if r["status"] in DECIDED}
         peers = [r for r in group if r["peer"] and r["status"] in DECIDED and r["median_seconds"]]
+        late = [r for r in group if r["peer"] and r["status"] == "timeout" and r.get("timeout")]
         for r in group:
             r["disagrees"] = len(decided) > 1
-            r["ratios"] = {}
+            r["ratios"], r["bounds"] = {}, {}
             if r["peer"] or r["status"] not in DECIDED or r["median_seconds"] is None:
                 continue
             for p in peers:
                 r["ratios"][p["solver"]] = r["median_seconds"] / p["median_seconds"]
+            for p in late:  # the peer gave no answer in its time limit: the ratio is below this
+                r["bounds"][p["solver"]] = r["median_seconds"] / p["timeout"]
 
 
 def ratio_summary(rows: list[dict]) -> list[dict[str, Any]]:
@@ -144,7 +149,9 @@ def markdown(doc: dict[str, Any]) -> str:
               "STRIPS tasks reading the PDDL files too). omega: the GR(1) specification of the "
               "model, encoded and solved with its strategy. pyperplan: A* with LM-cut, parsing, "
               "grounding and searching our STRIPS export of the classical reading (or the IPC "
-              "files). `× peer` is our median over the peer's (below 1: faster than the peer). "
+              "files). `× peer` is our median over the peer's (below 1: faster than the peer; `<r×`: the "
+              "peer gave no answer within the time limit, so the ratio is below our median over "
+              "the limit). "
               "Peak MB: the worker's peak resident memory during the run, with (+ what the run "
               "added to the worker's resident size at its start).", ""]
     summary = ratio_summary(rows)
@@ -167,8 +174,14 @@ def markdown(doc: dict[str, Any]) -> str:
         length = "" if r["length"] is None else str(r["length"])
         lines.append(f"| {r['problem']} | {solver} | {status} | {length} | {_s(r['median_seconds'])} | "
                      f"{r['answered']}/{r['runs']} | {_mem(r)} |"
-                     + "".join(f" {_ratio(r['ratios'].get(p))} |" for p in peers))
+                     + "".join(f" {_cell(r, p)} |" for p in peers))
     return "\n".join(lines) + "\n"
+
+
+def _cell(row: dict, peer: str) -> str:
+    if peer in row.get("bounds", {}):
+        return "<" + _ratio(row["bounds"][peer])
+    return _ratio(row.get("ratios", {}).get(peer))
 
 
 def _short(text: str, most: int = 60) -> str:

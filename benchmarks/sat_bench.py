@@ -37,7 +37,7 @@ def problems(quick: bool) -> list[F.Problem]:
     sizes = (5, 10) if quick else (5, 10, 20, 30)
     out = [F.vault(n) for n in sizes]
     out.append(F.dynamic_navigation())
-    for size in ((4, 6) if quick else (4, 6, 8, 10)):
+    for size in ((4, 8) if quick else (8, 12, 16, 20, 24)):
         out += [F.random_deterministic(size, seed) for seed in range(2 if quick else 3)]
     return out
 
@@ -105,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes")
     ap.add_argument("--timeout", type=float, default=60.0, help="seconds per run (default 60)")
-    ap.add_argument("--ablation", action="store_true", help="also SAT without landmarks/abstraction, and ∀-step")
+    ap.add_argument("--ablation", action="store_true",
+                    help="also SAT without landmarks and abstraction, and ∀-step SAT")
     ap.add_argument("--out", type=Path, default=RESULTS / "sat.json")
     args = ap.parse_args(argv)
     rows = []
@@ -120,7 +121,9 @@ def main(argv: list[str] | None = None) -> int:
             if rec.get("status") in ("plan", "no_plan") and ref.get("status") in ("plan", "no_plan") \
                     and ref["seconds"] > 0:
                 rec["ratio_to_sat"] = round(rec["seconds"] / ref["seconds"], 2)
-        lengths = {r["length"] for r in records if r.get("status") == "plan" and r["solver"] != "goap"}
+        # sequential optimal solvers agree on the length (goap minimises cost, ∀-step parallel steps)
+        lengths = {r["length"] for r in records
+                   if r.get("status") == "plan" and r["solver"] not in ("goap", "sat-parallel")}
         row = {"problem": problem.name, "family": problem.family, "size": problem.size,
                "agree": len(lengths) <= 1, "runs": records}
         rows.append(row)
@@ -134,8 +137,10 @@ def main(argv: list[str] | None = None) -> int:
                 text = rec.get("status", "?")
             cells.append(f"{text:>14}")
         length = ref.get("length")
-        print(f"{problem.name[:18]:18} {str(length):>5} " + " ".join(cells) + ("" if row["agree"] else "  DISAGREE"))
-    out = {"format": "planners-sat-bench/1", "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        print(f"{problem.name[:18]:18} {str(length):>5} " + " ".join(cells)
+              + ("" if row["agree"] else "  DISAGREE"), flush=True)
+    out = {"format": "planners-sat-bench/1",
+           "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
            "machine": {"python": platform.python_version(), "platform": platform.platform()},
            "timeout": args.timeout, "rows": rows}
     args.out.parent.mkdir(parents=True, exist_ok=True)

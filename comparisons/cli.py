@@ -131,6 +131,19 @@ def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: 
     """Run every backend on one problem: the verdict of Corollary 3.1.2 and, on problems with an
     environment, the simulation of every controller against it.
 
+    \b
+    Verdict: equivalent (every backend agrees with the reference semantics, every plan is
+    valid and optimal), not_equivalent (each disagreement is listed), or not_applicable
+    (a condition of the corollary is broken; its source line is shown).
+    Simulation: the GR(1) strategy runs as it is; a classical plan is executed step by step,
+    interrupted and replanned when its next action is not enabled or would break a guarantee
+    where the environment is now. Counted: collisions (moves that break a guarantee),
+    interrupts, spatial and time steps, planning time, and a shortest failing trace.
+    Agents: `agent robot = (a_x, a_y)` in the file (or --agent robot=a_x,a_y) says which
+    variables are a grid position; the system's agent is the one a SYS action moves.
+    --json keys: file, conditions, verdict, equivalence, results (planners solve --json per
+    backend), simulation (per backend), exhaustive.
+
     Exit status: 0, or 1 when the backends disagree where they must agree (not_equivalent) or
     the problem cannot be loaded.
     """

@@ -20,7 +20,7 @@ from adlne.semantics import breadth_first_plan
 from planners.base import Result, Status, solve
 
 from .controllers import ClassicalController, backend_planner, strategy_controller
-from .equivalence import Exhaustive, Verdict, exhaustive, judge
+from .equivalence import Exhaustive, Verdict, exhaustive, judge, with_exhaustive
 from .runner import Event, Failure, Outcome, Task, run_tasks
 from .selection import BackendRef
 from .simulation import DEFAULT_MAX_STEPS, ENVIRONMENTS, SimulationStats, simulate
@@ -242,12 +242,16 @@ def compare(model: Model, settings: Settings,
         if name in skipped:
             simulation[name] = skipped[name]
         out = done.get(f"simulate:{name}")
-        if out is not None:
+        if out is not None and out.ok and kinds[name] == PLAN:
+            # a classical controller's "strategy" is its first plan: the solve of phase 1
+            simulation[name] = replace(out.value, strategy_seconds=results[name].seconds)
+        elif out is not None:
             simulation[name] = out.value if out.ok else f"the simulation failed: {_failure_text(out)}"
         out = done.get(f"exhaustive:{name}")
         if out is not None:
             exhaustive_reports[name] = out.value if out.ok else Exhaustive(
                 name, skipped=f"the check failed: {_failure_text(out)}")
+    verdict = with_exhaustive(verdict, exhaustive_reports)
     return Comparison(model.file, model, settings, conditions, results, kinds, verdict, simulation,
                       sim_note, exhaustive_reports, agents, time.perf_counter() - begin)
 

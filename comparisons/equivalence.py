@@ -271,6 +271,25 @@ def exhaustive(model: Model, backend: str, strategy: Any, max_states: int = 1 <<
                       checked, tuple(mismatches))
 
 
+def with_exhaustive(verdict: Verdict, reports: Mapping[str, Exhaustive]) -> Verdict:
+    """The verdict once the every-state checks are in: where the corollary applies, a winning
+    region that differs from the plannable states, or a run that is not shortest, disagrees."""
+    if verdict.verdict == NOT_APPLICABLE:
+        return verdict
+    extra = []
+    for name, e in reports.items():
+        if e.ok is False:
+            if not e.equal:
+                extra.append(f"{name}: the winning region has {e.winning} states, but a plan exists "
+                             f"from {e.plannable} (--exhaustive)")
+            extra += [f"{name}: {m} (--exhaustive)" for m in e.length_mismatches]
+    if not extra:
+        return verdict
+    problems = verdict.disagreements + tuple(extra)
+    return Verdict(NOT_EQUIVALENT, "; ".join(problems), verdict.optimum, verdict.reference,
+                   verdict.checks, problems, verdict.undecided)
+
+
 def _run_length(world: World, strategy: Any, s: State, bound: int) -> int | None:
     """Steps the strategy takes from ``s`` to the first Goal (None past ``bound``)."""
     ctl = strategy.controller()

@@ -102,7 +102,7 @@ SIM_METRICS = (
     ("spatial steps (all runs)", "spatial_steps"),
     ("time steps (all runs)", "time_steps"),
     ("runs at the step cap", "step_cap_hits"),
-    ("time to get the controller (s)", "strategy_seconds"),
+    ("time to extract the strategy or first plan (s)", "strategy_seconds"),
     ("planning time during the runs (s)", "planning_seconds"),
 )
 
@@ -140,7 +140,7 @@ def witness_lines(s: SimulationStats, model_vars: tuple[str, ...]) -> list[str]:
     w = s.witness
     if w is None:
         return []
-    lines = [f"{s.backend}: a collision after {w.length} steps ({'shortest over every environment behaviour' if w.source == 'search' else 'shortest seen in the runs'}): {w.reason}"]
+    lines = [f"{s.backend}: a collision after {w.length} step{'s' if w.length != 1 else ''} ({'shortest over every environment behaviour' if w.source == 'search' else 'shortest seen in the runs'}): {w.reason}"]
     prev: dict[str, int] = {}
     for i, state in enumerate(w.states):
         changed = {k: v for k, v in state.items() if prev.get(k) != v}

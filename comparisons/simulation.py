@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
+from adlne.errors import PlannersError
 from adlne.model import Agent
 from adlne.semantics import State
 
@@ -121,6 +122,8 @@ def simulate(world: World, controller: Controller, runs: int, seed: int = 0, env
         raise ValueError(f"env must be one of {', '.join(ENVIRONMENTS)}, not {env!r}")
     begin = time.perf_counter()
     starts = world.initial_states()
+    if not starts:
+        raise PlannersError(f"{world.model.file}: no state satisfies Init, so there is nothing to simulate")
     spatial = world.spatial_vars(agents)
     adversary = None
     search = None

@@ -66,8 +66,8 @@ class World:
         self.all_goals = (1 << len(model.goals)) - 1
 
     # --- states ---------------------------------------------------------------------------
-    def initial_states(self, limit: int | None = None) -> tuple[State, ...]:
-        """Every state ``Init`` allows, smallest first."""
+    def initial_states(self, limit: int | None = 100_000) -> tuple[State, ...]:
+        """Every state ``Init`` allows, smallest first (at most ``limit``)."""
         if self._initial is None:
             self._initial = tuple(initial_states(self.model, limit=limit))
         return self._initial

@@ -123,3 +123,36 @@ def _round_trip(model: Model, start: State) -> tuple[str, ...]:
                 seen.add(s2)
                 queue.append((s2, path + (a,)))
     raise AssertionError("no round trip from the goal state")
+
+
+class _ShrunkStrategy:
+    """A strategy whose winning region lacks its smallest state."""
+
+    def __init__(self, strategy: Any):
+        self._strategy = strategy
+
+    def controller(self) -> Any:
+        return self._strategy.controller()
+
+    def winning_region_states(self, limit: int = 100_000) -> list:
+        return self._strategy.winning_region_states(limit)[1:]
+
+
+class ShrunkRegionBackend:
+    """The gr1 backend, but its strategy under-reports the winning region (caught by --exhaustive)."""
+
+    name = "shrunk"
+    description = "gr1 with a winning region one state short"
+
+    def __init__(self) -> None:
+        from planners.registry import get
+
+        self._gr1 = get("gr1")
+        self.capabilities = self._gr1.capabilities
+        self.options = self._gr1.options
+
+    def _solve(self, model: Model, options: Mapping[str, Any], timeout: float | None) -> Result:
+        return self._gr1._solve(model, options, timeout)
+
+    def synthesize(self, model: Model, options: Mapping[str, Any] | None = None) -> Any:
+        return _ShrunkStrategy(self._gr1.synthesize(model, options))

@@ -55,6 +55,15 @@ def test_disagreeing_answers_are_marked_and_get_no_ratio_when_undecided():
     assert rows["sat"]["median_seconds"] is None and rows["sat"]["reason"] == "time limit of 20 s reached"
 
 
+def test_a_peer_that_times_out_bounds_the_ratio():
+    records = [_rec("r 1", "gr1", 0, "realizable", 5.0), _rec("r 1", "omega", 0, "timeout", 20.0, peer=True)]
+    for r in records:
+        r["timeout"] = 20.0
+    rows = {r["solver"]: r for r in summarise(records)}
+    assert rows["gr1"]["ratios"] == {} and rows["gr1"]["bounds"] == {"omega": 0.25}
+    assert "| r 1 | gr1 | realizable |  | 5.00 | 1/1 | 80 (+5) | <0.25× |" in markdown(_doc(records)).splitlines()
+
+
 def test_ratio_summary_is_a_geometric_mean():
     # (0.5 * 2.0 * 0.125) ** (1/3) = 0.125 ** (1/3) = 0.5
     rows = [{"solver": "gr1", "ratios": {"omega": 0.5}}, {"solver": "gr1", "ratios": {"omega": 2.0}},

@@ -146,6 +146,19 @@ def test_exhaustive_on_a_small_vault():
     assert e["lengths_checked"] == 200 and e["length_mismatches"] == []
 
 
+def test_exhaustive_catches_a_wrong_winning_region():
+    code, out = run_json(VAULT, "-D", "N=2", "--backends", f"gr1,shrunk={DOUBLES}:ShrunkRegionBackend",
+                         "--exhaustive")
+    assert out["exhaustive"]["gr1"]["ok"] is True
+    shrunk = out["exhaustive"]["shrunk"]
+    # 7 Booleans: 128 states, all winning; the double drops the smallest (everything false)
+    assert (shrunk["states"], shrunk["winning"], shrunk["plannable"]) == (128, 127, 128)
+    assert shrunk["only_plannable"] == [{v: 0 for v in shrunk["only_plannable"][0]}]
+    assert out["verdict"] == "not_equivalent" and code == 1
+    assert out["equivalence"]["disagreements"] == [
+        "shrunk: the winning region has 127 states, but a plan exists from 128 (--exhaustive)"]
+
+
 def test_markdown_report():
     code, out = run(VAULT, "--backends", "gr1,goap", "--markdown")
     assert code == 0

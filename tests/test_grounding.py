@@ -225,6 +225,13 @@ def test_general_goal_becomes_a_derived_atom():
     assert GOAL_ATOM in lits(task, atoms)
 
 
+def test_goal_that_the_statics_falsify():
+    model = load_text(STATIC.replace("Goal({x = 3})", "Goal({x = 2, o = 1})"), "<static goal>")
+    task = ground(model)  # o is static at 0, so the goal is FALSE: the derived atom nothing adds
+    assert lits(task, task.goal_pos) == {GOAL_ATOM} and not goal_relaxed_reachable(task)
+    assert S.breadth_first_plan(model) is None
+
+
 LOOSE = """
 domain loose
 var x: 0..5
@@ -270,7 +277,8 @@ def test_refusals():
     with pytest.raises(UnsupportedError, match="2 Goals"):
         ground(load_text(two_goals, "<two>"))
     two_tags = COUNTER.replace("Action(flip, SYS,", "Action(flip, SYS_2,") + \
-        "Action(flop, SYS_2, PRECOND: {b} EFFECT: {!b})\nAction(dec, SYS, PRECOND: {x > 0} EFFECT: {x = x - 1})\n"
+        "Action(flop, SYS_2, PRECOND: {b} EFFECT: {!b})\n" \
+        "Action(dec, SYS, PRECOND: {x > 0} EFFECT: {x = x - 1})\n"
     with pytest.raises(UnsupportedError, match="SYS tags"):
         ground(load_text(two_tags, "<tags>"))
 

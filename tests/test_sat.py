@@ -230,7 +230,8 @@ def test_all_outcomes_determinisation():
             if expected is None:
                 assert r.status is Status.NO_PLAN, seed
             else:
-                assert r.length == expected and S.validate_plan(model, r.plan, determinisation="all-outcomes").ok
+                assert r.length == expected
+                assert S.validate_plan(model, r.plan, determinisation="all-outcomes").ok
 
 
 # --- ∀-step parallel plans -------------------------------------------------------------------------

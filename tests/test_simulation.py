@@ -8,7 +8,6 @@ forced back to x = 2, walks into the robot in the first step.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 

@@ -280,7 +280,7 @@ class _Builder:
 
 
 def assignment(c: Formula, writes: frozenset[str]) -> tuple[str, IntExpr] | None:
-    """``(x, e)`` when conjunct ``c`` is ``x' = e`` (or a Boolean literal ``x'``/``!x'``) with ``e`` unprimed."""
+    """``(x, e)`` when ``c`` is ``x' = e`` (or a literal ``x'`` / ``!x'``) with ``e`` unprimed."""
     if isinstance(c, Var) and c.primed and c.name in writes:
         return c.name, Const(1)
     if isinstance(c, Not) and isinstance(c.arg, Var) and c.arg.primed and c.arg.name in writes:

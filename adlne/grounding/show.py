@@ -12,7 +12,8 @@ def _lits(task: GroundTask, pos: frozenset[int], neg: frozenset[int]) -> str:
 
 def format_operator(task: GroundTask, op: GroundOperator) -> str:
     """One operator on one line: name, preconditions, effects and cost."""
-    eff = ", ".join([task.atoms[a] for a in sorted(op.add)] + ["!" + task.atoms[a] for a in sorted(op.delete)])
+    eff = ", ".join([task.atoms[a] for a in sorted(op.add)]
+                    + ["!" + task.atoms[a] for a in sorted(op.delete)])
     return f"{op.name}: PRE {{{_lits(task, op.pre_pos, op.pre_neg)}}} EFF {{{eff}}} COST {op.cost}"
 
 

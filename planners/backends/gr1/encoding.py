@@ -5,9 +5,10 @@ A variable with domain ``lo..hi`` is stored as the unsigned offset ``v - lo`` in
 power of two, ``v - lo <= hi - lo`` is conjoined for ``v`` (initial conditions) and ``v'``
 (transition relations), so no strategy ever uses a value outside the declared domain.
 
-Variable order, chosen on purpose: outputs first, then the inputs in the order of
-``order.variable_order`` (FORCE on the formulas' variable sets), each variable's bits most
-significant first, and each bit directly followed by its primed copy. The interleaving keeps
+Variable order, chosen on purpose (``order.variable_blocks``): hub variables first, the others
+by FORCE on the formulas' variable sets; integer variables compared with each other form a
+block whose bits are interleaved by significance; each variable's bits most significant first,
+and each bit directly followed by its primed copy. The interleaving keeps
 frame conditions ``x' = x`` and increments ``x' = x + c`` linear in size, and renaming between
 a set and its primed copy swaps adjacent levels only.
 
@@ -28,7 +29,7 @@ from adlne.expr import (And, Arith, BoolConst, Cmp, Const, Formula, Iff, Implies
 from adlne.gr1spec import GR1Spec
 
 from .manager import Manager
-from .order import variable_order
+from .order import variable_blocks
 
 
 @dataclass(frozen=True)
@@ -92,14 +93,21 @@ class Encoding:
         variables: list[BitVar] = []
         order: list[str] = []
         input_names = {v.name for v in spec.inputs}
-        for name in variable_order(spec, heuristic_order):
-            v, is_input = spec.variable(name), name in input_names
-            w = bit_width(v.hi - v.lo + 1)
-            cur = tuple(f"{v.name}@{k}" for k in reversed(range(w)))
-            nxt = tuple(b + "'" for b in cur)
-            variables.append(BitVar(v.name, v.lo, v.hi, v.is_bool, is_input, cur, nxt))
-            for c, n in zip(cur, nxt):
-                order.extend((c, n))
+        for block in variable_blocks(spec, heuristic_order):
+            members = []
+            for name in block:
+                v, is_input = spec.variable(name), name in input_names
+                w = bit_width(v.hi - v.lo + 1)
+                cur = tuple(f"{v.name}@{k}" for k in reversed(range(w)))
+                nxt = tuple(b + "'" for b in cur)
+                members.append(BitVar(v.name, v.lo, v.hi, v.is_bool, is_input, cur, nxt))
+            variables.extend(members)
+            top = max((m.width for m in members), default=0)
+            for k in reversed(range(top)):          # bit k of every member, most significant first
+                for m in members:
+                    if k < m.width:
+                        c = m.bits[m.width - 1 - k]
+                        order.extend((c, c + "'"))
         mgr.declare(order)
         self.order = tuple(order)
         self.vars: dict[str, BitVar] = {v.name: v for v in variables}

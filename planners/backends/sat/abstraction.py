@@ -55,7 +55,7 @@ def _delta(e: object, v: str) -> int | None:
 def _counter_ok(model: Model, v: str, actions: Sequence[Action], kept: set[int], signs: set[int]) -> bool:
     if model.var[v].is_bool:
         return False
-    if any(v in _names(g.formula) for g in model.guarantees) or any(v in _names(g.formula) for g in model.goals):
+    if any(v in _names(g.formula) for g in (*model.guarantees, *model.goals)):
         return False
     for a in actions:
         for c in a.precondition:
@@ -93,8 +93,9 @@ def abstract_counters(model: Model, initial: Mapping[str, int], determinisation:
         if var.name not in written:
             continue
         signs: set[int] = set()
-        ok = all(_counter_ok(model, var.name, [a], set(range(len(a.outcomes)) if determinisation != "first" else {0}),
-                             signs) for a in actions)
+        ok = all(_counter_ok(model, var.name, [a],
+                             set(range(len(a.outcomes))) if determinisation != "first" else {0}, signs)
+                 for a in actions)
         if ok and len(signs) == 1:
             counters.append(var.name)
     if not counters:
@@ -108,7 +109,8 @@ def abstract_counters(model: Model, initial: Mapping[str, int], determinisation:
     for a in actions:
         outcomes = tuple(Outcome(keep(o.formula), o.writes - drop, o.pos) for o in a.outcomes)
         clauses = tuple(Clause(keep(c.formula), c.pos) for c in a.precondition)
-        new_actions.append(replace(a, precondition=clauses, outcomes=outcomes, domain_guard=keep(a.domain_guard)))
+        new_actions.append(replace(a, precondition=clauses, outcomes=outcomes,
+                                   domain_guard=keep(a.domain_guard)))
     variables = tuple(v for v in model.variables if v.name not in drop)
     init = conj(*(_equals(v.name, initial[v.name], v.is_bool) for v in variables)) if variables else TRUE
     abstract = replace(model, variables=variables, actions=tuple(new_actions), init=init, assumptions=(),

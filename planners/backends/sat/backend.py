@@ -7,9 +7,11 @@ below an admissible lower bound (the relaxed planning graph's goal level, or the
 disjoint landmarks), without it. ``no_plan`` is answered only with a proof: the goal is
 relaxed-unreachable, no loop-free path of the refuted length exists, or the refuted horizon
 reaches the number of states of the task (counted explicitly when there are at most
-``REACHABLE_LIMIT``, else bounded by the sizes of the variables); otherwise the answer is ``unknown`` (or ``timeout``)
-with the horizon reached. Counters are abstracted away first (``abstraction``) and the plan is
-replayed with them.
+``REACHABLE_LIMIT``, else bounded by the sizes of the variables); otherwise the answer is
+``unknown`` (or ``timeout``) with the horizon reached. Counters are abstracted away first
+(``abstraction``) and the plan is replayed with them.
+
+    planners solve examples/vault.adl --backend sat [--opt encoding=smt] [--opt steps=parallel]
 """
 
 from __future__ import annotations
@@ -73,8 +75,8 @@ class SATBackend:
     capabilities = Capabilities(environment=False, nondeterminism=False, integers=True, costs=False,
                                 optimal=True, determinises=True)
     options: Mapping[str, Option] = {
-        "encoding": Option("sat", str, "sat: grounded atoms in python-sat; smt: lifted bounded integers in z3",
-                           ("sat", "smt")),
+        "encoding": Option("sat", str, "sat: grounded atoms in python-sat; "
+                           "smt: lifted bounded integers in z3", ("sat", "smt")),
         "steps": Option("sequential", str, "sequential: one action per step (shortest plan); "
                         "parallel: ∀-step sets of independent actions (fewest parallel steps)",
                         ("sequential", "parallel")),
@@ -103,7 +105,7 @@ class SATBackend:
             details["guarantee"] = STATIC_WORLD
         seconds = {"grounding": 0.0, "encoding": 0.0, "solving": 0.0}
         details["seconds"] = seconds
-        initial, _ = classical_initial(model)
+        initial, open_vars = classical_initial(model)
         abstraction = None
         if options["abstraction"]:
             abstraction = abstract_counters(model, initial, options["determinisation"])
@@ -123,6 +125,14 @@ class SATBackend:
                     run = self._attempt(model, options, deadline, details, seconds, run.horizon)
         details.update(run.info)
         details["horizon"] = run.horizon
+        if abstraction is not None:
+            # the abstraction has no environment and starts from the initial state itself
+            lost = [f"Init leaves {n} open: fixed to its smallest allowed value {initial[n]}"
+                    for n in open_vars]
+            if model.env_tags or model.inputs or model.assumptions or model.fairness:
+                lost.append("environment frozen: ENV actions never fire; inputs keep their initial "
+                            "values; Assume and Fairness ignored")
+            details["notes"] = lost + [n for n in details.get("notes", []) if n not in lost]
         cost = None
         if run.plan is not None:
             cost = sum(_step_cost(model, n, run.states[t], run.states[t + 1]) for t, n in enumerate(run.plan))
@@ -250,7 +260,8 @@ class SATBackend:
                         f"every horizon up to {horizon} is refuted and no loop-free path has {horizon} "
                         f"steps, so no longer plan exists")})
         return _Run(Status.UNKNOWN, max_horizon, info={
-            **info, "reason": f"no plan up to the horizon {max_horizon} (max_horizon); not proven unsolvable"})
+            **info, "reason": f"no plan up to the horizon {max_horizon} (max_horizon); "
+                              f"not proven unsolvable"})
 
     @staticmethod
     def _timeout(info: dict[str, Any], horizon: int) -> _Run:
@@ -308,7 +319,8 @@ def _step_cost(model: Model, name: str, s: Mapping[str, int], s2: Mapping[str, i
     return eval_int(action.cost, s) + sum(p.weight for p in model.penalties if holds(p.formula, s2))
 
 
-def _sat_plan(enc: Encoding, parallel: bool, info: dict[str, Any]) -> tuple[tuple[str, ...], list[dict[str, int]]]:
+def _sat_plan(enc: Encoding, parallel: bool, info: dict[str, Any]
+              ) -> tuple[tuple[str, ...], list[dict[str, int]]]:
     task = enc.task
     steps = enc.plan_steps()
     plan: list[str] = []

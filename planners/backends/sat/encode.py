@@ -202,7 +202,8 @@ class Encoding:
             return []
         both = set(xs) & set(ys)
         if len(xs) * len(ys) <= 24:
-            return [[-ops_t[x], -ops_t[y]] for x in xs for y in ys if x != y and not (x in both and y in both and y < x)]
+            return [[-ops_t[x], -ops_t[y]] for x in xs for y in ys
+                    if x != y and not (x in both and y in both and y < x)]
         x0 = [x for x in xs if x not in both]
         y0 = [y for y in ys if y not in both]
         out: list[list[int]] = []
