@@ -11,7 +11,7 @@ class GroundOperator:
 
     ``action`` is the model's grounded action name (what a plan lists); several operators may
     come from one action (one per precondition clause and per value of what its effects read).
-    ``penalty`` is the soft cost of the state it enters, already included in ``cost``.
+    ``cost`` includes the ``Penalty`` weights of the state the operator enters.
     """
 
     name: str

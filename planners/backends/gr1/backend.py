@@ -23,7 +23,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool, pars
 from .counter import build_witness, env_fixpoint
 from .export import write_exports
 from .game import Deadline, Stats, SynthesisTimeout, SysFixpoint, build_game, solve_game
-from .manager import KINDS, Manager
+from .manager import KINDS, REORDER_MODES, Manager
 from .strategy import Strategy, StrategyError
 
 log = logging.getLogger(__name__)
@@ -39,10 +39,19 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _reorder_mode(text: str) -> str:
+    t = text.strip().lower()
+    if t in REORDER_MODES:
+        return t
+    return "on" if parse_bool(t) else "off"
+
+
 OPTIONS: dict[str, Option] = {
     "realizability_only": Option(False, parse_bool, "decide realizability only: stop as soon as an "
                                  "initial state is lost and extract no strategy"),
-    "reorder": Option(False, parse_bool, "dynamic variable reordering (CUDD sifting)"),
+    "reorder": Option("warmup", _reorder_mode, "dynamic variable reordering (CUDD group sifting): "
+                      "off, warmup (while the diagrams are small, then fixed) or on (throughout)",
+                      REORDER_MODES),
     "recycle": Option(True, parse_bool, "fixpoint recycling: start each inner greatest fixpoint "
                       "from the previous outer round"),
     "strategy_json": Option("", str, "write the explicit strategy as JSON (Slugs' --jsonOutput shape)"),

@@ -108,9 +108,15 @@ class Game:
         ``rho_s = G & P`` where ``G`` (no next outputs) moves out of ``exists y'`` and, as
         ``forall x'`` distributes over ``&``, into the precomputed ``safe_pre``.
         """
+        return self.cpre_within(target, self.safe_pre, stats)
+
+    def cpre_within(self, target: Any, within: Any, stats: Stats) -> Any:
+        """``within & cpre(target)``, for a ``within`` already inside ``safe_pre``."""
         stats.cpre += 1
         e = self.mgr.and_exists(self.rho_s_out, target, self.enc.next_outputs)
-        return self.safe_pre & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
+        out = within & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
+        self.mgr.tick()
+        return out
 
     def epre(self, target: Any, stats: Stats) -> Any:
         """States from which the environment forces a transition in ``target`` (the dual product).
@@ -120,7 +126,9 @@ class Game:
         """
         stats.epre += 1
         a = self.mgr.or_forall(~self.rho_s_out, target, self.enc.next_outputs)
-        return ~self.safe_pre | self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
+        out = ~self.safe_pre | self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
+        self.mgr.tick()
+        return out
 
     def initial_ok(self, winning: Any) -> bool:
         """For every initial input valuation some initial output valuation is winning."""
@@ -175,6 +183,7 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True) -> Gam
     fair_names = (tuple(part_name(p, "Fairness", k) for k, p in enumerate(spec.env_liveness))
                   or ("Fairness: TRUE",))
     enc.clear_cache()
+    mgr.start_reordering(enc.prime_pairs)
     return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, theta_e, theta_s, dom_x & dom_y, dom_x,
                 goals, fairness, goal_names, fair_names)
 
@@ -203,6 +212,7 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
     while True:
         stats.z += 1
         zp = game.prime(z)
+        zs = z & game.safe_pre
         new_z = z
         all_paths: list[tuple[Any, ...]] = []
         all_ranks: list[tuple[Any, ...]] = []
@@ -224,7 +234,7 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
                     if na == false:
                         stats.x += 1
                         paths = live_y
-                        x = z & game.cpre(paths, stats)
+                        x = game.cpre_within(paths, zs, stats)
                     else:
                         x = z
                         if recycle:
@@ -235,7 +245,7 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
                             deadline.check()
                             stats.x += 1
                             paths = live_y | (game.prime(x) & na)
-                            nx = z & game.cpre(paths, stats)
+                            nx = game.cpre_within(paths, zs, stats)
                             if nx == x:
                                 break
                             x = nx

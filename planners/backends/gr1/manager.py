@@ -18,12 +18,14 @@ log = logging.getLogger(__name__)
 
 #: The manager kinds this package can use.
 KINDS = ("cudd", "autoref")
+#: Variable reordering: never, while the diagrams are small, or throughout.
+REORDER_MODES = ("off", "warmup", "on")
 
 
 class Manager:
     """One BDD manager (``dd.cudd`` or ``dd.autoref``) with the operations the solver needs."""
 
-    def __init__(self, kind: str = "cudd", reorder: bool = False, memory_bytes: int = 1 << 30):
+    def __init__(self, kind: str = "cudd", reorder: str | bool = False, memory_bytes: int = 1 << 30):
         if kind not in KINDS:
             raise ValueError(f"unknown BDD package {kind!r} (expected one of {', '.join(KINDS)})")
         self.kind = kind
@@ -42,9 +44,49 @@ class Manager:
             self.bdd = autoref.BDD()
             self._and_exists = None
             self._or_forall = None
-        self.bdd.configure(reordering=bool(reorder))
+        self.reorder_mode = {True: "on", False: "off"}.get(reorder, reorder)  # type: ignore[arg-type]
+        if self.reorder_mode not in REORDER_MODES:
+            raise ValueError(f"unknown reordering mode {reorder!r}")
+        self.bdd.configure(reordering=False)
         self.true = self.bdd.true
         self.false = self.bdd.false
+        self._warm_left = 0
+        self._warm_budget = 0.0
+
+    def start_reordering(self, pairs: Mapping[str, str], warmup_steps: int = 200,
+                         warmup_seconds: float = 0.5) -> None:
+        """Keep each bit next to its primed copy (a CUDD group) and enable sifting as configured.
+
+        ``warmup``: sift while the diagrams are small, for the first ``warmup_steps`` products
+        or ``warmup_seconds`` of reordering time, then keep that order; ``on``: sift throughout.
+        """
+        if self.reorder_mode == "off" or self.kind != "cudd":
+            if self.reorder_mode != "off":
+                self.bdd.configure(reordering=True)
+            return
+        for cur in pairs:
+            self.bdd.group({cur: 2})
+        self.bdd.configure(reordering=True)
+        if self.reorder_mode == "warmup":
+            self._warm_left = warmup_steps
+            self._warm_budget = warmup_seconds
+
+    def tick(self) -> None:
+        """One relational product done: end the warm-up when its budget is spent."""
+        if self._warm_left <= 0:
+            return
+        self._warm_left -= 1
+        if self._warm_left == 0 or (self._warm_left % 8 == 0 and self.reordering_seconds() > self._warm_budget):
+            self._warm_left = 0
+            self.bdd.configure(reordering=False)
+
+    def reordering_seconds(self) -> float:
+        """Time CUDD spent reordering so far."""
+        if self.kind != "cudd":
+            return 0.0
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return float(self.bdd.statistics()["reordering_time"])
 
     # --- variables -------------------------------------------------------------------------
     def declare(self, names: Iterable[str]) -> None:
