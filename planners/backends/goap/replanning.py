@@ -28,9 +28,13 @@ class _Entry:
 
 
 class GroundingCache:
-    """The last few groundings, by model, determinisation and values of the fixed variables."""
+    """The last groundings, by model, determinisation and values of the fixed variables.
 
-    def __init__(self, size: int = 8):
+    32 entries hold every position of dynamic navigation's three humans (27), so replanning
+    there grounds each environment configuration once.
+    """
+
+    def __init__(self, size: int = 32):
         self.size = size
         self._entries: OrderedDict[tuple, _Entry] = OrderedDict()
         self.hits = 0

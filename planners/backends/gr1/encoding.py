@@ -6,9 +6,10 @@ power of two, ``v - lo <= hi - lo`` is conjoined for ``v`` (initial conditions) 
 (transition relations), so no strategy ever uses a value outside the declared domain.
 
 Variable order, chosen on purpose (``order.variable_blocks``): hub variables first, the others
-by FORCE on the formulas' variable sets; integer variables compared with each other form a
-block whose bits are interleaved by significance; each variable's bits most significant first,
-and each bit directly followed by its primed copy. The interleaving keeps
+by FORCE on the formulas' variable sets; integer variables with the same domain that share a
+formula form a block whose bits are interleaved by significance; each variable's bits most
+significant first, and each bit directly followed by its primed copy (dynamic reordering moves
+such pairs together). The interleaving keeps
 frame conditions ``x' = x`` and increments ``x' = x + c`` linear in size, and renaming between
 a set and its primed copy swaps adjacent levels only.
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from adlne.errors import BackendError, PlannersError
-from adlne.expr import next_names, to_text
+from adlne.expr import children, to_text
 from adlne.gr1spec import GR1Spec, Part
 
 from .encoding import Encoding
@@ -149,11 +149,21 @@ def _conj(enc: Encoding, parts: tuple[Part, ...]) -> Any:
     return u
 
 
+def short_text(f: Any, limit: int = 120) -> str:
+    """Infix text of a formula, cut at ``limit`` characters (and never built for huge trees)."""
+    stack, size = [f], 0
+    while stack:
+        size += 1
+        if size > 4 * limit:
+            return "(a formula too long to show)"
+        stack.extend(children(stack.pop()))
+    text = to_text(f)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def part_name(p: Part, kind: str, index: int) -> str:
     """A readable name of one formula of a part."""
-    text = to_text(p.formula)
-    if len(text) > 120:
-        text = text[:117] + "..."
+    text = short_text(p.formula)
     origin = f" ({p.origin})" if p.origin else ""
     return f"{kind} {index + 1}: {text}{origin}"
 
@@ -161,18 +171,25 @@ def part_name(p: Part, kind: str, index: int) -> str:
 def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True) -> Game:
     """Encode a specification: domains, the two transition relations, initial sets and liveness."""
     enc = Encoding(spec, mgr, heuristic_order)
-    outputs = {v.name for v in spec.outputs}
+    next_out = set(enc.next_outputs)
+    rho_e = mgr.true
     for p in spec.env_trans:
-        bad = next_names(p.formula) & outputs
+        u = enc.formula(p.formula)
+        bad = mgr.bdd.support(u) & next_out
         if bad:
-            raise BackendError(f"ENV_TRANS may not read the next value of an output ({sorted(bad)[0]}'): "
-                               f"{to_text(p.formula)}")
+            name = enc.unprime_names[min(bad)].split("@")[0]
+            raise BackendError(f"ENV_TRANS may not read the next value of an output ({name}'): "
+                               f"{short_text(p.formula)}")
+        rho_e &= u
+    rho_e &= enc.domains(enc.inputs, True)
     dom_x, dom_y = enc.domains(enc.inputs, False), enc.domains(enc.outputs, False)
-    rho_e = _conj(enc, spec.env_trans) & enc.domains(enc.inputs, True)
-    reads_out = tuple(p for p in spec.sys_trans if next_names(p.formula) & outputs)
-    no_out = tuple(p for p in spec.sys_trans if not next_names(p.formula) & outputs)
-    rho_s_out = _conj(enc, reads_out) & enc.domains(enc.outputs, True)
-    rho_s_in = _conj(enc, no_out)
+    rho_s_out, rho_s_in = enc.domains(enc.outputs, True), mgr.true
+    for p in spec.sys_trans:
+        u = enc.formula(p.formula)
+        if mgr.bdd.support(u) & next_out:
+            rho_s_out &= u
+        else:
+            rho_s_in &= u
     rho_s = rho_s_out & rho_s_in
     safe_pre = mgr.or_forall(~rho_e, rho_s_in, enc.next_inputs)
     theta_e = _conj(enc, spec.env_init) & dom_x
@@ -184,8 +201,8 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True) -> Gam
                   or ("Fairness: TRUE",))
     enc.clear_cache()
     mgr.start_reordering(enc.prime_pairs)
-    return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, theta_e, theta_s, dom_x & dom_y, dom_x,
-                goals, fairness, goal_names, fair_names)
+    return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, theta_e, theta_s,
+                dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names)
 
 
 @dataclass(frozen=True)
@@ -201,10 +218,19 @@ class SysFixpoint:
 
 def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = True,
                stop_early: bool = True) -> SysFixpoint:
-    """The three-nested fixpoint with early detection, recycling and the initial-state check."""
+    """The three-nested fixpoint with early detection, recycling and the initial-state check.
+
+    When a goal ``J`` and an assumption ``A`` read no next values, the transition form splits
+    by cases on the current state (``Y`` and ``X`` lie inside ``Z``):
+    ``X = Z & ((J & cpre(Z')) | (~J & A & cpre(Y')) | (~J & ~A & cpre((Y | X)')))``, so each
+    step's target is a set of next states; ``X`` is kept as ``Y | X``, which has the same
+    greatest fixpoint contribution (``Y'`` is already a target).
+    """
     mgr = game.mgr
-    true, false = mgr.true, mgr.false
+    false = mgr.false
     not_fair = [~a for a in game.fairness]
+    state_goal = [not _reads_next(game, g) for g in game.goals]
+    state_fair = [not _reads_next(game, a) for a in game.fairness]
     z = game.dom
     # recycling memory: (goal, assumption) -> list of X per rank; and whether that Y loop converged
     memory: dict[tuple[int, int], list[Any]] = {}
@@ -213,12 +239,14 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
         stats.z += 1
         zp = game.prime(z)
         zs = z & game.safe_pre
+        cz = game.cpre_within(zp, zs, stats) if any(state_goal) else false
         new_z = z
         all_paths: list[tuple[Any, ...]] = []
         all_ranks: list[tuple[Any, ...]] = []
         new_memory: dict[tuple[int, int], list[Any]] = {}
         for j, goal in enumerate(game.goals):
             live = goal & zp
+            at_goal = goal & cz
             y = false
             paths_j: list[Any] = []
             ranks_j: list[Any] = []
@@ -227,30 +255,39 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
             while True:
                 deadline.check()
                 stats.y += 1
-                live_y = live | game.prime(y)
+                yp = game.prime(y)
+                live_y = live | yp
+                cy = None
                 new_y = y
                 step_paths = []
                 for i, na in enumerate(not_fair):
+                    fast = state_goal[j] and state_fair[i]
+                    if fast and cy is None:
+                        cy = game.cpre_within(yp, zs & ~goal, stats)
                     if na == false:
                         stats.x += 1
-                        paths = live_y
-                        x = game.cpre_within(paths, zs, stats)
+                        x = (at_goal | cy) if fast else game.cpre_within(live_y, zs, stats)
                     else:
                         x = z
                         if recycle:
                             old = memory.get((j, i))
                             if old and (r < len(old) or converged.get(j)):
                                 x = z & old[min(r, len(old) - 1)]
+                        if fast:
+                            fixed = at_goal | (cy & game.fairness[i]) | y
+                            wait = zs & ~goal & na
                         while True:
                             deadline.check()
                             stats.x += 1
-                            paths = live_y | (game.prime(x) & na)
-                            nx = game.cpre_within(paths, zs, stats)
+                            if fast:
+                                nx = fixed | game.cpre_within(game.prime(x | y), wait, stats)
+                            else:
+                                nx = game.cpre_within(live_y | (game.prime(x) & na), zs, stats)
                             if nx == x:
                                 break
                             x = nx
                     new_memory.setdefault((j, i), []).append(x)
-                    step_paths.append(paths)
+                    step_paths.append(live_y if na == false else live_y | (game.prime(x) & na))
                     new_y |= x
                 if new_y == y:
                     natural = True
@@ -273,3 +310,8 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
         if new_z == z:
             return SysFixpoint(z, game.initial_ok(z), True, tuple(all_paths), tuple(all_ranks))
         z = new_z
+
+
+def _reads_next(game: Game, u: Any) -> bool:
+    """True when a BDD depends on some next-state bit."""
+    return bool(game.mgr.bdd.support(u) & set(game.enc.next_bits))

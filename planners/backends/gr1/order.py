@@ -1,20 +1,43 @@
-"""The static variable order: hub variables first, the others placed by the FORCE heuristic.
+"""The static variable order: hub outputs first, the others placed by the FORCE heuristic.
 
-Each formula of the specification is a hyperedge over the variables it reads; hyperedges over
-more than a third of the variables (frame conditions list every variable) carry no locality
-and are left out. A hub, a variable that shares a formula with at least half of the others
-(for ADLnE games the action variable and the robot's position), goes on top: below it each
-branch is a small relation (with the action variable at the bottom, sets must remember at its
-bits every state bit some precondition reads). The others are ordered by FORCE (F. A. Aloul,
-I. L. Markov, K. A. Sakallah, "FORCE: a fast and easy-to-implement variable-ordering
-heuristic", GLSVLSI 2003): variables move to the mean centre of gravity of their hyperedges
-until the total span stops shrinking. Both start from the order of decreasing degree.
+Each formula of the specification is a hyperedge over the variables it reads, and each
+comparison between variables a heavier one; hyperedges over more than a third of the variables
+(frame conditions list every variable) carry no locality and are left out. A hub, an output
+that shares a formula with at least half of the others (for ADLnE games the action variable),
+goes on top: below it each branch is a small relation (with the action variable at the bottom,
+sets must remember at its bits every state bit some precondition reads). The others are ordered
+by FORCE (F. A. Aloul, I. L. Markov, K. A. Sakallah, "FORCE: a fast and easy-to-implement
+variable-ordering heuristic", GLSVLSI 2003): variables move to the mean centre of gravity of
+their hyperedges until the total span stops shrinking. Finally integer variables with the same
+domain that share a formula become one block with interleaved bits. Measured on the benchmarks
+(``benchmarks/gr1_bench.py``): with the action variable last the vault needs a million nodes
+where this order needs thousands; the grid game runs five times faster with its three
+coordinates interleaved.
 """
 
 from __future__ import annotations
 
-from adlne.expr import Cmp, var_refs, walk
+from typing import Any, Iterator
+
+from adlne.expr import Cmp, Var, children
 from adlne.gr1spec import GR1Spec
+
+
+def _nodes(f: Any) -> Iterator[Any]:
+    """Every node of a formula once (formulas read from Slugs files may share sub-trees)."""
+    seen: set[int] = set()
+    stack = [f]
+    while stack:
+        n = stack.pop()
+        if id(n) in seen:
+            continue
+        seen.add(id(n))
+        yield n
+        stack.extend(children(n))
+
+
+def _names(f: Any) -> frozenset[str]:
+    return frozenset(n.name for n in _nodes(f) if isinstance(n, Var))
 
 
 def _span(edges: list[frozenset[str]], pos: dict[str, int]) -> int:
@@ -48,18 +71,18 @@ def force_order(names: list[str], edges: list[frozenset[str]], rounds: int = 40)
     return best
 
 
-def variable_blocks(spec: GR1Spec, heuristic: bool = True, max_block: int = 4) -> list[list[str]]:
-    """The order as blocks: integer variables compared with each other share a block.
+def variable_blocks(spec: GR1Spec, heuristic: bool = True) -> list[list[str]]:
+    """The order as blocks: integer variables with the same domain that share a formula.
 
     A block's bits are interleaved by significance (bit k of every member, most significant
-    first), which keeps ``x = y``, ``x < y`` and ``x' = y + c`` linear in size.
+    first): a grid position and an obstacle row on the same range then compare, add and stay
+    equal in linear size.
     """
     order = variable_order(spec, heuristic)
-    import os
-    if not heuristic or os.environ.get("GR1_NOBLOCK"):
+    if not heuristic:
         return [[v] for v in order]
-    ints = {v.name for v in spec.variables if not v.is_bool and v.hi - v.lo >= 2}
-    parent = {v: v for v in ints}
+    dom = {v.name: (v.lo, v.hi) for v in spec.variables if not v.is_bool and v.hi - v.lo >= 2}
+    parent = {v: v for v in dom}
 
     def find(v: str) -> str:
         while parent[v] != v:
@@ -67,22 +90,20 @@ def variable_blocks(spec: GR1Spec, heuristic: bool = True, max_block: int = 4) -
             v = parent[v]
         return v
 
-    size = {v: 1 for v in ints}
-    for parts in (spec.env_trans, spec.sys_trans, spec.env_init, spec.sys_init,
+    for parts in (spec.env_init, spec.sys_init, spec.env_trans, spec.sys_trans,
                   spec.env_liveness, spec.sys_liveness):
         for p in parts:
-            for node in walk(p.formula):
-                if isinstance(node, Cmp):
-                    names = sorted({r.name for r in var_refs(node)} & ints)
-                    for a, b in zip(names, names[1:]):
-                        ra, rb = find(a), find(b)
-                        if ra != rb and size[ra] + size[rb] <= max_block:
-                            parent[rb] = ra
-                            size[ra] += size[rb]
+            names = _names(p.formula) & set(dom)
+            if len(names) > 4:
+                continue
+            for a in names:
+                for b in names:
+                    if a < b and dom[a] == dom[b]:
+                        parent[find(b)] = find(a)
     blocks: list[list[str]] = []
     placed: dict[str, int] = {}
     for v in order:
-        root = find(v) if v in ints else v
+        root = find(v) if v in dom else v
         if root in placed:
             blocks[placed[root]].append(v)
         else:
@@ -95,9 +116,6 @@ def variable_order(spec: GR1Spec, heuristic: bool = True) -> list[str]:
     """Variable names, top of the BDD order first."""
     outputs = [v.name for v in spec.outputs]
     inputs = [v.name for v in spec.inputs]
-    import os
-    if os.environ.get("GR1_ORDER"):
-        return os.environ["GR1_ORDER"].split(",")
     if not heuristic:
         return outputs + inputs
     names = outputs + inputs
@@ -107,12 +125,12 @@ def variable_order(spec: GR1Spec, heuristic: bool = True) -> list[str]:
     for parts in (spec.env_init, spec.sys_init, spec.env_trans, spec.sys_trans,
                   spec.env_liveness, spec.sys_liveness):
         for p in parts:
-            vs = frozenset(r.name for r in var_refs(p.formula)) & known
+            vs = _names(p.formula) & known
             if 2 <= len(vs) <= limit:
                 edges.append(vs)
-            for node in walk(p.formula):
+            for node in _nodes(p.formula):
                 if isinstance(node, Cmp):
-                    pair = frozenset(r.name for r in var_refs(node)) & known
+                    pair = _names(node) & known
                     if len(pair) >= 2:
                         edges.extend((pair, pair))
     degree = {v: sum(v in e for e in edges) for v in names}
