@@ -2,11 +2,13 @@
 
 The grid game: a robot on an ``n`` x ``n`` grid moves north, east, south, west or stays (the
 system's outputs ``rx``, ``ry``); one obstacle (the environment's input ``oy``) moves up and
-down the middle column ``ox = n // 2`` by at most one row per step and never onto the robot's
-cell; the robot never enters the obstacle's cell, now or next (as the T grid of thesis 2.5.3:
-``!(r' = o')`` and ``!(r' = o)``). The environment is fair, ``[]<>(oy = 0)``, and the robot
-must visit the two opposite corners ``(0, 0)`` and ``(n-1, n-1)`` infinitely often. The robot
-starts at ``(0, 0)``, the obstacle at the top row.
+down the middle column ``ox = n // 2`` by at most one row per step; the robot is never in the
+obstacle's cell, now or next (as the T grid of thesis 2.5.3: ``!(r' = o')`` and ``!(r' = o)``).
+The environment is fair, ``[]<>(oy = 0)``, and the robot must visit the two opposite corners
+``(0, 0)`` and ``(n-1, n-1)`` infinitely often. The robot starts at ``(0, 0)``, the obstacle at
+the top row. (The obstacle may move onto the robot, which must then step aside; an assumption
+"the obstacle never enters the robot's cell" would let the robot park in the column at row 0
+and win by making the fairness impossible.)
 """
 
 from __future__ import annotations
@@ -38,15 +40,13 @@ def grid_game(n: int, fair: bool = True) -> GR1Spec:
         conj(Cmp("=", rx2, plus(rx, -1)), Cmp("=", ry2, ry)),   # west
     )
     obstacle = disj(Cmp("=", oy2, oy), Cmp("=", oy2, plus(oy, 1)), Cmp("=", oy2, plus(oy, -1)))
-    not_on_robot = Not(And((_eq(rx, ox), Cmp("=", oy2, ry))))
     avoid_next = Not(And((_eq(rx2, ox), Cmp("=", ry2, oy2))))
     avoid_now = Not(And((_eq(rx2, ox), Cmp("=", ry2, oy))))
     return GR1Spec(
         inputs=inputs, outputs=outputs,
         env_init=(Part(_eq(oy, top), "obstacle starts at the top"),),
         sys_init=(Part(conj(_eq(rx, 0), _eq(ry, 0)), "robot starts at (0, 0)"),),
-        env_trans=(Part(obstacle, "obstacle moves by at most one row"),
-                   Part(not_on_robot, "obstacle never enters the robot's cell")),
+        env_trans=(Part(obstacle, "obstacle moves by at most one row"),),
         sys_trans=(Part(moves, "robot moves N/E/S/W or stays"),
                    Part(avoid_next, "robot avoids the obstacle's next cell"),
                    Part(avoid_now, "robot avoids the obstacle's current cell")),

@@ -237,10 +237,11 @@ def format_result(r: Result) -> str:
         width = len(str(len(r.plan)))
         lines += [f"  {i:>{width}}  {a}" for i, a in enumerate(r.plan, 1)]
     d = dict(r.details)
-    for key in ("reason", "explanation", "guarantee"):
+    for key in ("reason", "explanation", "guarantee", "witness_text"):
         if key in d:
             text = str(d.pop(key))
-            lines.append(f"  {key}: " + text.replace("\n", "\n    "))
+            label = "why" if key == "witness_text" else key
+            lines.append(f"  {label}: " + text.replace("\n", "\n    "))
     simple = {k: v for k, v in d.items() if isinstance(v, (int, float, str, bool)) and len(str(v)) < 80}
     if simple:
         lines.append("  " + ", ".join(f"{k}={v}" for k, v in simple.items()))

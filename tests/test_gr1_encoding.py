@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from adlne.expr import And, Arith, Cmp, Const, Iff, Implies, Not, Or, Var, holds
-from adlne.gr1spec import GR1Spec, GR1Variable, Part
+from adlne.gr1spec import GR1Spec, GR1Variable
 from adlne.errors import BackendError, UnsupportedError
 from planners.backends.gr1.encoding import Encoding, bit_width
 from planners.backends.gr1.manager import Manager

@@ -72,8 +72,7 @@ class Synthesis:
     details: dict[str, Any] = field(default_factory=dict)
 
 
-def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], timeout: float | None = None,
-                    model: Model | None = None) -> Synthesis:
+def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], timeout: float | None = None) -> Synthesis:
     """Run the pipeline on a parsed-options dict; raises ``SynthesisTimeout`` on the time limit."""
     deadline = Deadline(timeout)
     stats = Stats()
@@ -93,7 +92,7 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], timeout: float | 
     fix = solve_game(game, stats, deadline, recycle=options["recycle"])
     secs["fixpoint"] = time.perf_counter() - t
     if fix.realizable:
-        strategy = Strategy(spec, game, fix, stats)
+        strategy = Strategy(spec, game, fix, stats, deadline=deadline)
         details["winning_initial_states"] = strategy.winning_initial_count()
         if not options["realizability_only"]:
             t = time.perf_counter()
@@ -123,6 +122,7 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], timeout: float | 
         details["witness"] = witness.as_dict()
         details["witness_text"] = witness.text()
         secs["counter"] = time.perf_counter() - t
+    strategy.deadline = None          # later lazy work (a controller) is not under this limit
     details["cpre_calls"] = stats.cpre
     if stats.epre:
         details["epre_calls"] = stats.epre
@@ -202,7 +202,7 @@ class GR1Backend:
              model: Model | None) -> Result:
         start = time.perf_counter()
         try:
-            syn = synthesize_spec(spec, options, timeout, model)
+            syn = synthesize_spec(spec, options, timeout)
         except SynthesisTimeout:
             return Result(Status.TIMEOUT, self.name, seconds=time.perf_counter() - start,
                           details={"reason": f"time limit of {timeout} s reached"},

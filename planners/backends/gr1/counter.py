@@ -172,6 +172,47 @@ class EnvController:
         self._choose_goal()
 
 
+class CounterController:
+    """The counter-strategy on values, for adversarial simulation of an unrealizable game.
+
+    ``initial()`` gives initial inputs from which every initial system choice loses; after
+    that, ``step(outputs)`` takes the system's outputs for the current state and returns the
+    environment's next inputs.
+    """
+
+    def __init__(self, game: Game, counter: CounterStrategy):
+        self.game = game
+        self._env = EnvController(game, counter)
+        self._x: dict[str, bool] | None = None        # current inputs (bits)
+        self._moved = False
+
+    def initial(self) -> dict[str, int]:
+        """Initial input values."""
+        self._x = self._env.initial()
+        self._moved = False
+        return self.game.enc.decode(self._x, self.game.enc.inputs)
+
+    def step(self, outputs: Mapping[str, int]) -> dict[str, int]:
+        """The next inputs, after the system answered the current inputs with ``outputs``."""
+        if self._x is None:
+            raise ValueError("call initial() first")
+        enc = self.game.enc
+        ybits = enc.cube({v.name: int(outputs[v.name]) for v in enc.outputs})
+        if not self._moved:
+            self._env.place(dict(self._x, **ybits))
+        else:
+            xp = {enc.prime_pairs[b]: v for b, v in self._x.items()}
+            yp = {enc.prime_pairs[b]: v for b, v in ybits.items()}
+            self._env.step(xp, yp)
+        choice = self._env.choices()
+        if choice == self.game.mgr.false:
+            raise ValueError("the play left the environment's winning region (an illegal system move?)")
+        xn = _smallest(self.game, choice, tuple(b for v in enc.inputs for b in reversed(v.next_bits)))
+        self._x = {enc.unprime_names[b]: v for b, v in xn.items()}
+        self._moved = True
+        return enc.decode(xn, enc.inputs, primed=True)
+
+
 def _smallest(game: Game, u: Any, order: tuple[str, ...]) -> dict[str, bool]:
     """The assignment of ``order`` in ``u`` that is smallest in that order (0 before 1)."""
     mgr = game.mgr
@@ -197,10 +238,12 @@ class Witness:
     loop_start: int | None = None       # liveness: the play repeats from this step on
     final_inputs: dict[str, int] | None = None  # safety: the inputs no system move can answer
     truncated: bool = False
+    fair: bool = False                  # the environment has fairness assumptions to meet
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
         return {"kind": self.kind, "defeated": list(self.defeated), "steps": [dict(s) for s in self.steps],
+                "fair": self.fair,
                 "loop_start": self.loop_start, "final_inputs": self.final_inputs,
                 "truncated": self.truncated, "text": self.text()}
 
@@ -208,7 +251,8 @@ class Witness:
         """Readable account for the terminal."""
         what = {"initial": "no initial system choice satisfies SYS_INIT",
                 "safety": "the environment forces the system into a state where no move satisfies SYS_TRANS",
-                "liveness": "the environment, meeting its fairness assumptions, keeps a goal false for ever"}
+                "liveness": "the environment keeps a goal false for ever"
+                            + (" while meeting every fairness assumption" if self.fair else "")}
         lines = [f"unrealizable: {what[self.kind]}", "defeated: " + "; ".join(self.defeated)]
         prev: dict[str, int] = {}
         for n, st in enumerate(self.steps):
@@ -286,9 +330,11 @@ def build_witness(spec: GR1Spec, game: Game, counter: CounterStrategy, stats: St
         key = (tuple(sorted(state.items())), env.goal, env.assumption)
         steps.append(enc.decode(state, enc.inputs + enc.outputs))
         if key in seen:
-            return Witness("liveness", (game.goal_names[goal],), tuple(steps[:-1]), seen[key])
+            return Witness("liveness", (game.goal_names[goal],), tuple(steps[:-1]), seen[key],
+                           fair=bool(spec.env_liveness))
         seen[key] = len(steps) - 1
-    return Witness("liveness", (game.goal_names[goal],), tuple(steps), None, truncated=True)
+    return Witness("liveness", (game.goal_names[goal],), tuple(steps), None, truncated=True,
+                   fair=bool(spec.env_liveness))
 
 
 def _resist(game: Game, options: Any, here: Mapping[str, bool], env: EnvController,

@@ -2,9 +2,10 @@
 
 Reference: R. Bloem, B. Jobstmann, N. Piterman, A. Pnueli, Y. Sa'ar, "Synthesis of Reactive(1)
 designs", Journal of Computer and System Sciences 78(3):911-938, 2012 (the three-nested
-fixpoint, section 4 and its strategy, section 5). Heuristics after S. Maoz, J. O. Ringert and
-E. Firman, "Performance heuristics for GR(1) synthesis and related algorithms", Acta
-Informatica 57:37-79, 2020 (early fixpoint detection, fixpoint recycling).
+fixpoint, section 4 and its strategy, section 5). Heuristics after E. Firman, S. Maoz and
+J. O. Ringert, "Performance heuristics for GR(1) synthesis and related algorithms", Acta
+Informatica 57:37-79, 2020 (early fixpoint detection, fixpoint recycling, early
+unrealizability).
 
 Turn model (Mealy, as Slugs): a state is a valuation of every input and output; from it the
 environment picks next inputs allowed by ``rho_e`` and then the system, having seen them, picks
@@ -25,6 +26,13 @@ iteration at the ``X`` of the previous ``Z`` round (same goal, rank and assumpti
 parameters only shrink, so that start is a post-fixpoint above the new greatest fixpoint.
 Initial states: realizable when for every ``x`` with ``ENV_INIT`` some ``y`` satisfies
 ``SYS_INIT`` and is winning; as ``Z`` only shrinks, the loop stops as soon as this fails.
+
+Two exact rewritings keep each step small. The SYS_TRANS parts that read no next output
+(``G``) leave ``exists y'`` and, as ``forall x'`` distributes over ``&``, become one
+precomputed set ``forall x'. rho_e -> G``. And where a goal and an assumption read only the
+current state, the step splits by cases on it so that every target is a set of next states
+(``solve_game``); that inner loop runs alternately on the relations and on their mirror
+images (current and next bits exchanged), so its iterates are never renamed.
 """
 
 from __future__ import annotations
@@ -80,6 +88,7 @@ class Game:
     not_rho_s: Any
     rho_s_out: Any      # the SYS_TRANS parts that read next outputs, and the output domains
     safe_pre: Any       # forall x'. rho_e -> (the SYS_TRANS parts that read no next output)
+    mirror: tuple[Any, Any]   # rho_s_out and ~rho_e with current and next bits exchanged
     theta_e: Any
     theta_s: Any
     dom: Any
@@ -115,6 +124,15 @@ class Game:
         stats.cpre += 1
         e = self.mgr.and_exists(self.rho_s_out, target, self.enc.next_outputs)
         out = within & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
+        self.mgr.tick()
+        return out
+
+    def cpre_mirrored(self, target: Any, within_next: Any, stats: Stats) -> Any:
+        """``prime(within & cpre(prime(target)))`` computed on the mirrored relations: no renaming."""
+        stats.cpre += 1
+        rho_s_out, not_rho_e = self.mirror
+        e = self.mgr.and_exists(rho_s_out, target, self.enc.cur_outputs)
+        out = within_next & self.mgr.or_forall(not_rho_e, e, self.enc.cur_inputs)
         self.mgr.tick()
         return out
 
@@ -201,7 +219,8 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True) -> Gam
                   or ("Fairness: TRUE",))
     enc.clear_cache()
     mgr.start_reordering(enc.prime_pairs)
-    return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, theta_e, theta_s,
+    mirror = (mgr.swap(rho_s_out, enc.prime_pairs), mgr.swap(~rho_e, enc.prime_pairs))
+    return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, mirror, theta_e, theta_s,
                 dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names)
 
 
@@ -212,7 +231,7 @@ class SysFixpoint:
     winning: Any
     realizable: bool
     complete: bool                        # False when the loop stopped on a lost initial state
-    paths: tuple[tuple[Any, ...], ...]     # per goal: the X-step target of every (rank, assumption)
+    paths: tuple[tuple[tuple[Any, Any], ...], ...]  # per goal, per (rank, assumption): (progress, all) targets
     ranks: tuple[tuple[Any, ...], ...]     # per goal: Y_1 <= Y_2 <= ... (attractor layers)
 
 
@@ -276,18 +295,17 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
                         if fast:
                             fixed = at_goal | (cy & game.fairness[i]) | y
                             wait = zs & ~goal & na
-                        while True:
+                        if fast:
+                            x = _wait_fixpoint(game, x, fixed, wait, stats, deadline)
+                        while not fast:
                             deadline.check()
                             stats.x += 1
-                            if fast:
-                                nx = fixed | game.cpre_within(game.prime(x | y), wait, stats)
-                            else:
-                                nx = game.cpre_within(live_y | (game.prime(x) & na), zs, stats)
+                            nx = game.cpre_within(live_y | (game.prime(x) & na), zs, stats)
                             if nx == x:
                                 break
                             x = nx
                     new_memory.setdefault((j, i), []).append(x)
-                    step_paths.append(live_y if na == false else live_y | (game.prime(x) & na))
+                    step_paths.append((live_y, live_y if na == false else live_y | (game.prime(x) & na)))
                     new_y |= x
                 if new_y == y:
                     natural = True
@@ -310,6 +328,31 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
         if new_z == z:
             return SysFixpoint(z, game.initial_ok(z), True, tuple(all_paths), tuple(all_ranks))
         z = new_z
+
+
+def _wait_fixpoint(game: Game, x: Any, fixed: Any, wait: Any, stats: Stats, deadline: Deadline) -> Any:
+    """``nu X. fixed | (wait & cpre(X'))`` from a start ``x`` above it.
+
+    Iterates alternately on the plain and on the mirrored relations, so the set is never
+    renamed: a step maps a current-state set to a next-state set, the following step maps it
+    back. The iterates only shrink, so ``X_(k+1) = X_(k-1)`` (same form) means ``X_k`` is the
+    fixpoint.
+    """
+    fixed_p, wait_p = game.prime(fixed), game.prime(wait)
+    plain, primed = x, None        # X_k in plain form (k even), X_(k-1) in primed form
+    while True:
+        deadline.check()
+        stats.x += 1
+        nxt = fixed_p | game.cpre_mirrored(plain, wait_p, stats)        # X_(k+1), primed
+        if nxt == primed:
+            return plain
+        primed = nxt
+        deadline.check()
+        stats.x += 1
+        nxt = fixed | game.cpre_within(primed, wait, stats)              # X_(k+2), plain
+        if nxt == plain:
+            return nxt
+        plain = nxt
 
 
 def _reads_next(game: Game, u: Any) -> bool:

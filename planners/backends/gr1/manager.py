@@ -60,9 +60,10 @@ class Manager:
         ``warmup``: sift while the diagrams are small, for the first ``warmup_steps`` products
         or ``warmup_seconds`` of reordering time, then keep that order; ``on``: sift throughout.
         """
-        if self.reorder_mode == "off" or self.kind != "cudd":
-            if self.reorder_mode != "off":
-                self.bdd.configure(reordering=True)
+        if self.kind != "cudd":
+            self.bdd.configure(reordering=self.reorder_mode == "on")   # dd.autoref: no groups
+            return
+        if self.reorder_mode == "off":
             return
         for cur in pairs:
             self.bdd.group({cur: 2})

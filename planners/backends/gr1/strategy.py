@@ -5,10 +5,11 @@ goal ``j`` takes, for every state and next input, the first target in the order
 (rank, assumption) that the system can reach: so within the winning region it always moves to
 the lowest attractor rank, and on deterministic problems its run is a shortest plan (Bloem et
 al., JCSS 2012, section 5; Slugs does the same). It is made a function by fixing the next
-outputs bit by bit in Slugs' variable order (least significant bit first, 0 preferred), so the
-automaton counted here is the one Slugs' ``--explicitStrategy`` prints: a state is a full
-valuation of all variables plus the index of the goal being pursued, every winning initial
-state included, and the goal index jumps over every goal the transition satisfies.
+outputs bit by bit (``choice_order``: the lowest action number among the best moves). The
+automaton is counted as Slugs' ``--explicitStrategy`` counts it: a state is a full valuation of
+all variables plus the index of the goal being pursued, every winning initial state included,
+and the goal index jumps over every goal the transition satisfies. (Slugs breaks ties by the
+least significant bit first, so its automaton for the same game may differ in size.)
 """
 
 from __future__ import annotations
@@ -26,9 +27,13 @@ class StrategyError(PlannersError):
     """A state handed to a controller is outside the winning region or unreachable under the strategy."""
 
 
-def slugs_output_order(game: Game) -> tuple[str, ...]:
-    """Next-output bits in Slugs' order (declaration order, least significant bit first)."""
-    return tuple(b for v in game.enc.outputs for b in reversed(v.next_bits))
+def choice_order(game: Game, primed: bool = True) -> tuple[str, ...]:
+    """Output bits in the order ties are broken: declaration order, most significant bit first.
+
+    Fixing each bit to 0 when possible picks, among the moves of the lowest rank, the smallest
+    value of the first output, then of the next (for ADLnE: the lowest action number).
+    """
+    return tuple(b for v in game.enc.outputs for b in (v.next_bits if primed else v.bits))
 
 
 def slugs_state_order(game: Game, primed: bool = False) -> tuple[str, ...]:
@@ -48,14 +53,27 @@ def determinize(game: Game, u: Any, bits: tuple[str, ...]) -> Any:
     return u
 
 
-def positional(game: Game, paths: tuple[Any, ...]) -> Any:
-    """For each (state, next input) the moves of the first target that covers it."""
+def positional(game: Game, paths: tuple[tuple[Any, Any], ...], deadline: Any = None) -> Any:
+    """For each (state, next input) the moves of the first target that covers it.
+
+    Each target is ``(progress, all)``: ``progress`` reaches the goal or a lower rank, ``all``
+    also allows waiting in the current layer while the fairness assumption is false. Where a
+    progress move exists only progress moves are kept (so the robot does not idle while it
+    could advance); both kinds keep the play winning.
+    """
     mgr = game.mgr
+    out = game.enc.next_outputs
     covered = mgr.false
     strat = mgr.false
-    for p in paths:
-        cases = mgr.and_exists(game.rho_s, p, game.enc.next_outputs) & ~covered
-        strat |= cases & p & game.rho_s
+    for progress, p in paths:
+        if deadline is not None:
+            deadline.check()
+        cases = mgr.and_exists(game.rho_s, p, out) & ~covered
+        if progress is p:
+            strat |= cases & p & game.rho_s
+        else:
+            ahead = mgr.and_exists(game.rho_s, progress, out) & cases
+            strat |= (ahead & progress & game.rho_s) | ((cases & ~ahead) & p & game.rho_s)
         covered |= cases
     return strat
 
@@ -102,8 +120,9 @@ class Strategy:
     """A winning strategy (or, when unrealizable, the evidence against one) for one specification."""
 
     def __init__(self, spec: GR1Spec, game: Game, fixpoint: SysFixpoint, stats: Stats,
-                 witness: Any = None, counter: Any = None):
+                 witness: Any = None, counter: Any = None, deadline: Any = None):
         self.spec = spec
+        self.deadline = deadline
         self.game = game
         self.fixpoint = fixpoint
         self.stats = stats
@@ -125,8 +144,8 @@ class Strategy:
         """Per goal: the determinized strategy relation over (state, next inputs, next outputs)."""
         if self._moves is None:
             self._need_realizable()
-            order = slugs_output_order(self.game)
-            self._moves = tuple(determinize(self.game, positional(self.game, p), order)
+            order = choice_order(self.game)
+            self._moves = tuple(determinize(self.game, positional(self.game, p, self.deadline), order)
                                 for p in self.fixpoint.paths)
         return self._moves
 
@@ -247,6 +266,17 @@ class Strategy:
             seen.add(key)
         return Run(tuple(states))
 
+    def env_counter_move(self, controller: "Controller") -> dict[str, int]:
+        """The environment's delaying move against ``controller`` (see ``Controller.env_move``)."""
+        return controller.env_move()
+
+    def counter_controller(self) -> Any:
+        """For an unrealizable game: the environment's counter-strategy, stepped on values."""
+        if self.realizable or self.counter is None:
+            raise StrategyError("the specification is realizable: there is no counter-strategy")
+        from .counter import CounterController
+        return CounterController(self.game, self.counter)
+
     def _need_realizable(self) -> None:
         if not self.realizable or not self.fixpoint.complete:
             raise StrategyError("the specification is unrealizable: there is no winning strategy")
@@ -313,7 +343,7 @@ class Controller:
         s = self.strategy
         g = s.game
         mgr = g.mgr
-        order = tuple(b for v in g.enc.outputs for b in reversed(v.bits))
+        order = choice_order(g, primed=False)
         for layer in s.fixpoint.ranks[0]:
             options = mgr.cofactor(layer & g.theta_s, xbits)
             if options != mgr.false:

@@ -1,0 +1,208 @@
+"""Speed of the ``gr1`` backend, with its peers run in the same command, as ratios.
+
+    python -m benchmarks.gr1_bench            # everything (a few minutes)
+    python -m benchmarks.gr1_bench --quick    # small sizes only
+
+Sections: the grid game (``gr1_families.grid_game``, N x N, one obstacle, two corners) beside
+omega's GR(1) solver on the same ``GR1Spec`` (``omega_peer``; ratio omega / ours, the target is
+at least 10 and N = 64 within 3 s); the switching protocol's nine cases of thesis table 4.5 with
+the thesis's automaton sizes beside ours (case 9 within 5 s; Slugs needed 48 s); the vault for
+N = 5, 10, 15, 20; and Slugs' ``EvasionOnGrid/basicEvasion`` (Slugs needed 277 s, the target is
+30 s). When the environment variable ``SLUGS`` names a Slugs binary (and its
+``tools/StructuredSlugsParser/compiler.py`` is found, or ``SLUGS_COMPILER`` names it), Slugs runs
+on our Slugs export of every game in the same command and the table shows ours / Slugs.
+Results go to ``benchmarks/results/gr1.json``. Timings are wall-clock seconds of one run each
+(after one warm-up run that loads CUDD); the machine is shared, so compare ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+from adlne.gr1spec import GR1Spec
+from adlne.load import load_file
+from adlne.translate_gr1 import to_gr1
+from planners.backends.gr1 import GR1Backend
+
+from .gr1_families import grid_game
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results" / "gr1.json"
+EVASION = ROOT.parent / "shared" / "benchmarks" / "external" / "slugs" / "EvasionOnGrid" / "basicEvasion.structuredslugs"
+THESIS_SIZES = {1: 187, 2: 192, 3: 187, 4: 199, 5: 1299, 6: 1514, 7: 1745, 8: 2021, 9: 19105}
+SLUGS_SECONDS = {"switching case 9": 48.0, "basicEvasion": 277.0}   # issue 3, measured on this machine
+TARGETS = {"grid 64": 3.0, "switching case 9": 5.0, "basicEvasion": 30.0}
+
+
+def ours(spec: GR1Spec, timeout: float, options: dict[str, str] | None = None) -> dict[str, Any]:
+    """One run of the gr1 backend (realizability and strategy)."""
+    start = time.perf_counter()
+    r = GR1Backend().solve_spec(spec, options or {}, timeout=timeout)
+    seconds = time.perf_counter() - start
+    d = r.details
+    return {"status": r.status.value, "seconds": round(seconds, 3), "strategy_states": d.get("strategy_states"),
+            "cpre_calls": d.get("cpre_calls"), "phases": d.get("seconds"), "bdd_nodes": d.get("bdd_nodes"),
+            "reason": d.get("reason", "")}
+
+
+def _omega_worker(n: int, queue: Any) -> None:
+    from .omega_peer import solve_omega
+    start = time.perf_counter()
+    out = solve_omega(grid_game(n))
+    queue.put({"status": out["status"], "seconds": round(time.perf_counter() - start, 3),
+               "phases": out["details"]["seconds"]})
+
+
+def omega_grid(n: int, timeout: float) -> dict[str, Any]:
+    """omega on the grid game of size ``n``, in a child process with a time limit."""
+    try:
+        import omega  # noqa: F401
+    except ImportError:
+        return {"status": "absent", "seconds": None}
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    proc = ctx.Process(target=_omega_worker, args=(n, queue))
+    start = time.perf_counter()
+    proc.start()
+    proc.join(timeout)
+    if proc.is_alive():
+        proc.terminate()
+        proc.join()
+        return {"status": "timeout", "seconds": round(time.perf_counter() - start, 3)}
+    return queue.get() if not queue.empty() else {"status": "error", "seconds": None}
+
+
+_RESULT = re.compile(r"RESULT:\s*Specification is (un)?realizable", re.I)
+
+
+def slugs(spec: GR1Spec | None, timeout: float, source: Path | None = None) -> dict[str, Any] | None:
+    """Slugs (``$SLUGS``) on our structured-Slugs export of ``spec`` (or on ``source``), or None."""
+    binary = os.environ.get("SLUGS", "")
+    if not binary:
+        return None
+    from .peers import slugs_compiler
+    compiler = slugs_compiler()
+    if not compiler:
+        return {"status": "error", "seconds": None, "reason": "Slugs' compiler.py not found (set SLUGS_COMPILER)"}
+    with tempfile.TemporaryDirectory(prefix="gr1-slugs-") as tmp:
+        structured = Path(tmp, "spec.structuredslugs")
+        if source is not None:
+            structured.write_text(source.read_text(encoding="utf-8"), encoding="utf-8")
+        else:
+            from adlne.slugs import to_structuredslugs
+            structured.write_text(to_structuredslugs(spec), encoding="utf-8")
+        compiled = subprocess.run([sys.executable, compiler, str(structured)], capture_output=True, text=True)
+        if compiled.returncode != 0:
+            return {"status": "error", "seconds": None, "reason": compiled.stderr.strip()[-200:]}
+        slugsin = Path(tmp, "spec.slugsin")
+        slugsin.write_text(compiled.stdout, encoding="utf-8")
+        out = Path(tmp, "strategy.txt")
+        start = time.perf_counter()
+        try:
+            proc = subprocess.run([binary, "--explicitStrategy", str(slugsin), str(out)],
+                                  capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return {"status": "timeout", "seconds": round(time.perf_counter() - start, 3)}
+        seconds = time.perf_counter() - start
+        found = _RESULT.search(proc.stdout + proc.stderr)
+        states = out.read_text().count("State ") if out.is_file() else None
+        if not found:
+            return {"status": "error", "seconds": round(seconds, 3), "reason": f"exit code {proc.returncode}"}
+        return {"status": "unrealizable" if found.group(1) else "realizable", "seconds": round(seconds, 3),
+                "strategy_states": states}
+
+
+def _ratio(a: float | None, b: float | None) -> float | None:
+    return round(a / b, 2) if a and b else None
+
+
+def campaign(quick: bool, timeout: float, omega_timeout: float) -> list[dict[str, Any]]:
+    """Run every section; one row per problem."""
+    rows: list[dict[str, Any]] = []
+
+    def add(section: str, name: str, make: Callable[[], GR1Spec], extra: dict[str, Any] | None = None,
+            source: Path | None = None) -> dict[str, Any]:
+        spec = make()
+        row = {"section": section, "name": name, "ours": ours(spec, timeout)}
+        peer = slugs(spec, timeout, source)
+        if peer is not None:
+            row["slugs"] = peer
+            row["ours_over_slugs"] = _ratio(row["ours"]["seconds"], peer.get("seconds"))
+        row.update(extra or {})
+        if name in TARGETS:
+            row["target_seconds"] = TARGETS[name]
+            row["meets_target"] = row["ours"]["status"] != "timeout" and row["ours"]["seconds"] <= TARGETS[name]
+        if name in SLUGS_SECONDS:
+            row["slugs_reported_seconds"] = SLUGS_SECONDS[name]
+        rows.append(row)
+        print(_line(row), flush=True)
+        return row
+
+    ours(grid_game(4), timeout)  # warm-up: load CUDD once
+    for n in ((8, 16, 32) if quick else (8, 16, 32, 64)):
+        row = add("grid", f"grid {n}", lambda n=n: grid_game(n))
+        om = omega_grid(n, omega_timeout)
+        row["omega"] = om
+        row["omega_over_ours"] = _ratio(om.get("seconds"), row["ours"]["seconds"])
+        if om["status"] == "timeout":
+            row["omega_over_ours"] = f">{_ratio(om['seconds'], row['ours']['seconds'])}"
+        print(f"    omega: {om['status']} {om.get('seconds')} s, omega / ours = {row['omega_over_ours']}", flush=True)
+    for k in (range(1, 10) if not quick else (1, 5, 9)):
+        path = ROOT / "examples" / "switching" / f"case{k}.adl"
+        add("switching", f"switching case {k}", lambda p=path: to_gr1(load_file(p)),
+            {"thesis_strategy_states": THESIS_SIZES[k]})
+    for n in ((5, 10) if quick else (5, 10, 15, 20)):
+        add("vault", f"vault {n}", lambda n=n: to_gr1(load_file(ROOT / "examples" / "vault.adl", {"N": n})))
+    if EVASION.is_file() and not quick:
+        from adlne.slugs import read_slugs_file
+        add("slugs", "basicEvasion", lambda: read_slugs_file(EVASION), source=EVASION)
+    return rows
+
+
+def _line(row: dict[str, Any]) -> str:
+    o = row["ours"]
+    parts = [f"{row['name']:<20}", f"{o['status']:<12}", f"{o['seconds']:>8.2f} s",
+             f"states {o['strategy_states'] if o['strategy_states'] is not None else '-':>7}",
+             f"cpre {o['cpre_calls'] if o['cpre_calls'] is not None else '-':>6}"]
+    if "thesis_strategy_states" in row:
+        parts.append(f"thesis {row['thesis_strategy_states']:>6}")
+    if "target_seconds" in row:
+        parts.append(f"target {row['target_seconds']} s: {'met' if row['meets_target'] else 'MISSED'}")
+    if "slugs_reported_seconds" in row:
+        parts.append(f"(Slugs {row['slugs_reported_seconds']} s)")
+    if "slugs" in row:
+        parts.append(f"slugs {row['slugs']['status']} {row['slugs'].get('seconds')} s, ours/slugs {row['ours_over_slugs']}")
+    return "  ".join(parts)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the campaign, print the table, write ``benchmarks/results/gr1.json``."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes only")
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per run of ours or Slugs")
+    ap.add_argument("--omega-timeout", type=float, default=300.0, help="seconds per omega run")
+    ap.add_argument("--out", type=Path, default=RESULTS)
+    args = ap.parse_args(argv)
+    print(f"gr1 benchmarks ({'quick' if args.quick else 'full'}), SLUGS={os.environ.get('SLUGS') or 'unset'}")
+    rows = campaign(args.quick, args.timeout, args.omega_timeout)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(),
+            "when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "quick": args.quick}
+    args.out.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

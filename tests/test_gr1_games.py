@@ -1,0 +1,82 @@
+"""The gr1 backend on the benchmark games (small sizes here; the large ones are ``slow``)."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from adlne.load import load_file
+from adlne.semantics import validate_plan
+from benchmarks.gr1_families import grid_game
+from planners.base import Status, solve
+from planners.backends.gr1 import GR1Backend
+from tests.explicit_gr1 import solve_gr1
+from tests.helpers import EXAMPLES, SHARED
+
+
+@pytest.mark.parametrize("n", [3, 4, 5])
+def test_grid_game_matches_the_explicit_solver(n):
+    spec = grid_game(n)
+    strategy = GR1Backend().synthesize(spec)
+    expected = solve_gr1(spec)
+    assert strategy.realizable is expected.realizable is True
+    got = {(d["oy"], d["rx"], d["ry"]) for d in strategy.winning_states()}
+    assert got == set(expected.winning_region)
+
+
+def test_grid_game_needs_its_fairness():
+    r = GR1Backend().solve_spec(grid_game(5, fair=False))
+    assert r.status is Status.UNREALIZABLE
+    w = r.details["witness"]
+    assert w["kind"] == "liveness" and w["defeated"][0].startswith("Goal 2: rx = 4 & ry = 4")
+    assert w["loop_start"] is not None and not w["fair"]
+    loop = w["steps"][w["loop_start"]:]
+    assert all((s["rx"], s["ry"]) != (4, 4) for s in loop)
+
+
+def test_grid_game_strategy_visits_both_corners_against_a_random_obstacle():
+    n, ox = 6, 3
+    strategy = GR1Backend().synthesize(grid_game(n))
+    ctl = strategy.controller()
+    rng = random.Random(3)
+    cur = {"oy": n - 1, **ctl.step({"oy": n - 1})}
+    assert (cur["rx"], cur["ry"]) == (0, 0)
+    corners = []
+    for _ in range(200):
+        moves = [o for o in (cur["oy"] - 1, cur["oy"], cur["oy"] + 1)
+                 if 0 <= o < n and not (cur["rx"] == ox and o == cur["ry"])]
+        oy = rng.choice(moves)
+        nxt = {"oy": oy, **ctl.step({"oy": oy})}
+        assert abs(nxt["rx"] - cur["rx"]) + abs(nxt["ry"] - cur["ry"]) <= 1
+        assert (nxt["rx"], nxt["ry"]) not in ((ox, oy), (ox, cur["oy"]))   # never on the obstacle
+        if (nxt["rx"], nxt["ry"]) in ((0, 0), (n - 1, n - 1)) and (not corners or corners[-1] != (nxt["rx"], nxt["ry"])):
+            corners.append((nxt["rx"], nxt["ry"]))
+        cur = nxt
+    assert corners.count((5, 5)) >= 2 and corners.count((0, 0)) >= 2     # alternating, by construction
+
+
+@pytest.mark.slow
+def test_switching_case_9_and_the_full_protocol():
+    b = GR1Backend()
+    for path in (EXAMPLES / "switching" / "case9.adl", EXAMPLES / "switching.adl"):
+        r = solve(b, load_file(path))
+        assert r.status is Status.REALIZABLE
+        assert r.details["strategy_states"] > 10_000          # the thesis counts 19105 (its encoding)
+
+
+@pytest.mark.slow
+def test_vault_20_plan():
+    model = load_file(EXAMPLES / "vault.adl", {"N": 20})
+    r = solve(GR1Backend(), model)
+    assert r.length == 43 and validate_plan(model, r.plan).ok
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not (SHARED / "benchmarks").is_dir(), reason=f"{SHARED} is absent")
+def test_basic_evasion_is_realizable():
+    from adlne.slugs import read_slugs_file
+    spec = read_slugs_file(SHARED / "benchmarks" / "external" / "slugs" / "EvasionOnGrid"
+                           / "basicEvasion.structuredslugs")
+    r = GR1Backend().solve_spec(spec, {"realizability_only": "true"}, timeout=300)
+    assert r.status is Status.REALIZABLE
