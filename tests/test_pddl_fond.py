@@ -19,9 +19,9 @@ FOND = SHARED / "benchmarks" / "external" / "fond"
 pytestmark = requires_shared
 gr1 = pytest.importorskip("planners.backends.gr1", reason="the gr1 backend is not installed")
 
-# the default variable order makes the transition relation of models with many actions blow up;
-# CUDD's sifting keeps these problems at a second or two
-OPTIONS = {"realizability_only": True, "reorder": True}
+# realizability is all these labels speak of (gr1's default variable order, action bits on top,
+# keeps the transition relations of these many-action models small)
+OPTIONS = {"realizability_only": True}
 
 # (domain, problem), all labelled S in the README
 STRONG = [("triangle-tireworld/domain.pddl", "triangle-tireworld/p1.pddl"),
