@@ -1,4 +1,4 @@
-"""The ``planners`` command: check, show, export, convert, backends, solve, compare, bench."""
+"""The ``planners`` command: check, show, export, convert, backends, solve, compare, reproduce, bench."""
 
 from __future__ import annotations
 
@@ -279,24 +279,17 @@ def solve_cmd(files: tuple[str, ...], backend_name: str, opts: tuple[str, ...], 
     sys.exit(1 if _guard(run) else 0)
 
 
-def _register_optional_commands() -> None:
-    """Commands whose packages are optional parts of the tree (compare, bench)."""
-    try:
-        from comparisons.cli import compare_command, reproduce_command
-    except ImportError as exc:  # pragma: no cover - only while the package is incomplete
-        log.debug("compare not available: %s", exc)
-    else:
-        main.add_command(compare_command, "compare")
-        main.add_command(reproduce_command, "reproduce")
-    try:
-        from benchmarks.cli import bench_command
-    except ImportError as exc:
-        log.debug("bench not available: %s", exc)
-    else:
-        main.add_command(bench_command, "bench")
+def _register_commands() -> None:
+    """Commands that live in their own packages: compare and reproduce, bench."""
+    from benchmarks.cli import bench_command
+    from comparisons.cli import compare_command, reproduce_command
+
+    main.add_command(compare_command, "compare")
+    main.add_command(reproduce_command, "reproduce")
+    main.add_command(bench_command, "bench")
 
 
-_register_optional_commands()
+_register_commands()
 
 if __name__ == "__main__":  # pragma: no cover
     main()
