@@ -362,18 +362,15 @@ def test_navigation_has_a_classical_plan(navigation: Model) -> None:
 # realizability with the GR(1) backend, when it is installed (slow: whole games on BDDs)
 
 
-def _gr1_or_skip():
-    from adlne.errors import PlannersError
+def _gr1():
+    """The gr1 backend (part of this project: a missing one is a failure, not a skip)."""
     from planners.registry import get
-    try:
-        return get("gr1")
-    except (PlannersError, ImportError, AttributeError) as exc:
-        pytest.skip(f"the gr1 backend is not available yet ({exc})")
+    return get("gr1")
 
 
 def _solved(m: Model) -> bool | None:
     from planners.base import solve
-    return solve(_gr1_or_skip(), m, timeout=600).status.solved
+    return solve(_gr1(), m, timeout=600).status.solved
 
 
 @pytest.mark.slow
