@@ -178,7 +178,7 @@ def unsupported_reason(caps: Capabilities, model: Model) -> str | None:
     if not caps.integers:
         ints = [v.name for v in model.variables if not v.is_bool]
         if ints:
-            return f"integer variables are not supported ({ints[0]} at {ints[0] and model.var[ints[0]].pos})"
+            return f"integer variables are not supported ({ints[0]} at {model.var[ints[0]].pos})"
     if not caps.environment and not caps.determinises:
         if model.env_tags:
             return f"ENV tags are not supported ({model.env_tags[0]})"
