@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Any, Callable, Mapping, Protocol, runtime_checkable
 
@@ -200,26 +200,33 @@ def unsupported_reason(caps: Capabilities, model: Model) -> str | None:
     return None
 
 
-def solve(backend: Backend, model: Model, options: Mapping[str, Any] | None = None,
-          timeout: float | None = None) -> Result:
-    """The one public entry: parse options, check capabilities, run, and time the backend."""
+def run_checked(backend: Backend, model: Model, options: Mapping[str, Any] | None,
+                run: Callable[[dict[str, Any]], Result]) -> Result:
+    """Parse options, check capabilities, then ``run(options)``, timed, with our errors as results.
+
+    ``solve`` is this around ``Backend._solve``; a backend's other entries (such as a replanning
+    call) use it too, so every entry refuses and reports in the same way.
+    """
     opts = parse_options(backend, options or {})
     reason = unsupported_reason(backend.capabilities, model)
     if reason is not None:
         return Result(Status.UNSUPPORTED, backend.name, details={"reason": reason}, file=model.file)
     start = time.perf_counter()
     try:
-        result = backend._solve(model, opts, timeout)
+        result = run(opts)
     except UnsupportedError as exc:
-        return Result(Status.UNSUPPORTED, backend.name, seconds=time.perf_counter() - start,
-                      details={"reason": str(exc)}, file=model.file)
+        status, why = Status.UNSUPPORTED, str(exc)
     except BackendError as exc:
-        return Result(Status.ERROR, backend.name, seconds=time.perf_counter() - start,
-                      details={"reason": str(exc)}, file=model.file)
+        status, why = Status.ERROR, str(exc)
     except MemoryError:
-        return Result(Status.ERROR, backend.name, seconds=time.perf_counter() - start,
-                      details={"reason": "out of memory"}, file=model.file)
-    if result.file != model.file:
-        from dataclasses import replace
-        result = replace(result, file=model.file)
-    return result
+        status, why = Status.ERROR, "out of memory"
+    else:
+        return result if result.file == model.file else replace(result, file=model.file)
+    return Result(status, backend.name, seconds=time.perf_counter() - start,
+                  details={"reason": why}, file=model.file)
+
+
+def solve(backend: Backend, model: Model, options: Mapping[str, Any] | None = None,
+          timeout: float | None = None) -> Result:
+    """The one public entry: parse options, check capabilities, run, and time the backend."""
+    return run_checked(backend, model, options, lambda opts: backend._solve(model, opts, timeout))

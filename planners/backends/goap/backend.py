@@ -26,11 +26,11 @@ import time
 from dataclasses import replace
 from typing import Any, Mapping
 
-from adlne.errors import BackendError, PlannersError, UnsupportedError
+from adlne.errors import PlannersError
 from adlne.expr import Const
 from adlne.grounding.task import GroundTask
 from adlne.model import Model
-from planners.base import Capabilities, Option, Result, Status, parse_options, unsupported_reason
+from planners.base import Capabilities, Option, Result, Status, run_checked
 
 from . import heuristics
 from .bitset import BitTask, SuccessorGenerator, mask
@@ -105,27 +105,20 @@ class GOAPBackend:
 
         The grounding of an earlier call is reused when it covers ``state`` (see ``replanning``).
         """
-        opts = parse_options(self, options or {})
-        reason = unsupported_reason(self.capabilities, model)
-        if reason is not None:
-            return Result(Status.UNSUPPORTED, self.name, details={"reason": reason}, file=model.file)
         missing = [v.name for v in model.variables if v.name not in state]
         if missing:
             raise PlannersError(f"replan: the state gives no value to {', '.join(missing[:5])}"
                                 + (" ..." if len(missing) > 5 else ""))
-        start = time.perf_counter()
-        try:
+
+        def run(opts: dict[str, Any]) -> Result:
+            start = time.perf_counter()
             task, initial, prepared, reused = self._groundings.task(
                 model, state, opts["determinisation"], lambda: self._ground(model, opts, state))
             result = self._search(model, task, initial, prepared, opts, timeout, start)
-        except UnsupportedError as exc:
-            return Result(Status.UNSUPPORTED, self.name, seconds=time.perf_counter() - start,
-                          details={"reason": str(exc)}, file=model.file)
-        except BackendError as exc:
-            return Result(Status.ERROR, self.name, seconds=time.perf_counter() - start,
-                          details={"reason": str(exc)}, file=model.file)
-        return replace(result, details={**result.details, "replanned_from": dict(state),
-                                        "grounding_reused": reused})
+            return replace(result, details={**result.details, "replanned_from": dict(state),
+                                            "grounding_reused": reused})
+
+        return run_checked(self, model, options, run)
 
     # -- internals -------------------------------------------------------------------------
     @staticmethod
