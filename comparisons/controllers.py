@@ -15,10 +15,11 @@ from dataclasses import dataclass
 from typing import Any, Callable, Hashable, Mapping, Protocol
 
 from adlne.model import Model
-from adlne.semantics import State, state_formula
-from planners.base import Backend, ReplanningBackend, Result, Status, Strategy, solve
+from adlne.semantics import State
+from planners.base import Backend, Status, Strategy
+from planners.runtime.replanning import plan_from
 
-from .world import Choice, World, choice_of, idle_choice
+from .world import Choice, World, cached, choice_of, idle_choice
 
 
 @dataclass(frozen=True)
@@ -71,10 +72,7 @@ def backend_planner(backend: Backend, model: Model, options: Mapping[str, Any] |
     ``solve`` from that state; each call has ``timeout`` seconds."""
     def plan(state: State) -> PlanAnswer:
         start = time.perf_counter()
-        if isinstance(backend, ReplanningBackend):
-            result: Result = backend.replan(model, state, options or {}, timeout)
-        else:
-            result = solve(backend, model.with_init(state_formula(model, state)), options or {}, timeout)
+        result = plan_from(backend, model, state, options or {}, timeout)
         seconds = time.perf_counter() - start
         if result.status is Status.PLAN and result.plan is not None:
             return PlanAnswer(tuple(result.plan), seconds)
@@ -132,32 +130,37 @@ class ClassicalController:
 
     def decide(self, state: State, memory: Hashable) -> Decision:
         """Follow the plan; replan on an interrupt or when the plan is used up."""
-        model = self.world.model
         remaining: tuple[str, ...] | None = memory  # type: ignore[assignment]
-        replans, seconds, interrupted, reason = 0, 0.0, False, ""
+        costs: list[float] = []   # the seconds of each planning request of this step (0: cached)
         if not remaining:
-            answer, dt = self.plan_from(state)
-            replans, seconds = 1, dt
-            remaining = answer.plan
+            remaining, why = self._ask(state, costs)
             if not remaining:
-                why = answer.reason or "the plan is empty but the goal does not hold"
-                return Decision(idle_choice(model), None, False, f"waits: {why}", replans, seconds, True)
+                return self._wait(f"waits: {why or 'the plan is empty but the goal does not hold'}", False, costs)
         check = self.world.check(state, remaining[0])
-        if not check.ok:
-            interrupted, reason = True, check.reason
-            answer, dt = self.plan_from(state)
-            replans, seconds = replans + 1, seconds + dt
-            remaining = answer.plan
-            if not remaining:
-                why = answer.reason or "no plan"
-                return Decision(idle_choice(model), None, True, f"{reason}; waits: {why}", replans, seconds, True)
-            second = self.world.check(state, remaining[0])
-            if not second.ok:
-                return Decision(idle_choice(model), None, True,
-                                f"{reason}; waits: the new plan's first step {second.reason}",
-                                replans, seconds, True)
-        return Decision(choice_of(model, remaining[0]), tuple(remaining[1:]), interrupted, reason,
-                        replans, seconds)
+        if check.ok:
+            return self._act(remaining, False, "", costs)
+        remaining, why = self._ask(state, costs)
+        if not remaining:
+            return self._wait(f"{check.reason}; waits: {why or 'no plan'}", True, costs)
+        second = self.world.check(state, remaining[0])
+        if not second.ok:
+            return self._wait(f"{check.reason}; waits: the new plan's first step {second.reason}", True, costs)
+        return self._act(remaining, True, check.reason, costs)
+
+    def _ask(self, state: State, costs: list[float]) -> tuple[tuple[str, ...] | None, str]:
+        """The plan from ``state`` and why there is none; its cost joins ``costs``."""
+        answer, seconds = self.plan_from(state)
+        costs.append(seconds)
+        return answer.plan, answer.reason
+
+    def _act(self, plan: tuple[str, ...], interrupted: bool, reason: str, costs: list[float]) -> Decision:
+        """Take the plan's first action; the rest is the memory."""
+        return Decision(choice_of(self.world.model, plan[0]), tuple(plan[1:]), interrupted, reason,
+                        len(costs), sum(costs, 0.0))
+
+    def _wait(self, reason: str, interrupted: bool, costs: list[float]) -> Decision:
+        """Idle for want of a usable plan (stuck), with no plan left."""
+        return Decision(idle_choice(self.world.model), None, interrupted, reason, len(costs), sum(costs, 0.0), True)
 
 
 class StrategyController:
@@ -182,12 +185,7 @@ class StrategyController:
 
     def decide(self, state: State, memory: Hashable) -> Decision:
         """The strategy's move (cached by state and memory: the step is a pure function)."""
-        key = (state, memory)
-        found = self._cache.get(key)
-        if found is None:
-            found = self._decide(state, memory)
-            self._cache[key] = found
-        return found
+        return cached(self._cache, (state, memory), lambda: self._decide(state, memory))
 
     def _decide(self, state: State, memory: Hashable) -> Decision:
         model = self.world.model

@@ -10,13 +10,16 @@ order of the model's declaration (``State.key``), so a seeded run is reproducibl
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, Hashable, TypeVar
 
 from adlne.model import Agent, Constraint, Model
-from adlne.semantics import (State, classical_successor, enabled, goal_holds, guarantee_violations,
-                             initial_states, successors)
+from adlne.semantics import State, goal_holds, guarantee_violations, initial_states, successors
 from adlne.semantics.validate import explain_guarantee
+from planners.runtime.replanning import base_action, classical_check
 
 Choice = tuple[tuple[str, "str | None"], ...]
+K = TypeVar("K", bound=Hashable)
+V = TypeVar("V")
 
 
 def idle_choice(model: Model) -> Choice:
@@ -32,14 +35,12 @@ def choice_of(model: Model, action: str | None) -> Choice:
     return tuple((t, base.name if t == base.tag else None) for t in model.sys_tags)
 
 
-def base_action(name: str) -> str:
-    """``a`` for a classical action name ``a`` or ``a#k`` (all-outcomes determinisation)."""
-    return name.split("#", 1)[0]
-
-
-def determinisation_of(name: str) -> str:
-    """The determinisation a classical action name belongs to."""
-    return "all-outcomes" if "#" in name else "first"
+def cached(cache: dict[K, V], key: K, compute: Callable[[], V]) -> V:
+    """``cache[key]``, computed by ``compute()`` the first time it is asked for."""
+    found = cache.get(key)
+    if found is None:
+        found = cache[key] = compute()
+    return found
 
 
 @dataclass(frozen=True)
@@ -78,21 +79,11 @@ class World:
     # --- the game -------------------------------------------------------------------------
     def moves(self, state: State, choice: Choice) -> tuple[State, ...]:
         """The environment's possible next states under the system's ``choice``."""
-        key = (state, choice)
-        found = self._succ.get(key)
-        if found is None:
-            found = self.order(successors(self.model, state, dict(choice)))
-            self._succ[key] = found
-        return found
+        return cached(self._succ, (state, choice), lambda: self.order(successors(self.model, state, dict(choice))))
 
     def violations(self, s: State, s2: State) -> tuple[Constraint, ...]:
         """The guarantees the transition ``(s, s2)`` breaks."""
-        key = (s, s2)
-        found = self._viol.get(key)
-        if found is None:
-            found = tuple(guarantee_violations(self.model, s, s2))
-            self._viol[key] = found
-        return found
+        return cached(self._viol, (s, s2), lambda: tuple(guarantee_violations(self.model, s, s2)))
 
     def explain(self, g: Constraint, s: State, s2: State) -> str:
         """A broken guarantee in words."""
@@ -100,31 +91,17 @@ class World:
 
     def goals_met(self, state: State) -> int:
         """A bit mask of the ``Goal``s that hold at ``state``."""
-        mask = self._goal.get(state)
-        if mask is None:
-            mask = sum(1 << i for i in range(len(self.model.goals)) if goal_holds(self.model, state, i))
-            self._goal[state] = mask
-        return mask
+        return cached(self._goal, state, lambda: sum(1 << i for i in range(len(self.model.goals))
+                                                     if goal_holds(self.model, state, i)))
 
     # --- the classical reading, with the environment frozen where it is ---------------------
     def check(self, state: State, action: str) -> Check:
         """May a plan's ``action`` run now: enabled, and no guarantee broken if the environment stays put."""
-        key = (state, action)
-        found = self._check.get(key)
-        if found is None:
-            found = self._compute_check(state, action)
-            self._check[key] = found
-        return found
+        def compute() -> Check:
+            why = classical_check(self.model, state, action)
+            return Check(not why, why)
 
-    def _compute_check(self, state: State, action: str) -> Check:
-        base = base_action(action)
-        if base not in self.model.action:
-            return Check(False, f"{action} is not an action of the model")
-        if not enabled(self.model, state, base):
-            return Check(False, f"{action} is not enabled")
-        if classical_successor(self.model, state, action, determinisation_of(action)) is None:
-            return Check(False, f"{action} would break a guarantee where the environment is now")
-        return Check(True)
+        return cached(self._check, (state, action), compute)
 
     def spatial_vars(self, agents: tuple[Agent, ...]) -> tuple[str, ...]:
         """The position variables of the system's agents, else every variable a ``SYS`` tag writes."""
