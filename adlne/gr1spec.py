@@ -52,6 +52,9 @@ class GR1Spec:
     name: str = ""
     # For specs translated from ADLnE: output variable -> {action number: action name}.
     action_names: tuple[tuple[str, tuple[tuple[int, str], ...]], ...] = ()
+    # Fair outcomes (docs/fair.md): each formula, over current and next values, is one group of
+    # environment moves (``act_TAG = a & outcome k of a``) that strong fairness grants.
+    fair_outcomes: tuple[Part, ...] = ()
 
     def __post_init__(self) -> None:
         names = [v.name for v in self.inputs + self.outputs]

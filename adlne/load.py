@@ -64,6 +64,7 @@ class _Grounded:
     cost: IntExpr
     pos: Pos
     write_pos: dict[str, Pos] = field(default_factory=dict)
+    fair: bool = False
 
     @property
     def always_enabled(self) -> bool:
@@ -291,8 +292,23 @@ class _Loader:
                 cost_e = sections["cost"].value
                 cost = self.res.int(cost_e, replace(ctx, mode="current", where="COST"))  # type: ignore[arg-type]
             params = tuple(env.items())
+            fair = self._fair(sections["effect"], tag, name, len(outcomes))
             self.actions.append(_Grounded(name, tag, schema, params, clauses, outcomes, cost,
-                                          s.pos, writes))
+                                          s.pos, writes, fair))
+
+    def _fair(self, effect: ast.Section, tag: str, name: str, outcomes: int) -> bool:
+        """``EFFECT: fair``: an error on an ENV action, a warning (and no mark) on one outcome (docs/fair.md)."""
+        if not effect.fair:
+            return False
+        if not is_sys_tag(tag):
+            raise self.report.error(effect.pos, f"{tag} action {name} has fair outcomes: the "
+                                    "environment's own choices stay adversarial",
+                                    "'fair' only on the EFFECT of a SYS action")
+        if outcomes < 2:
+            self.report.add("warning", effect.pos, f"'fair' on the deterministic effect of {name} "
+                            "has no meaning and is ignored", "'fair' on an EFFECT with two or more outcomes")
+            return False
+        return True
 
     # --- actions: law 3, numbering, writers, PRE* ------------------------------------------
     def _finish_actions(self) -> list[Action]:
@@ -308,7 +324,7 @@ class _Loader:
             by_tag.setdefault(g.tag, []).append(g)
         kept: list[_Grounded] = []
         for tag, group in by_tag.items():
-            if is_sys_tag(tag) and len(group) == 1 and group[0].always_enabled:
+            if is_sys_tag(tag) and len(group) == 1 and group[0].always_enabled and not group[0].fair:
                 g = group[0]
                 self.guarantees.append(Constraint(disj(*(o.formula for o in g.outcomes)),
                                                   f"Action {g.name} ({tag}, law 3)", g.pos))
@@ -331,7 +347,7 @@ class _Loader:
         for g in kept:
             numbers[g.tag] = numbers.get(g.tag, 0) + 1
             out.append(Action(g.name, g.tag, numbers[g.tag], g.precondition, g.outcomes, g.cost,
-                              self._domain_guard(g.outcomes), g.schema, g.params, g.pos))
+                              self._domain_guard(g.outcomes), g.schema, g.params, g.pos, fair=g.fair))
         return out
 
     def _domain_guard(self, outcomes: tuple[Outcome, ...]) -> Formula:

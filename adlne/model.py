@@ -121,6 +121,8 @@ class Action:
     pos: Pos = field(default=NOWHERE, compare=False, repr=False)
     # the action as its source language names it, e.g. PDDL's ``(pick-up b)``: plan files print it
     source_name: str = field(default="", compare=False)
+    # ``EFFECT: fair ...``: each outcome recurs when the action is taken forever in a state (docs/fair.md)
+    fair: bool = False
 
     def __post_init__(self) -> None:
         if not self.precondition:
@@ -289,6 +291,11 @@ class Model:
         """True when something other than the system can change the world."""
         return bool(self.env_tags or self.inputs or self.assumptions or self.fairness
                     or any(len(a.outcomes) > 1 for a in self.actions))
+
+    @property
+    def fair_actions(self) -> tuple[Action, ...]:
+        """The actions whose outcomes are fair (``EFFECT: fair ...``, docs/fair.md)."""
+        return tuple(a for a in self.actions if a.fair)
 
     def iter_actions(self) -> Iterator[Action]:
         """Actions tag by tag, by number."""

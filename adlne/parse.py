@@ -236,6 +236,9 @@ class _Builder:
                 st = self.st(k)
             elif k.data == "cost":
                 sections.append(Section("cost", self.expr(k.children[1]), self.pos(k)))
+            elif k.data == "effect":
+                fair = k.children[1] is not None            # EFFECT ":" [FAIR] clause_list
+                sections.append(Section("effect", self.clause_list(k.children[2]), self.pos(k), fair))
             else:
                 sections.append(Section(k.data, self.clause_list(k.children[1]), self.pos(k)))
         return ActionStmt(str(name_tok), indices, tag, tag_pos, tuple(sections), st,

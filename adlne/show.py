@@ -32,7 +32,7 @@ def describe(model: Model) -> str:
             if a.domain_guard != TRUE:
                 lines.append(f"       PRE* adds: {to_text(a.domain_guard)}")
             for k, o in enumerate(a.outcomes, 1):
-                label = "EFFECT: " if len(a.outcomes) == 1 else f"outcome {k}:"
+                label = "EFFECT: " if len(a.outcomes) == 1 else f"{'fair ' if a.fair else ''}outcome {k}:"
                 lines.append(f"       {label} {to_text(o.formula)}")
             if to_text(a.cost) != "1":
                 lines.append(f"       COST: {to_text(a.cost)}")

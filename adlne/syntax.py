@@ -224,6 +224,7 @@ class Section:
     kind: str  # "precond", "effect", "cost"
     value: Union[ClauseList, Expr]
     pos: Pos
+    fair: bool = False  # ``EFFECT: fair ...`` (docs/fair.md)
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ with the settled points of section 8 and docs/architecture.md readings 1-4 and 7
   FRAME(TAG, none)'`` (idle), for every ``ENV`` tag ``OR_a (PRE(a) & OR_c (c & FRAME(TAG, c)'))``
   (settled point 2: no action variable), ``x' = x`` for every inertial ``var``, every ``Assume``.
 - SYS_LIVENESS: every ``Goal``; ENV_LIVENESS: every ``Fairness``.
+- fair outcomes (docs/fair.md, not a Slugs part): for each ``SYS`` tag and outcome number
+  ``k``, ``OR over fair actions a of (act = a & c_k(a) & FRAME(TAG, c_k)')``.
 """
 
 from __future__ import annotations
@@ -78,6 +80,7 @@ def to_gr1(model: Model) -> GR1Spec:
             Implies(Cmp("=", now, Const(0)), frame_formula(model, tag, None)),
             f"idle: {out} = 0 -> FRAME({tag}, none)'", acts[0].pos))
 
+    fair_outcomes = fair_outcome_parts(model, act_var)
     for c in model.guarantees:
         sys_trans.append(Part(c.formula, c.origin or "Guarantee", c.pos))
 
@@ -104,7 +107,22 @@ def to_gr1(model: Model) -> GR1Spec:
         sys_liveness=tuple(Part(g.formula, "Goal", g.pos) for g in model.goals),
         name=model.domain,
         action_names=tuple(names),
+        fair_outcomes=fair_outcomes,
     )
+
+
+def fair_outcome_parts(model: Model, act_var: dict[str, str]) -> tuple[Part, ...]:
+    """Per ``SYS`` tag and outcome number ``k``: the moves in which a fair action takes outcome ``k``."""
+    parts: list[Part] = []
+    for tag in model.sys_tags:
+        fair = [a for a in model.actions_of(tag) if a.fair]
+        for k in range(max((len(a.outcomes) for a in fair), default=0)):
+            with_k = [a for a in fair if k < len(a.outcomes)]
+            body = disj(*(conj(Cmp("=", Var(act_var[tag]), Const(a.number)), a.outcomes[k].formula,
+                               frame_formula(model, tag, a.outcomes[k])) for a in with_k))
+            listed = ", ".join(a.name for a in with_k)
+            parts.append(Part(body, f"fair outcome {k + 1} of {listed}", with_k[0].pos))
+    return tuple(parts)
 
 
 def _unchanged(name: str) -> Formula:

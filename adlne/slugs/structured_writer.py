@@ -240,6 +240,11 @@ def _comment(text: str) -> str:
 
 def to_structuredslugs(spec: GR1Spec) -> str:
     """The ``.structuredslugs`` text of ``spec``, with each part's origin as a comment."""
+    if spec.fair_outcomes:
+        first = spec.fair_outcomes[0]
+        raise UnsupportedError(f"{first.pos}: fair outcomes ({first.origin}) are strong fairness, "
+                               "which a GR(1) file cannot state (its assumptions are justice []<> "
+                               "only); solve with --backend gr1 instead (docs/fair.md)")
     rw = _Rewriter(spec)
     names = rw.names
     out: list[str] = [f"# GR(1) specification {spec.name or '(unnamed)'}, written by adlne",

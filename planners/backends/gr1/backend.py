@@ -21,6 +21,7 @@ from adlne.limits import Deadline, LimitLike
 from adlne.model import Model
 from planners.base import Capabilities, Option, Result, Status, parse_bool, parse_options, run_checked
 
+from .fair import fair_groups
 from .game import Stats, SysFixpoint, build_game, solve_game
 from planners.bdd.manager import KINDS, REORDER_MODES, WARMUP_NODES, Manager
 from .strategy import Strategy, StrategyError
@@ -101,15 +102,20 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLi
         if mgr.kind != options["bdd"]:
             details["bdd_fallback"] = f"{options['bdd']} unavailable, used {mgr.kind}"
         game = build_game(spec, mgr, options["order"] == "heuristic", deadline)
+        fair = fair_groups(spec, game, deadline)
     details["variables"] = {"inputs": len(spec.inputs), "outputs": len(spec.outputs),
                             "bits": len(game.enc.cur_bits)}
+    if fair is not None:
+        details["fair_outcomes"] = list(fair.names)
     with _phase(stats, "fixpoint"):
-        fix = solve_game(game, stats, deadline, recycle=options["recycle"])
+        fix = solve_game(game, stats, deadline, recycle=options["recycle"], fair=fair)
     if fix.realizable:
         strategy = Strategy(spec, game, fix, stats, deadline=deadline)
         details["winning_initial_states"] = strategy.winning_initial_count()
         if not options["realizability_only"]:
             _extract(strategy, options, details, deadline)
+    elif fair is not None:
+        strategy = _refute_fair(spec, game, stats, details, deadline, fair)
     else:
         strategy = _refute(spec, game, stats, details, deadline)
     strategy.deadline = None          # later lazy work (a controller) is not under this limit
@@ -178,6 +184,18 @@ def _refute(spec: GR1Spec, game: Any, stats: Stats, details: dict[str, Any], dea
         details["winning_initial_states"] = strategy.winning_initial_count()
         details["witness"] = witness.as_dict()
         details["witness_text"] = witness.text()
+    return strategy
+
+
+def _refute_fair(spec: GR1Spec, game: Any, stats: Stats, details: dict[str, Any], deadline: Deadline,
+                 fair: Any) -> Strategy:
+    """Unrealizable with fair outcomes: the whole fair winning region; no counter-strategy (fair.py)."""
+    with _phase(stats, "counter"):
+        fix = solve_game(game, stats, deadline, stop_early=False, fair=fair)
+        strategy = Strategy(spec, game, SysFixpoint(fix.winning, False, True, (), ()), stats)
+        details["winning_initial_states"] = strategy.winning_initial_count()
+        details["witness"] = ("none: the environment's counter-strategy under fair outcomes is not "
+                              "computed (docs/fair.md)")
     return strategy
 
 

@@ -278,7 +278,7 @@ class _Recycler:
 
 def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = True,
                stop_early: bool = True, start: Any = None, hints: Any = None,
-               record: list[list[Any]] | None = None) -> SysFixpoint:
+               record: list[list[Any]] | None = None, fair: Any = None) -> SysFixpoint:
     """``W = nu Z. AND_j mu Y. OR_i nu X. Z & cpre((J_j & Z') | Y' | (X' & ~A_i))`` (Bloem et al. 2012, section 4).
 
     Early detection ends a ``Y`` loop at ``Y = Z``; recycling starts every ``X`` from the last
@@ -290,6 +290,8 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
     fixpoint ``Y`` of goal ``j`` in round ``r`` above ``FALSE`` (any set below that round's ``Y``
     gives the same result), and ``record`` receives each round's ``Y`` per goal. With hints the
     attractor layers no longer start at the goal, so they serve realizability only.
+
+    ``fair`` (``fair.FairGroups``, issue 13): the fair outcomes' predecessor joins each ``Y`` step.
     """
     recycler = _Recycler(recycle)
     state_goals = any(not _reads_next(game, g) for g in game.goals)
@@ -298,7 +300,7 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
     while True:
         stats.z += 1
         deadline.progress("gr1 fixpoint (Z iterations)", stats.z, None)
-        rnd = _start_round(game, z, state_goals, stats)
+        rnd = _start_round(game, z, state_goals or fair is not None, stats)
         new_z = z
         paths: list[tuple[tuple[Any, Any], ...]] = []
         ranks: list[tuple[Any, ...]] = []
@@ -307,7 +309,7 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
         for j in range(len(game.goals)):
             y0 = _hint(hints, round_no, j)
             y, paths_j, ranks_j = _attractor(game, rnd, j, recycler, stats, deadline,
-                                             game.mgr.false if y0 is None else y0 & z)
+                                             game.mgr.false if y0 is None else y0 & z, fair)
             new_z &= y
             if record is not None:
                 record[-1].append(y)
@@ -337,7 +339,8 @@ def _hint(hints: Any, round_no: int, j: int) -> Any:
 
 
 def _attractor(game: Game, rnd: _Round, j: int, recycler: _Recycler, stats: Stats,
-               deadline: Deadline, y: Any) -> tuple[Any, tuple[tuple[Any, Any], ...], tuple[Any, ...]]:
+               deadline: Deadline, y: Any, fair: Any = None
+               ) -> tuple[Any, tuple[tuple[Any, Any], ...], tuple[Any, ...]]:
     """``mu Y. OR_i nu X. ...`` for goal ``j`` from ``y`` (``FALSE``, or a hint below the fixpoint):
     the layers ``Y_1 <= Y_2 <= ...`` and each rank's targets."""
     paths: list[tuple[Any, Any]] = []
@@ -345,7 +348,7 @@ def _attractor(game: Game, rnd: _Round, j: int, recycler: _Recycler, stats: Stat
     while True:
         stats.y += 1
         deadline.progress("gr1 fixpoint (Y iterations)", stats.y, None)
-        new_y, step_paths = _rank(game, rnd, j, y, len(ranks), recycler, stats, deadline)
+        new_y, step_paths = _rank(game, rnd, j, y, len(ranks), recycler, stats, deadline, fair)
         if new_y == y:
             recycler.end_attractor(j, len(game.fairness), natural=True)
             break
@@ -359,7 +362,7 @@ def _attractor(game: Game, rnd: _Round, j: int, recycler: _Recycler, stats: Stat
 
 
 def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycler, stats: Stats,
-          deadline: Deadline) -> tuple[Any, list[tuple[Any, Any]]]:
+          deadline: Deadline, groups: Any = None) -> tuple[Any, list[tuple[Any, Any]]]:
     """One ``Y`` step: ``Y | OR_i nu X. ...``, with each assumption's ``(progress, all)`` targets."""
     goal = game.goals[j]
     yp = game.prime(y)
@@ -386,6 +389,11 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
             step_paths.append((live_y, live_y | (game.prime(x) & ~fair)))
         recycler.record(j, i, x)
         new_y |= x
+    if groups is not None:                           # fair.py: all moves stay in Z, a fair group reaches live_y
+        f = groups.fpre(game, rnd.cz & ~new_y, live_y, stats)
+        if f != game.mgr.false:
+            new_y |= f
+            step_paths.append((f & live_y, f & (live_y | rnd.zp)))
     return new_y, step_paths
 
 
