@@ -54,6 +54,7 @@ class Capabilities:
     several_goals: bool = False      # more than one Goal
     parallel_sys_tags: bool = False  # several SYS tags with actions acting in one step
     determinises: bool = False       # plans on the determinisation of spec section 7
+    fair_outcomes: bool = False      # EFFECT: fair (docs/fair.md): strong fairness of outcomes
 
     def as_dict(self) -> dict[str, bool]:
         """Plain dictionary (for ``planners backends`` and JSON)."""
@@ -239,6 +240,10 @@ def unsupported_reason(caps: Capabilities, model: Model) -> str | None:
         for a in model.actions:
             if len(a.outcomes) > 1:
                 return f"action {a.name} ({a.pos}) has {len(a.outcomes)} outcomes"
+    if caps.nondeterminism and not caps.fair_outcomes and model.fair_actions:
+        a = model.fair_actions[0]
+        return (f"action {a.name} ({a.pos}) has fair outcomes (docs/fair.md); this backend reads "
+                "every outcome as the environment's adversarial choice")
     if not caps.several_goals and len(model.goals) > 1:
         return f"{len(model.goals)} Goals; this backend plans to one Goal (spec section 7)"
     if not caps.parallel_sys_tags and len(model.sys_tags) > 1:

@@ -134,7 +134,7 @@ class ControllerBackend:
     name = "controller"
     description = "an exported controller file (planners synthesize -o FILE), run as a strategy"
     capabilities = Capabilities(environment=True, nondeterminism=True, integers=True, costs=False,
-                                several_goals=True, parallel_sys_tags=True)
+                                several_goals=True, parallel_sys_tags=True, fair_outcomes=True)
     options = {"file": Option("", str, "the controller file (explicit or symbolic)")}
 
     def _solve(self, model: Model, options: Mapping[str, Any], deadline: Deadline) -> Result:

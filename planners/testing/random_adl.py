@@ -16,12 +16,15 @@ profiles:
 - ``game``: small games for an explicit-state solver: ``SYS`` and ``ENV`` tags, inputs,
   several outcomes, ``Assume``, ``Fairness``, ``Guarantee`` over current and next state,
   one or two ``Goal``s and an open ``Init``.
+
+``with_fair_outcomes`` turns a game into one with fair outcomes (docs/fair.md): some ``SYS``
+actions get a second outcome that changes nothing (a slip) and some are marked ``fair``.
 """
 
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol, Sequence, TypeVar
 
 T = TypeVar("T")
@@ -85,6 +88,7 @@ class ActionDecl:
     precondition: tuple[tuple[str, ...], ...]
     outcomes: tuple[tuple[str, ...], ...]
     cost: str = ""
+    fair: bool = False  # ``EFFECT: fair ...``
 
 
 @dataclass(frozen=True)
@@ -130,7 +134,7 @@ def adl_text(spec: ProblemSpec) -> str:
     lines.append(f"Init({_clause(spec.init)})")
     for a in spec.actions:
         body = [f"Action({a.name}, {a.tag},", f"  PRECOND: {_clauses(a.precondition)}",
-                f"  EFFECT: {_clauses(a.outcomes)}"]
+                f"  EFFECT: {'fair ' if a.fair else ''}{_clauses(a.outcomes)}"]
         if a.cost:
             body.append(f"  COST: {a.cost}")
         lines.append("\n".join(body) + ")")
@@ -325,6 +329,19 @@ def generate(c: Chooser, profile: str = "deterministic", limits: Limits = Limits
     return ProblemSpec(domain, tuple(variables), init, tuple(actions), tuple(goals),
                        tuple(guarantees), tuple(assumptions), tuple(fairness), tuple(consts),
                        bool_array, tuple(sorted(values.items())))
+
+
+def with_fair_outcomes(c: Chooser, spec: ProblemSpec) -> ProblemSpec:
+    """``spec`` with some ``SYS`` actions given a slip outcome (``{TRUE}``) and some marked fair."""
+    actions = []
+    for a in spec.actions:
+        if a.tag.startswith("SYS"):
+            outcomes = a.outcomes
+            if len(outcomes) == 1 and c.integer(0, 1):
+                outcomes += ((),)
+            a = replace(a, outcomes=outcomes, fair=len(outcomes) > 1 and c.integer(0, 3) > 0)
+        actions.append(a)
+    return replace(spec, actions=tuple(actions), domain=spec.domain + "_fair")
 
 
 def _declare(c: Chooser, limits: Limits, sys_tags: tuple[str, ...], env_tags: tuple[str, ...],

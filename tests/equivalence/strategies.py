@@ -11,7 +11,7 @@ from typing import Sequence, TypeVar
 from hypothesis import strategies as st
 
 from planners.testing.families import Problem
-from planners.testing.random_adl import GAME_LIMITS, Limits, adl_text, generate
+from planners.testing.random_adl import GAME_LIMITS, Limits, adl_text, generate, with_fair_outcomes
 
 T = TypeVar("T")
 
@@ -42,3 +42,13 @@ def adl_problems(draw, profile: str = "deterministic", limits: Limits | None = N
     text = adl_text(spec)
     return Problem("hypothesis", len(spec.variables), text, f"<hypothesis {profile}>",
                    kind=KIND[profile], label=f"a random {profile} problem")
+
+
+@st.composite
+def fair_games(draw, limits: Limits | None = None) -> Problem:
+    """A random small game whose ``SYS`` actions may slip and have fair outcomes (docs/fair.md)."""
+    chooser = _Draws(draw)
+    spec = with_fair_outcomes(chooser, generate(chooser, "game", limits or GAME_LIMITS,
+                                                domain="hypothesis_game"))
+    return Problem("hypothesis", len(spec.variables), adl_text(spec), "<hypothesis fair game>",
+                   kind="game", label="a random game with fair outcomes")

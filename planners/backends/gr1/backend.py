@@ -235,7 +235,7 @@ class GR1Backend:
     description = ("GR(1) reactive synthesis on BDDs (CUDD): winning strategies with a goal counter, "
                    "the forced run as a plan, counter-strategy witnesses")
     capabilities = Capabilities(environment=True, nondeterminism=True, integers=True, costs=False,
-                                several_goals=True, parallel_sys_tags=True)
+                                several_goals=True, parallel_sys_tags=True, fair_outcomes=True)
     options = OPTIONS
 
     def _solve(self, model: Model, options: Mapping[str, Any], deadline: Deadline) -> Result:
