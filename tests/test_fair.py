@@ -123,3 +123,28 @@ def test_export_to_slugs_says_why_on_the_command_line():
     assert out.exit_code == 33
     assert re.search(r"slippery\.adl:\d+:1: fair outcomes \(fair outcome 1 of east, north, northOnIce\) "
                      r"are strong fairness, which a GR\(1\) file cannot state", out.output)
+
+
+def test_verify_accepts_the_fair_strategy_and_rejects_it_without_fairness(tmp_path):
+    ctl = tmp_path / "slippery.json"
+    made = CliRunner().invoke(main, ["synthesize", str(SLIPPERY), "-o", str(ctl)])
+    assert made.exit_code == 0, made.output
+    fair = CliRunner().invoke(main, ["verify", str(SLIPPERY), str(ctl)])
+    assert fair.exit_code == 0 and "verified: 17 reachable states of the controller" in fair.output
+    unfair = tmp_path / "unfair.adl"
+    unfair.write_text(SLIPPERY.read_text().replace("EFFECT: fair", "EFFECT:"))
+    rejected = CliRunner().invoke(main, ["verify", str(unfair), str(ctl)])
+    assert rejected.exit_code != 0
+    assert "REJECTED: 1 liveness" in rejected.output
+    assert "a cycle that the environment can repeat for ever never visits Goal 1" in rejected.output
+
+
+def test_fair_groups_split_the_successors_by_outcome():
+    from adlne.semantics import fair_groups, successors
+
+    model = load_text(SLIP % "fair")
+    state = {"x": 1}
+    groups = fair_groups(model, state, {"SYS": "step"})
+    assert [sorted(s["x"] for s in g) for g in groups] == [[2], [1]]
+    assert frozenset().union(*groups) == successors(model, state, {"SYS": "step"})
+    assert fair_groups(load_text(SLIP % ""), state, {"SYS": "step"}) == ()

@@ -9,7 +9,7 @@ the two-player step, ``classical`` the determinised planning problem and its sea
 from .classical import (DETERMINISATIONS, ClassicalAction, breadth_first_plan, cheapest_plan,
                         classical_action, classical_actions, classical_applicable,
                         classical_successor, has_costs, plan_cost, reachable_states)
-from .game import (assumption_violations, enabled, enabled_actions, game_reachable_states,
+from .game import (assumption_violations, enabled, enabled_actions, fair_groups, game_reachable_states,
                    goal_holds, guarantee_violations, joint_choices, successors)
 from .state import (SemanticsError, State, check_state, classical_initial_state, initial_states,
                     make_state, state_formula)
@@ -19,7 +19,7 @@ __all__ = [
     "DETERMINISATIONS", "ClassicalAction", "SemanticsError", "State", "Validation",
     "assumption_violations", "breadth_first_plan", "cheapest_plan", "check_state",
     "classical_action", "classical_actions", "classical_applicable", "classical_initial_state",
-    "classical_successor", "enabled", "enabled_actions", "explain_false", "game_reachable_states",
+    "classical_successor", "enabled", "enabled_actions", "explain_false", "fair_groups", "game_reachable_states",
     "goal_holds", "guarantee_violations", "has_costs", "initial_states", "joint_choices", "make_state",
     "plan_cost", "reachable_states", "state_formula", "successors", "validate_game_run",
     "validate_plan",

@@ -7,6 +7,10 @@ tag keeps what it writes, each ``ENV`` tag performs one action whose ``PRE`` hol
 one of its outcomes and its frame, inertial ``var``s keep their values, inputs are free unless
 an outcome or an ``Assume`` restricts them, and every ``Assume`` holds on ``(s, s')``. The
 system must then keep every ``Guarantee`` on ``(s, s')``.
+
+Fair outcomes (docs/fair.md): for a chosen ``SYS`` action marked ``fair``, ``fair_groups`` splits
+the successors by its outcome; strong fairness grants, from a state and choice repeated for
+ever, some successor of each group infinitely often. Everything else stays adversarial.
 """
 
 from __future__ import annotations
@@ -103,12 +107,21 @@ class GameStepper:
         self._names = tuple(v.name for v in model.variables)
         self._problems: dict[tuple[int, ...], NextProblem] = {}
 
-    def successors(self, state: Mapping[str, int], choice: Choice) -> frozenset[State]:
-        """Every next state from ``state`` under ``choice`` (see ``successors``)."""
+    def successors(self, state: Mapping[str, int], choice: Choice,
+                   outcome: tuple[str, int] | None = None) -> frozenset[State]:
+        """Every next state from ``state`` under ``choice`` (see ``successors``).
+
+        ``outcome = (action, k)``: only those in which the chosen ``action`` takes its outcome ``k``.
+        """
         model, names = self.model, self._names
         s = check_state(model, state)
         chosen = resolve_choice(model, s, choice)
         per_tag = [_tag_options(model, s, t, chosen.get(t)) for t in model.tags]
+        if outcome is not None:
+            for i, t in enumerate(model.tags):
+                act = chosen.get(t)
+                if act is not None and act.name == outcome[0]:
+                    per_tag[i] = [per_tag[i][outcome[1]]]
         inertial = {n: s[n] for n in model.inertial}
         found: set[State] = set()
         for combo in product(*per_tag):
@@ -125,6 +138,20 @@ class GameStepper:
             for values in problem.solve(s, fixed):
                 found.add(State((n, values[n]) for n in names))
         return frozenset(found)
+
+
+def fair_groups(model: Model, state: Mapping[str, int], choice: Choice,
+                stepper: GameStepper | None = None) -> tuple[frozenset[State], ...]:
+    """Per chosen fair action and outcome: the successors in which that outcome occurs (non-empty ones)."""
+    stepper = stepper or GameStepper(model)
+    out = []
+    for act in resolve_choice(model, check_state(model, state), choice).values():
+        if act is not None and act.fair:
+            for k in range(len(act.outcomes)):
+                group = stepper.successors(state, choice, (act.name, k))
+                if group:
+                    out.append(group)
+    return tuple(out)
 
 
 def joint_choices(model: Model, state: Mapping[str, int]) -> Iterator[dict[str, str | None]]:

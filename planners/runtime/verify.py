@@ -18,6 +18,10 @@ actions), the controller's answer. On it:
    a component with a cycle in which every ``Fairness`` holds somewhere is a fair play that
    never visits the ``Goal``. (A cycle through chosen nodes of a component always exists, so
    the test is exact, as in the emptiness check of a generalized Büchi automaton.)
+   With fair outcomes (docs/fair.md) a fair play that stays in a component takes, from each
+   node it repeats, a successor of every fair group there (``fair_groups`` of the reference
+   semantics): nodes with a group that leaves the component are removed and the components of
+   the rest are searched again, as in the emptiness check of a Streett automaton.
 
 Every failure comes with a counterexample play: the shortest run from an initial state to the
 failing step (breadth first), or for liveness a lasso, its prefix and the cycle that repeats.
@@ -34,7 +38,7 @@ from adlne.expr import current_names, holds, next_names
 from adlne.limits import Deadline
 from adlne.model import Model
 from adlne.semantics import State, enabled, initial_states, make_state
-from adlne.semantics.game import GameStepper
+from adlne.semantics.game import GameStepper, fair_groups
 from adlne.semantics.validate import explain_false, explain_guarantee, explain_precondition
 
 Actions = Mapping[str, "str | None"]
@@ -286,7 +290,7 @@ def verify(model: Model, ctl: Explorable, deadline: Deadline | None = None,
     if checker.complete:
         for k in range(len(model.goals)):
             deadline.check("checking liveness")
-            lasso = _fair_cycle_avoiding(model, checker.graph, k)
+            lasso = _fair_cycle_avoiding(model, checker.graph, k, checker.stepper)
             if lasso is not None:
                 checker.fail("liveness", lasso.ending, lasso, k)
     ordered = tuple(checker.failures[k] for k in KINDS if k in checker.failures)
@@ -338,15 +342,13 @@ def _sccs(members: Sequence[int], edges: Sequence[Sequence[int]], inside: set[in
     return out
 
 
-def _fair_cycle_avoiding(model: Model, graph: _Graph, goal: int) -> Play | None:
+def _fair_cycle_avoiding(model: Model, graph: _Graph, goal: int,
+                         stepper: GameStepper | None = None) -> Play | None:
     """A reachable cycle on which every Fairness holds somewhere and Goal ``goal`` never holds."""
     g = model.goals[goal]
     avoid = [i for i, (s, _a, _m) in enumerate(graph.nodes) if not holds(g.formula, s)]
-    inside = set(avoid)
-    for comp in _sccs(avoid, graph.edges, inside):
+    for comp in _fair_components(model, graph, avoid, stepper or GameStepper(model)):
         members = set(comp)
-        if len(comp) == 1 and comp[0] not in graph.edges[comp[0]]:
-            continue
         witnesses = []
         for f in model.fairness:
             w = next((i for i in comp if holds(f.formula, graph.nodes[i][0])), None)
@@ -356,6 +358,32 @@ def _fair_cycle_avoiding(model: Model, graph: _Graph, goal: int) -> Play | None:
         else:
             return _lasso(model, graph, members, witnesses, goal)
     return None
+
+
+def _fair_components(model: Model, graph: _Graph, nodes: list[int], stepper: GameStepper) -> list[list[int]]:
+    """The components (with a cycle) of ``nodes`` that a play fair to every fair outcome can stay in."""
+    groups: dict[int, list[set[int]]] = {}
+
+    def node_groups(n: int) -> list[set[int]]:
+        if n not in groups:
+            s, actions, _m = graph.nodes[n]
+            found = fair_groups(model, s, actions, stepper) if model.fair_actions else ()
+            groups[n] = [{w for w in graph.edges[n] if graph.nodes[w][0] in group} for group in found]
+        return groups[n]
+
+    out, work = [], _sccs(nodes, graph.edges, set(nodes))
+    while work:
+        comp = work.pop()
+        if len(comp) == 1 and comp[0] not in graph.edges[comp[0]]:
+            continue
+        members = set(comp)
+        leaving = {n for n in comp if any(not (group & members) for group in node_groups(n))}
+        if not leaving:
+            out.append(comp)
+            continue
+        rest = [n for n in comp if n not in leaving]
+        work.extend(_sccs(rest, graph.edges, set(rest)))
+    return out
 
 
 def _path_within(graph: _Graph, members: set[int], src: int, dst: int) -> list[int]:
