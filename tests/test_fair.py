@@ -108,12 +108,28 @@ def test_slugs_cannot_state_fair_outcomes():
         to_structuredslugs(to_gr1(load_text(SLIP % "fair", "slip.adl")))
 
 
-def test_the_strategy_plays_the_protocol_and_reaches_the_goal_under_fair_outcomes():
+def test_the_strategy_plays_the_protocol_and_reaches_the_goal_when_outcomes_are_drawn_at_random():
+    import random
+
+    from adlne.semantics import successors
+
     model = load_file(str(SLIPPERY))
     strategy = GR1Backend().synthesize(model)
-    state = {"x": 0, "y": 0}
-    move = strategy.step(state, strategy.start(state))
-    assert move is not None and move.actions["SYS"] in ("east", "north")
+    rng = random.Random(7)
+    steps = []
+    for _ in range(50):
+        state = {"x": 0, "y": 0, "wet": 0}
+        move = strategy.step(state, strategy.start(state))
+        for t in range(400):
+            assert move is not None and move.actions["SYS"] != "skate"
+            if (state["x"], state["y"]) == (4, 4):
+                steps.append(t)
+                break
+            state = dict(rng.choice(sorted(successors(model, state, move.actions), key=lambda s: tuple(s.values()))))
+            move = strategy.step(state, move.memory)
+        else:
+            raise AssertionError("a run of 400 steps did not reach the corner")
+    assert min(steps) >= 8
     aut = strategy.as_automaton()
     assert aut.states and all(s.actions for s in aut.states)
 
@@ -130,7 +146,7 @@ def test_verify_accepts_the_fair_strategy_and_rejects_it_without_fairness(tmp_pa
     made = CliRunner().invoke(main, ["synthesize", str(SLIPPERY), "-o", str(ctl)])
     assert made.exit_code == 0, made.output
     fair = CliRunner().invoke(main, ["verify", str(SLIPPERY), str(ctl)])
-    assert fair.exit_code == 0 and "verified: 17 reachable states of the controller" in fair.output
+    assert fair.exit_code == 0 and "verified: 10 reachable states of the controller, 19 transitions" in fair.output
     unfair = tmp_path / "unfair.adl"
     unfair.write_text(SLIPPERY.read_text().replace("EFFECT: fair", "EFFECT:"))
     rejected = CliRunner().invoke(main, ["verify", str(unfair), str(ctl)])

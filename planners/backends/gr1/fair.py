@@ -26,8 +26,8 @@ controllable predecessor of the least fixpoint of the Bloem et al. GR(1) formula
 For one goal and no assumption that is the strong-cyclic fixpoint ``nu Z. mu Y. Goal | fpre(Z, Y)``
 of A. Cimatti, M. Pistore, M. Roveri and P. Traverso, "Weak, strong, and strong cyclic planning
 via symbolic model checking", Artificial Intelligence 147(1-2):35-84, 2003. The states added by
-``fpre`` at a rank get the target ``(T, T | Z')``: the strategy moves to ``T`` where it can and
-stays in ``Z`` otherwise; from a state visited infinitely often the fair group towards ``T`` is
+``fpre`` at a rank get the targets ``(T, T | layer')`` and ``(T, T | Z')``: the strategy moves to
+``T`` where it can, else stays in its rank's layer, else in ``Z``; from a state visited infinitely often the fair group towards ``T`` is
 taken infinitely often, so the rank decreases (Banerjee et al., the proof of their Theorem 3.3).
 """
 
@@ -64,6 +64,23 @@ class FairGroups:
             out |= stay & possible & mgr.or_forall(not_move, reach, game.enc.next_inputs)
         mgr.tick()
         return out
+
+
+    def join_rank(self, game: Any, stay: Any, z_next: Any, live_y: Any, layer: Any,
+                  paths: list[tuple[Any, Any]], stats: Any) -> Any:
+        """One ``Y`` step's fair states ``F = fpre(Z, live_y)`` outside ``layer``, joined to it.
+
+        Their targets go to ``paths``: towards ``live_y`` where the system can, else back into the
+        layer (a slip is retried at once, not after an idle step), else anywhere in ``Z``.
+        """
+        f = self.fpre(game, stay & ~layer, live_y, stats)
+        if f == game.mgr.false:
+            return layer
+        layer |= f
+        progress = f & live_y
+        paths.append((progress, f & (live_y | game.prime(layer))))
+        paths.append((progress, f & (live_y | z_next)))
+        return layer
 
 
 def fair_groups(spec: GR1Spec, game: Any, deadline: Deadline | None = None) -> FairGroups | None:

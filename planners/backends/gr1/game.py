@@ -390,10 +390,7 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
         recycler.record(j, i, x)
         new_y |= x
     if groups is not None:                           # fair.py: all moves stay in Z, a fair group reaches live_y
-        f = groups.fpre(game, rnd.cz & ~new_y, live_y, stats)
-        if f != game.mgr.false:
-            new_y |= f
-            step_paths.append((f & live_y, f & (live_y | rnd.zp)))
+        new_y = groups.join_rank(game, rnd.cz, rnd.zp, live_y, new_y, step_paths, stats)
     return new_y, step_paths
 
 
