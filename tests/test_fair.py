@@ -146,7 +146,7 @@ def test_verify_accepts_the_fair_strategy_and_rejects_it_without_fairness(tmp_pa
     made = CliRunner().invoke(main, ["synthesize", str(SLIPPERY), "-o", str(ctl)])
     assert made.exit_code == 0, made.output
     fair = CliRunner().invoke(main, ["verify", str(SLIPPERY), str(ctl)])
-    assert fair.exit_code == 0 and "verified: 10 reachable states of the controller, 19 transitions" in fair.output
+    assert fair.exit_code == 0 and "verified: 9 reachable states of the controller, 18 transitions" in fair.output
     unfair = tmp_path / "unfair.adl"
     unfair.write_text(SLIPPERY.read_text().replace("EFFECT: fair", "EFFECT:"))
     rejected = CliRunner().invoke(main, ["verify", str(unfair), str(ctl)])

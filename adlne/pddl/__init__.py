@@ -48,7 +48,7 @@ from ..limits import Deadline
 from ..model import Model, Pos
 from .parse import parse_domain, parse_problem
 
-FAIRNESS_CHOICES = ("none", "outcomes")
+FAIRNESS_CHOICES = ("none", "outcomes", "window")
 
 __all__ = ["load_pddl", "load_pddl_text", "model_to_adl", "export_pddl", "FAIRNESS_CHOICES"]
 
@@ -57,8 +57,8 @@ def load_pddl(domain_path: str | Path, problem_path: str | Path, deadline: Deadl
               **options: Any) -> Model:
     """Read a PDDL domain and problem file into a ``Model`` (grounding under ``deadline``).
 
-    Options (also as strings, from ``--opt``): ``fairness=none|outcomes`` and
-    ``fairness_window=INT`` (see ``adlne.pddl.fairness``).
+    Options (also as strings, from ``--opt``): ``fairness=none|outcomes|window`` and, for
+    ``window``, ``fairness_window=INT`` (see ``adlne.pddl.fairness``).
     """
     texts = []
     for p in (domain_path, problem_path):
@@ -73,7 +73,7 @@ def load_pddl_text(domain_text: str, problem_text: str, domain_file: str = "<dom
                    problem_file: str = "<problem>", deadline: Deadline | None = None,
                    **options: Any) -> Model:
     """Like ``load_pddl`` but from texts (the file names are used in diagnostics)."""
-    from .fairness import with_outcome_fairness
+    from .fairness import with_fairness
     from .instantiate import instantiate
     from .resolve import resolve
     from .to_model import to_model
@@ -82,7 +82,7 @@ def load_pddl_text(domain_text: str, problem_text: str, domain_file: str = "<dom
     domain = parse_domain(domain_text, domain_file)
     problem = parse_problem(problem_text, problem_file)
     model = to_model(instantiate(resolve(domain, problem), deadline))
-    return with_outcome_fairness(model, window) if fairness == "outcomes" else model
+    return with_fairness(model, fairness, window)
 
 
 def _options(options: dict[str, Any]) -> tuple[str, int]:
@@ -102,6 +102,8 @@ def _options(options: dict[str, Any]) -> tuple[str, int]:
         raise OptionError(f"PDDL option fairness_window={raw!r}: expected a non-negative integer") from None
     if window < 0:
         raise OptionError(f"PDDL option fairness_window={raw!r}: expected a non-negative integer")
+    if "fairness_window" in options and fairness != "window":
+        raise OptionError(f"PDDL option fairness_window applies to fairness=window, not fairness={fairness}")
     return fairness, window
 
 

@@ -1,13 +1,20 @@
-"""``fairness="outcomes"``: environment fairness over the outcomes of non-deterministic actions.
+"""Fair outcomes for FOND PDDL: ``fairness=outcomes`` (exact) and ``fairness=window`` (the old encoding).
 
 Strong-cyclic FOND solutions (Cimatti, Pistore, Roveri & Traverso 2003, "Weak, strong, and
 strong cyclic planning via symbolic model checking") assume that an action retried forever in
-a state eventually shows each of its outcomes. That is a compassion (Streett) condition,
-``[]<>took_a -> []<>(took_a & outcome_k)``; GR(1) assumptions are justice ``[]<>p`` only, and
-deciding it exactly needs another predecessor operator in the solver (the almost-sure
-predecessor of Banerjee, Majumdar, Mallik, Schmuck & Soudjani 2022, "Fast symbolic algorithms
-for omega-regular games under strong transition fairness"). This module adds the justice that
-is sound for it:
+a state eventually shows each of its outcomes: state-action strong fairness (Sardina &
+D'Ippolito 2015).
+
+``fairness=outcomes`` (``with_outcome_fairness``) marks every non-deterministic action fair
+(``Action.fair``, docs/fair.md); the GR(1) backend decides that exactly with the fair
+controllable predecessor of Banerjee, Majumdar, Mallik, Schmuck & Soudjani 2022
+(``planners/backends/gr1/fair.py``): realizable means strong-cyclic solvable, unrealizable
+means not. Backends without fair outcomes say ``unsupported``.
+
+``fairness=window`` (``with_window_fairness``) is the earlier approximation, kept as a
+documented alternative for backends and tools that know only GR(1) justice (a Slugs export,
+for instance). It is a compassion condition ``[]<>took_a -> []<>(took_a & outcome_k)`` that GR(1)
+cannot state, replaced by the justice that is sound for it:
 
 - a record ``last_outcome`` in ``0..R`` that the environment sets with its choice: outcome ``k``
   of the non-deterministic action ``a`` also assigns ``last_outcome' = code(a, k)`` and
@@ -50,7 +57,24 @@ TOGGLE = "step_toggle"
 DEFAULT_WINDOW = 2
 
 
-def with_outcome_fairness(model: Model, window: int = DEFAULT_WINDOW) -> Model:
+def with_fairness(model: Model, fairness: str, window: int = DEFAULT_WINDOW) -> Model:
+    """The model under the PDDL option ``fairness`` (``none``, ``outcomes`` or ``window``)."""
+    if fairness == "outcomes":
+        return with_outcome_fairness(model)
+    if fairness == "window":
+        return with_window_fairness(model, window)
+    return model
+
+
+def with_outcome_fairness(model: Model) -> Model:
+    """The model with every non-deterministic action's outcomes marked fair (exact strong-cyclic)."""
+    if not any(len(a.outcomes) > 1 for a in model.actions):
+        return model
+    return replace(model, actions=tuple(replace(a, fair=True) if len(a.outcomes) > 1 else a
+                                        for a in model.actions))
+
+
+def with_window_fairness(model: Model, window: int = DEFAULT_WINDOW) -> Model:
     """The model with the outcome record, the no-idling guarantee and one Fairness per outcome."""
     if window < 0:
         raise ValueError("the fairness window is a non-negative number of steps")

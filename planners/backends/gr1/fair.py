@@ -26,8 +26,8 @@ controllable predecessor of the least fixpoint of the Bloem et al. GR(1) formula
 For one goal and no assumption that is the strong-cyclic fixpoint ``nu Z. mu Y. Goal | fpre(Z, Y)``
 of A. Cimatti, M. Pistore, M. Roveri and P. Traverso, "Weak, strong, and strong cyclic planning
 via symbolic model checking", Artificial Intelligence 147(1-2):35-84, 2003. The states added by
-``fpre`` at a rank get the targets ``(T, T | layer')`` and ``(T, T | Z')``: the strategy moves to
-``T`` where it can, else stays in its rank's layer, else in ``Z``; from a state visited infinitely often the fair group towards ``T`` is
+``fpre`` at a rank get the target ``(T, T | layer')``: the strategy moves to ``T`` where it can,
+else into its rank's layer or a later one (all inside ``Z``); from a state visited infinitely often the fair group towards ``T`` is
 taken infinitely often, so the rank decreases (Banerjee et al., the proof of their Theorem 3.3).
 """
 
@@ -48,7 +48,7 @@ class FairGroups:
     possible: tuple[Any, ...]      # exists x'. rho_e & O_k, over current bits
     names: tuple[str, ...]
 
-    def fpre(self, game: Any, stay: Any, target: Any, stats: Any) -> Any:
+    def fpre(self, game: Any, stay: Any, target: Any, stats: Any, deadline: Deadline | None = None) -> Any:
         """``stay & OR_k (possible_k & forall x'. (rho_e & O_k -> exists y'. rho_s & target))``.
 
         ``stay`` is ``Z & safe_pre & cpre(Z')`` of the round: inside ``safe_pre`` the
@@ -61,25 +61,27 @@ class FairGroups:
         reach = mgr.and_exists(game.rho_s_out, target, game.enc.next_outputs)
         out = mgr.false
         for not_move, possible in zip(self.not_moves, self.possible):
+            if deadline is not None:
+                deadline.check("gr1 fixpoint (fair outcomes)")
             out |= stay & possible & mgr.or_forall(not_move, reach, game.enc.next_inputs)
         mgr.tick()
         return out
 
-
-    def join_rank(self, game: Any, stay: Any, z_next: Any, live_y: Any, layer: Any,
-                  paths: list[tuple[Any, Any]], stats: Any) -> Any:
+    def join_rank(self, game: Any, stay: Any, live_y: Any, layer: Any, paths: list[tuple[Any, Any]],
+                  stats: Any, deadline: Deadline | None = None) -> Any:
         """One ``Y`` step's fair states ``F = fpre(Z, live_y)`` outside ``layer``, joined to it.
 
-        Their targets go to ``paths``: towards ``live_y`` where the system can, else back into the
-        layer (a slip is retried at once, not after an idle step), else anywhere in ``Z``.
+        The step's target ``(live_y, live_y | layer')`` goes to ``paths``: towards ``live_y``
+        where the system can, else into the layer (a slip is retried at once). It is not
+        restricted to ``F`` (a product of a current and a next set is a large BDD): every other
+        state it covers is of a higher rank, for which both are progress. A fair state whose
+        move cannot reach its layer is covered by a later rank's target; the last layer is ``Z``.
         """
-        f = self.fpre(game, stay & ~layer, live_y, stats)
-        if f == game.mgr.false:
-            return layer
+        f = self.fpre(game, stay & ~layer, live_y, stats, deadline)
+        if deadline is not None:
+            deadline.check("gr1 fixpoint (fair outcomes)")
         layer |= f
-        progress = f & live_y
-        paths.append((progress, f & (live_y | game.prime(layer))))
-        paths.append((progress, f & (live_y | z_next)))
+        paths.append((live_y, live_y | game.prime(layer)))
         return layer
 
 

@@ -390,7 +390,7 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
         recycler.record(j, i, x)
         new_y |= x
     if groups is not None:                           # fair.py: all moves stay in Z, a fair group reaches live_y
-        new_y = groups.join_rank(game, rnd.cz, rnd.zp, live_y, new_y, step_paths, stats)
+        new_y = groups.join_rank(game, rnd.cz, live_y, new_y, step_paths, stats, deadline)
     return new_y, step_paths
 
 
