@@ -2,8 +2,8 @@
 
 GR(1) realizability of the converted game (no fairness) is strong solvability: the problems the
 README knows to be strong-solvable (S) are realizable, and first-responders/p_2_1 (not even
-weakly solvable) is unrealizable. With ``fairness="outcomes"`` realizable means strong-cyclic
-solvable (sound, not complete; ``adlne.pddl.fairness``).
+weakly solvable) is unrealizable. With ``fairness="outcomes"`` (fair outcomes, docs/fair.md)
+realizable means strong-cyclic solvable and unrealizable means not (exact).
 """
 
 from __future__ import annotations
@@ -32,13 +32,17 @@ STRONG = [("triangle-tireworld/domain.pddl", "triangle-tireworld/p1.pddl"),
           ("climber/domain.pddl", "climber/p01.pddl")]
 STRONG_SLOW = [("elevators/domain.pddl", f"elevators/p0{i}.pddl") for i in (1, 3, 4, 5)] + [
     ("st_faults/d_3_3.pddl", "st_faults/p_3_3.pddl"), ("zenotravel/domain.pddl", "zenotravel/p01.pddl")]
-# labelled SC, solved with outcome fairness
+# labelled SC, solved with outcome fairness (acrobatics, beam-walk and bus-fare were beyond the window encoding)
 STRONG_CYCLIC = [("faults/d_1_1-fixed.pddl", "faults/p_1_1.pddl"), ("faults/d_2_1-fixed.pddl", "faults/p_2_1.pddl"),
                  ("first-responders/domain-fixed.pddl", "first-responders/p_1_1.pddl"),
-                 ("first-responders/domain-fixed.pddl", "first-responders/p_1_2.pddl")]
+                 ("first-responders/domain-fixed.pddl", "first-responders/p_1_2.pddl"),
+                 ("acrobatics/domain.pddl", "acrobatics/p1.pddl"), ("acrobatics/domain.pddl", "acrobatics/p2.pddl"),
+                 ("beam-walk/domain.pddl", "beam-walk/p1.pddl"), ("bus-fare/domain.pddl", "bus-fare/p01.pddl"),
+                 ("triangle-tireworld/domain.pddl", "triangle-tireworld/p1.pddl")]
 STRONG_CYCLIC_SLOW = [("faults/d_2_2-fixed.pddl", "faults/p_2_2.pddl"),
                       ("faults/d_3_1-fixed.pddl", "faults/p_3_1.pddl"),
-                      ("first-responders/domain-fixed.pddl", "first-responders/p_1_3.pddl")]
+                      ("first-responders/domain-fixed.pddl", "first-responders/p_1_3.pddl"),
+                      ("triangle-tireworld/domain.pddl", "triangle-tireworld/p2.pddl")]
 
 
 def status(domain: str, problem: str, **opts) -> Status:
