@@ -164,3 +164,21 @@ def test_fair_groups_split_the_successors_by_outcome():
     assert [sorted(s["x"] for s in g) for g in groups] == [[2], [1]]
     assert frozenset().union(*groups) == successors(model, state, {"SYS": "step"})
     assert fair_groups(load_text(SLIP % ""), state, {"SYS": "step"}) == ()
+
+
+def test_explain_says_it_does_not_know_fair_outcomes():
+    model = load_text(SLIP.replace("{x = x}", "{x = 0}") % "fair", "slip.adl")
+    found = GR1Backend().explain(model)
+    assert found.status is Status.UNSUPPORTED
+    assert found.details["reason"] == ("slip.adl:4:1: explain does not know fair outcomes (docs/fair.md); "
+                                       "its cores and stories read every outcome as adversarial")
+
+
+def test_a_backend_without_fair_outcomes_says_unsupported():
+    from planners.base import Capabilities, unsupported_reason
+
+    model = load_text(SLIP % "fair", "slip.adl")
+    reason = unsupported_reason(Capabilities(environment=True, nondeterminism=True), model)
+    assert reason == ("action step (slip.adl:4:1) has fair outcomes (docs/fair.md); this backend reads "
+                      "every outcome as the environment's adversarial choice")
+    assert unsupported_reason(Capabilities(determinises=True), model) is None

@@ -59,6 +59,9 @@ def explain_problem(problem: Model | GR1Spec, options: Mapping[str, Any], deadli
     start = time.perf_counter()
     model = problem if isinstance(problem, Model) else None
     spec = to_gr1(problem) if isinstance(problem, Model) else problem
+    if spec.fair_outcomes:
+        raise UnsupportedError(f"{spec.fair_outcomes[0].pos}: explain does not know fair outcomes "
+                               "(docs/fair.md); its cores and stories read every outcome as adversarial")
     elements = model_elements(problem, spec) if isinstance(problem, Model) else spec_elements(spec)
     file = problem.file if isinstance(problem, Model) else spec.name
     mgr = Manager(options["bdd"], options["reorder"])
