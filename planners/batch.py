@@ -21,7 +21,7 @@ from adlne.model import Pos
 
 from .base import ExplainingBackend, Result, SpecBackend, Status, solve
 from .exitcodes import ExitCode, of_status
-from .inputs import Problem, load_problem
+from .inputs import Problem, load_problem, reader_options
 from .runner import Event, Failure, Outcome, Task, run_tasks
 
 KILL_GRACE = 0.5
@@ -88,7 +88,11 @@ def solve_input(group: tuple[str, ...], backend: Any, options: Mapping[str, str]
     start = time.perf_counter()
     name = backend.name if backend is not None else "default"
     try:
-        loaded = load_problem(group, defines, deadline=deadline)
+        reader, options = reader_options(group, options)      # --opt fairness=... for PDDL (docs/fair.md)
+        loaded = load_problem(group, defines, pddl_options=reader, deadline=deadline)
+    except OptionError as exc:
+        return {"result": Result(Status.ERROR, name, file=group[-1], details={
+            "reason": str(exc), "input_error": True, "diagnostics": []}).to_json(), "warnings": []}
     except LoadError as exc:
         return {"result": input_error(group, name, exc.diagnostics, time.perf_counter() - start).to_json(),
                 "warnings": []}

@@ -18,7 +18,7 @@ from adlne.limits import Deadline
 from . import __version__
 from .base import Result
 from .exitcodes import ExitCode, help_text, worst
-from .inputs import Problem, group_files, load_problem, parse_defines, parse_opts
+from .inputs import PDDL_READER_OPTIONS, Problem, group_files, load_problem, parse_defines, parse_opts
 
 def _process_start() -> float:
     """When this process started, on the ``perf_counter`` clock (Linux: from ``/proc/self/stat``).
@@ -372,7 +372,7 @@ def solve_cmd(files: tuple[str, ...], backend_name: str | None, opts: tuple[str,
         backend = None
         if backend_name is not None:
             backend = get(backend_name)  # an unknown backend or option fails before any file is read
-            parse_options(backend, options)
+            parse_options(backend, {k: v for k, v in options.items() if k not in PDDL_READER_OPTIONS})
         defs = parse_defines(defines)
         codes: list[ExitCode] = []
         written = 0
@@ -393,6 +393,8 @@ def solve_cmd(files: tuple[str, ...], backend_name: str | None, opts: tuple[str,
             if result.details.get("input_error"):
                 for d in result.details["diagnostics"]:
                     click.echo(_diagnostic_text(d), err=True)
+                if not result.details["diagnostics"]:          # a bad option: its reason
+                    click.echo(f"{result.file}: {result.details.get('reason', '')}", err=True)
                 return
             click.echo(format_result(result))
 

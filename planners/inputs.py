@@ -72,6 +72,17 @@ def _is_lone_problem(path: str) -> bool:
     return is_problem_file(path)
 
 
+PDDL_READER_OPTIONS = ("fairness", "fairness_window")   # --opt keys the PDDL reader takes (adlne.pddl)
+
+
+def reader_options(files: tuple[str, ...], options: Mapping[str, str]) -> tuple[dict[str, str], dict[str, str]]:
+    """``--opt`` split into the PDDL reader's options (for a DOMAIN PROBLEM pair) and the backend's."""
+    if len(files) != 2:
+        return {}, dict(options)
+    return ({k: v for k, v in options.items() if k in PDDL_READER_OPTIONS},
+            {k: v for k, v in options.items() if k not in PDDL_READER_OPTIONS})
+
+
 def load_problem(files: tuple[str, ...], defines: Mapping[str, int] | None = None,
                  pddl_options: Mapping[str, str] | None = None, deadline: LimitLike = None) -> Problem:
     """Load one group of files (see ``group_files``) into a ``Problem`` under ``deadline``.

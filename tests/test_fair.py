@@ -182,3 +182,17 @@ def test_a_backend_without_fair_outcomes_says_unsupported():
     assert reason == ("action step (slip.adl:4:1) has fair outcomes (docs/fair.md); this backend reads "
                       "every outcome as the environment's adversarial choice")
     assert unsupported_reason(Capabilities(determinises=True), model) is None
+
+
+def test_solve_takes_the_pddl_fairness_option_on_the_command_line(tmp_path):
+    (tmp_path / "domain.pddl").write_text("""(define (domain coin) (:predicates (heads))
+      (:action flip :precondition (not (heads)) :effect (oneof (heads) (and))))""")
+    (tmp_path / "p.pddl").write_text("(define (problem p) (:domain coin) (:init) (:goal (heads)))")
+    files = [str(tmp_path / "domain.pddl"), str(tmp_path / "p.pddl")]
+    strong = CliRunner().invoke(main, ["solve", *files, "--backend", "gr1"])
+    assert strong.exit_code == 11 and "gr1: unrealizable" in strong.output
+    cyclic = CliRunner().invoke(main, ["solve", *files, "--backend", "gr1", "--opt", "fairness=outcomes"])
+    assert cyclic.exit_code == 0 and "gr1: realizable" in cyclic.output
+    bad = CliRunner().invoke(main, ["solve", *files, "--opt", "fairness=bogus"])
+    assert bad.exit_code == 33
+    assert "p.pddl: PDDL option fairness='bogus': expected one of none, outcomes, window" in bad.output
