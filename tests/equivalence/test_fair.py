@@ -2,7 +2,8 @@
 
 The explicit solver plays the reference semantics position by position (no translation, no
 BDDs). A backend that solves games must agree with it on realizability and, when it has the
-strategy role, on the whole winning region; one without fair outcomes must say ``unsupported``.
+strategy role, on the whole winning region, and its strategy must pass ``planners verify``
+(which knows fair outcomes); one without fair outcomes must say ``unsupported``.
 The explicit solver itself agrees with ``tests.explicit_gr1`` on games without fair actions.
 """
 
@@ -70,6 +71,8 @@ def check_fair_game(problem: Problem, backend, model: Model, reference: FairResu
     strategy = strategy_of(problem, backend, model, TIMEOUT)
     if strategy is None:
         return Verdict(name, problem.name, True)
+    if reference.realizable:
+        _check_strategy_wins(problem, name, model, strategy)
     ours = frozenset(State(s) for s in strategy.winning_states())
     if ours != reference.winning_states:
         lines = [f"winning region: the backend's has {len(ours)} states, the explicit fair "
@@ -78,6 +81,19 @@ def check_fair_game(problem: Problem, backend, model: Model, reference: FairResu
                  f"only the explicit solver wins from: {sorted(map(dict, reference.winning_states - ours))[:3]}"]
         raise _fail(problem, name, lines)
     return Verdict(name, problem.name, True)
+
+
+def _check_strategy_wins(problem: Problem, name: str, model: Model, strategy) -> None:
+    """``planners verify`` (which knows fair outcomes) accepts the strategy, stepped through the protocol."""
+    from planners.runtime.verify import RuntimeExplorer, report_text, verify
+
+    def answer(memory, state):
+        move = strategy.step(dict(state), memory)
+        return None if move is None else (move.actions, move.memory)
+
+    report = verify(model, RuntimeExplorer(lambda s: answer(strategy.start(dict(s)), s), answer))
+    if not report.ok:
+        raise _fail(problem, name, [f"the strategy fails planners verify: {report_text(report)}"])
 
 
 @pytest.fixture
