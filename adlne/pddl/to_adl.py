@@ -97,7 +97,7 @@ def _action(a: Action) -> str:
     eff = ", ".join(outcomes)
     if len(eff) + 11 > WIDTH:   # one outcome per line
         eff = (",\n" + " " * 11).join(outcomes)
-    lines = [f"Action({a.name}, {a.tag},", f"  PRECOND: {pre}", f"  EFFECT:  {eff}"]
+    lines = [f"Action({a.name}, {a.tag},", f"  PRECOND: {pre}", f"  EFFECT:  {'fair ' if a.fair else ''}{eff}"]
     if a.cost != Const(1):
         lines.append(f"  COST: {to_text(a.cost)}")
     return "\n".join(lines) + ")"
