@@ -12,7 +12,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 import click
 
-from adlne.errors import LoadError, OptionError, PlannersError, TimeLimitExceeded
+from adlne.errors import BackendError, LoadError, OptionError, PlannersError, TimeLimitExceeded, UnsupportedError
 from adlne.limits import Deadline
 
 from . import __version__
@@ -46,13 +46,19 @@ define_option = click.option(
 
 
 def error_code(exc: PlannersError) -> int:
-    """Print one of our errors (a load error: its diagnostics); its exit code (23: the time limit, else 33)."""
+    """Print one of our errors (a load error: its diagnostics); its exit code (23 time, 34 unsupported, 32 backend, else 33)."""
     if isinstance(exc, LoadError):
         for d in exc.diagnostics:
             click.echo(d.format(), err=True)
         return ExitCode.INPUT_ERROR
     click.echo(f"planners: {exc}", err=True)
-    return ExitCode.OUT_OF_TIME if isinstance(exc, TimeLimitExceeded) else ExitCode.INPUT_ERROR
+    if isinstance(exc, TimeLimitExceeded):
+        return ExitCode.OUT_OF_TIME
+    if isinstance(exc, UnsupportedError):
+        return ExitCode.UNSUPPORTED
+    if isinstance(exc, BackendError):
+        return ExitCode.CRITICAL_ERROR
+    return ExitCode.INPUT_ERROR
 
 
 def _guard(fn: Callable[[], Any]) -> Any:

@@ -136,7 +136,7 @@ def test_the_strategy_plays_the_protocol_and_reaches_the_goal_when_outcomes_are_
 
 def test_export_to_slugs_says_why_on_the_command_line():
     out = CliRunner().invoke(main, ["export", str(SLIPPERY), "--to", "slugs"])
-    assert out.exit_code == 33
+    assert out.exit_code == 34
     assert re.search(r"slippery\.adl:\d+:1: fair outcomes \(fair outcome 1 of east, north, northOnIce\) "
                      r"are strong fairness, which a GR\(1\) file cannot state", out.output)
 
