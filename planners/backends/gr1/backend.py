@@ -104,7 +104,8 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLi
     details["variables"] = {"inputs": len(spec.inputs), "outputs": len(spec.outputs),
                             "bits": len(game.enc.cur_bits)}
     with _phase(stats, "fixpoint"):
-        fix = solve_game(game, stats, deadline, recycle=options["recycle"])
+        fix = solve_game(game, stats, deadline, recycle=options["recycle"],
+                         targets=not options["realizability_only"])
     if fix.realizable:
         strategy = Strategy(spec, game, fix, stats, deadline=deadline)
         details["winning_initial_states"] = strategy.winning_initial_count()

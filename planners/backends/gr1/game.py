@@ -287,7 +287,7 @@ class _Recycler:
 
 def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = True,
                stop_early: bool = True, start: Any = None, hints: Any = None,
-               record: list[list[Any]] | None = None) -> SysFixpoint:
+               record: list[list[Any]] | None = None, targets: bool = True) -> SysFixpoint:
     """``W = nu Z. AND_j mu Y. OR_i nu X. Z & cpre((J_j & Z') | Y' | (X' & ~A_i))`` (Bloem et al. 2012, section 4).
 
     ``Z`` starts at the safety region ``nu Z. Z & cpre(Z')`` (``_safety_region``), which
@@ -302,7 +302,8 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
     that round's ``Y`` gives the same result), and ``record`` receives each round's ``Y`` per
     goal. With hints the attractor layers no longer start at the goal, so they serve
     realizability only. A given ``start``, hints or a record keep the rounds as they were
-    (``Z`` starts at ``start`` or every state), so recorded rounds and hints line up.
+    (``Z`` starts at ``start`` or every state), so recorded rounds and hints line up. Without
+    ``targets`` the strategy's targets (sets of transitions, the largest sets here) are not built.
     """
     recycler = _Recycler(recycle)
     state_goals = any(not _reads_next(game, g) for g in game.goals)
@@ -344,8 +345,8 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
             if same:
                 z = new_z
         if new_z == z:
-            return SysFixpoint(z, game.initial_ok(z), True, _targets(game, paths, game.prime(z)),
-                               tuple(ranks))
+            built = _targets(game, paths, game.prime(z)) if targets else ()
+            return SysFixpoint(z, game.initial_ok(z), True, built, tuple(ranks))
         z = new_z
 
 
@@ -443,7 +444,7 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
     (``~A`` None: no waiting)."""
     goal, goal_p = game.goals[j], rnd.goals_p[j]
     yp = game.prime(y)
-    live_y = (goal & rnd.zp) | yp                    # reach the goal inside Z, or a lower rank
+    live_y = None                                    # reach the goal inside Z, or a lower rank (transitions)
     by_cases = not _reads_next(game, goal)
     cy = cyp = None                                  # ~J & cpre(Y'), for the split form, and primed
     new_y = y
@@ -452,6 +453,8 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
         split = by_cases and not _reads_next(game, fair)
         if split and cy is None:
             cy = game.cpre_within(yp, rnd.zs & ~goal, stats)
+        elif not split and live_y is None:           # mixed current and next bits: only when needed
+            live_y = (goal & rnd.zp) | yp
         if fair == game.mgr.true:                    # no waiting: one cpre
             stats.x += 1
             x = (goal & rnd.cz) | cy if split else game.cpre_within(live_y, rnd.zs, stats)

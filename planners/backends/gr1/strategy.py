@@ -344,6 +344,8 @@ class Strategy:
     def _need_realizable(self) -> None:
         if not self.realizable or not self.fixpoint.complete:
             raise StrategyError("the specification is unrealizable: there is no winning strategy")
+        if not self.fixpoint.paths:
+            raise StrategyError("the fixpoint was solved for realizability only: no strategy targets")
 
     def tag_of(self, output: str) -> str | None:
         """The SYS tag of an action variable (``act_SYS_1`` -> ``SYS_1``), None for other outputs."""
