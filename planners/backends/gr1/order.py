@@ -3,7 +3,7 @@
 Each formula of the specification is a hyperedge over the variables it reads, and each
 comparison between variables a heavier one; hyperedges over more than a third of the variables
 (frame conditions list every variable) carry no locality and are left out. A hub, an output
-that shares a formula with at least half of the others (for ADLnE games the action variable),
+that shares a formula (any formula, frame conditions included) with at least half of the others (for ADLnE games the action variable),
 goes on top: below it each branch is a small relation (with the action variable at the bottom,
 sets must remember at its bits every state bit some precondition reads). The others are ordered
 by FORCE (F. A. Aloul, I. L. Markov, K. A. Sakallah, "FORCE: a fast and easy-to-implement
@@ -183,9 +183,10 @@ def variable_order(spec: GR1Spec, heuristic: bool = True,
                 hyper.extend((pair, pair))
     degree = {v: sum(v in e for e in hyper) for v in names}
     near: dict[str, set[str]] = {v: set() for v in names}
-    for e in hyper:
-        for v in e:
-            near[v] |= e - {v}
+    for formula_names, _ in (edges if edges is not None else _formula_edges(spec)):
+        vs = formula_names & known                # every formula counts here, frames included
+        for v in vs:
+            near[v] |= vs - {v}
     hubs = sorted((v for v in outputs if v in known and 2 * len(near[v]) >= len(known) - 1),
                   key=lambda v: -degree[v])
     inner = [e - set(hubs) for e in hyper]
