@@ -84,12 +84,14 @@ class Manager:
         self._warm_budget = 0.0
         self._pending = False
         self._ticks = 0
+        self._next_check = 4
 
     def start_reordering(self, pairs: Mapping[str, str], warmup_steps: int = 200,
                          warmup_seconds: float = 0.5) -> None:
         """Keep each bit next to its primed copy (a CUDD group) and enable sifting as configured.
 
-        ``warmup``: once the diagrams pass ``WARMUP_NODES`` live nodes (small specifications
+        ``warmup``: once the diagrams pass ``WARMUP_NODES`` live nodes (looked at every 4th product,
+        later every ``ticks // 8``; small specifications
         never do: sifting them costs more than it saves), sift once and then while the next
         ``warmup_steps`` products run or ``warmup_seconds`` of reordering time last, then keep
         that order; ``on``: sift throughout.
@@ -114,7 +116,12 @@ class Manager:
             return
         if self._pending:
             self._ticks += 1
-            if self._ticks % 4 or self.nodes()["live"] < WARMUP_NODES:
+            if self._ticks < self._next_check:
+                return
+            # CUDD's statistics scan the unique table and the cache (about 1 ms), more than a small
+            # product: look at every 4th product at first, then at intervals of 1/8 of those done
+            self._next_check = self._ticks + max(4, self._ticks // 8)
+            if self.nodes()["live"] < WARMUP_NODES:
                 return
             self._pending = False
             self._bdd.reorder()
