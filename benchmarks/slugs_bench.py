@@ -59,7 +59,18 @@ def ours(path: Path, options: list[str], defines: dict[str, int], timeout: float
     d = r.get("details", {})
     return {"status": r["status"], "wall": round(wall, 3), "seconds": r.get("seconds"),
             "strategy_states": d.get("strategy_states"), "minimized_states": d.get("minimized_states"),
-            "reason": d.get("reason", "")}
+            "phases": d.get("seconds"), "reason": d.get("reason", "")}
+
+
+def automaton_share(o: dict[str, Any]) -> str:
+    """The explicit automaton (phases ``automaton``, its size, and ``export``, its states and
+    edges; the minimisation is the separate phase ``minimize``) as a share of the synthesis
+    before it (``encode``, ``fixpoint``, ``strategy``), in percent."""
+    ph = o.get("phases") or {}
+    synthesis = sum(ph.get(k, 0.0) for k in ("encode", "fixpoint", "strategy"))
+    if o.get("status") != "realizable" or not synthesis or "export" not in ph:
+        return "-"
+    return f"{100 * (ph.get('automaton', 0.0) + ph['export']) / synthesis:.0f}%"
 
 
 def _slugs(source: Path | None, spec_maker: Callable[[], Any] | None, strategy: bool, timeout: float) -> dict[str, Any]:
@@ -156,14 +167,14 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         return (f"{v:.2f}" if isinstance(v, float) else str(v if v is not None else "-")) + mark
 
     lines = ["| problem | answer | ours real. (s) | Slugs real. (s) | ratio | ours strat. (s) | in-process (s) "
-             "| Slugs strat. (s) | ratio | states ours / minimised / Slugs |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+             "| Slugs strat. (s) | ratio | automaton / synthesis | states ours / minimised / Slugs |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     for r in rows:
         o, s = r["ours_strategy"], r["slugs_strategy"]
         sizes = f"{o.get('strategy_states') or '-'} / {o.get('minimized_states') or '-'} / {s.get('strategy_states') or '-'}"
         lines.append(f"| {r['name']} | {r['ours_realizability'].get('status')} | {cell(r['ours_realizability'])} "
                      f"| {cell(r['slugs_realizability'])} | {r['ratio_realizability']} | {cell(o)} "
-                     f"| {cell(o, 'seconds')} | {cell(s)} | {r['ratio_strategy']} | {sizes} |")
+                     f"| {cell(o, 'seconds')} | {cell(s)} | {r['ratio_strategy']} | {automaton_share(o)} | {sizes} |")
     omega = [r for r in rows if "omega_realizability" in r]
     if omega:
         lines += ["", "| grid | ours real. (s) | omega real. (s, in process) | ours / omega |", "|---|---:|---:|---:|"]

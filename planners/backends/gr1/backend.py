@@ -152,10 +152,12 @@ def _extract(strategy: Strategy, options: Mapping[str, Any], details: dict[str, 
             log.warning("strategy not built: %s", exc)
             details["export_skipped"] = f"{exc} (option max_strategy_states)"
             return
-        machine = None
-        if options["minimize"]:
+    machine = None
+    if options["minimize"]:
+        with _phase(stats, "minimize"):
             machine = strategy.minimal_machine(aut, deadline)
-            details["minimized_states"] = machine.states
+        details["minimized_states"] = machine.states
+    with _phase(stats, "export"):
         paths = [p for p in (options["strategy_json"], options["strategy_dot"]) if p]
         if paths:
             if machine is not None:
