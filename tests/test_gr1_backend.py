@@ -208,6 +208,18 @@ def test_realizability_only_skips_the_strategy(backend):
     assert u.status is Status.UNREALIZABLE and u.details["witness"]["kind"] == "liveness"
 
 
+def test_realizability_only_builds_no_targets_and_its_strategy_refuses_moves():
+    from planners.backends.gr1.backend import OPTIONS, synthesize_spec
+    spec = to_gr1(load_file(EXAMPLES / "vault.adl"))
+    opts = {k: o.default for k, o in OPTIONS.items()}
+    full = synthesize_spec(spec, opts).strategy
+    only = synthesize_spec(spec, dict(opts, realizability_only=True)).strategy
+    assert only.fixpoint.paths == () and full.fixpoint.paths
+    assert only.winning_initial_count() == full.winning_initial_count() == 2   # the two battery values
+    with pytest.raises(StrategyError, match="realizability only"):
+        only.moves
+
+
 def test_time_limit_gives_timeout_with_a_reason(backend):
     r = solve(backend, load_file(EXAMPLES / "switching" / "case1.adl"), deadline=0.0)
     assert r.status is Status.TIMEOUT and "time limit" in r.details["reason"]
