@@ -215,7 +215,7 @@ def test_realizability_only_builds_no_targets_and_its_strategy_refuses_moves():
     full = synthesize_spec(spec, opts).strategy
     only = synthesize_spec(spec, dict(opts, realizability_only=True)).strategy
     assert only.fixpoint.paths == () and full.fixpoint.paths
-    assert only.winning_initial_count() == full.winning_initial_count() == 2   # the two battery values
+    assert only.winning_initial_count() == full.winning_initial_count() == 2   # initial actions: idle, unDock
     with pytest.raises(StrategyError, match="realizability only"):
         only.moves
 
