@@ -12,6 +12,9 @@ and Slugs' ``EvasionOnGrid/basicEvasion`` (the target is 30 s). When the environ
 ``SLUGS_COMPILER`` names it), Slugs runs on our Slugs export of every game in the same command
 and the table shows ours / Slugs; without it, the two Slugs times of issue 3 are shown, labelled
 as quoted. ``benchmarks.slugs_bench`` is the full side-by-side table, process against process.
+Each run of ours also builds the explicit automaton and writes it as JSON (``strategy_json``),
+so the table shows its share of the synthesis (phases ``automaton`` and ``export`` against
+``encode``, ``fixpoint`` and ``strategy``); the targets and omega's ratio leave the writing out.
 Results go to ``benchmarks/results/gr1.json``. Timings are wall-clock seconds of one run each
 (after one warm-up run that loads CUDD); the machine is shared, so compare ratios.
 """
@@ -23,7 +26,9 @@ import json
 import multiprocessing as mp
 import os
 import platform
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -47,14 +52,26 @@ TARGETS = {"grid 64": 3.0, "switching case 9": 5.0, "basicEvasion": 30.0}
 
 
 def ours(spec: GR1Spec, timeout: float, options: dict[str, str] | None = None) -> dict[str, Any]:
-    """One run of the gr1 backend (realizability and strategy)."""
+    """One run of the gr1 backend (realizability and strategy; with ``strategy_json`` also the
+    explicit automaton, written as JSON): wall seconds, phases, and the automaton's share."""
     start = time.perf_counter()
     r = GR1Backend().solve_spec(spec, options or {}, deadline=timeout)
     seconds = time.perf_counter() - start
     d = r.details
-    return {"status": r.status.value, "seconds": round(seconds, 3), "strategy_states": d.get("strategy_states"),
-            "cpre_calls": d.get("cpre_calls"), "phases": d.get("seconds"), "bdd_nodes": d.get("bdd_nodes"),
-            "reason": d.get("reason", "")}
+    phases = d.get("seconds") or {}
+    synthesis = sum(phases.get(k, 0.0) for k in ("encode", "fixpoint", "strategy"))
+    out = {"status": r.status.value, "seconds": round(seconds, 3), "strategy_states": d.get("strategy_states"),
+           "cpre_calls": d.get("cpre_calls"), "phases": phases, "bdd_nodes": d.get("bdd_nodes"),
+           "reason": d.get("reason", "")}
+    if "export" in phases and synthesis:
+        out["synthesis_seconds"] = round(synthesis, 3)
+        out["automaton_share"] = round((phases.get("automaton", 0.0) + phases["export"]) / synthesis, 3)
+    return out
+
+
+def export_options(folder: str) -> dict[str, str]:
+    """Options that also build and write the explicit automaton (up to a million states)."""
+    return {"strategy_json": os.path.join(folder, "strategy.json"), "max_strategy_states": "1000000"}
 
 
 def _omega_worker(n: int, queue: Any) -> None:
@@ -94,6 +111,13 @@ def slugs(spec: GR1Spec | None, timeout: float, source: Path | None = None) -> d
             "reason": run.reason}
 
 
+def _synthesis(row: dict[str, Any]) -> float:
+    """Our seconds without writing the explicit automaton (omega and the targets build none)."""
+    o = row["ours"]
+    ph = o.get("phases") or {}
+    return round(o["seconds"] - ph.get("export", 0.0), 3)
+
+
 def _ratio(a: float | None, b: float | None) -> float | None:
     return round(a / b, 2) if a and b else None
 
@@ -101,11 +125,12 @@ def _ratio(a: float | None, b: float | None) -> float | None:
 def campaign(quick: bool, timeout: float, omega_timeout: float) -> list[dict[str, Any]]:
     """Run every section; one row per problem."""
     rows: list[dict[str, Any]] = []
+    folder = tempfile.mkdtemp(prefix="gr1-bench-")
 
     def add(section: str, name: str, make: Callable[[], GR1Spec], extra: dict[str, Any] | None = None,
             source: Path | None = None) -> dict[str, Any]:
         spec = make()
-        row = {"section": section, "name": name, "ours": ours(spec, timeout)}
+        row = {"section": section, "name": name, "ours": ours(spec, timeout, export_options(folder))}
         peer = slugs(spec, timeout, source)
         if peer is not None:
             row["slugs"] = peer
@@ -113,7 +138,7 @@ def campaign(quick: bool, timeout: float, omega_timeout: float) -> list[dict[str
         row.update(extra or {})
         if name in TARGETS:
             row["target_seconds"] = TARGETS[name]
-            row["meets_target"] = row["ours"]["status"] != "timeout" and row["ours"]["seconds"] <= TARGETS[name]
+            row["meets_target"] = row["ours"]["status"] != "timeout" and _synthesis(row) <= TARGETS[name]
         if name in SLUGS_QUOTED_SECONDS and peer is None:
             row["slugs_quoted_seconds"] = SLUGS_QUOTED_SECONDS[name]
             row["slugs_quote_source"] = SLUGS_QUOTE_SOURCE
@@ -126,9 +151,9 @@ def campaign(quick: bool, timeout: float, omega_timeout: float) -> list[dict[str
         row = add("grid", f"grid {n}", lambda n=n: grid_game(n))
         om = omega_grid(n, omega_timeout)
         row["omega"] = om
-        row["omega_over_ours"] = _ratio(om.get("seconds"), row["ours"]["seconds"])
+        row["omega_over_ours"] = _ratio(om.get("seconds"), _synthesis(row))
         if om["status"] == "timeout":
-            row["omega_over_ours"] = f">{_ratio(om['seconds'], row['ours']['seconds'])}"
+            row["omega_over_ours"] = f">{_ratio(om['seconds'], _synthesis(row))}"
         print(f"    omega: {om['status']} {om.get('seconds')} s, omega / ours = {row['omega_over_ours']}", flush=True)
     for k in (range(1, 10) if not quick else (1, 5, 9)):
         path = ROOT / "examples" / "switching" / f"case{k}.adl"
@@ -139,7 +164,34 @@ def campaign(quick: bool, timeout: float, omega_timeout: float) -> list[dict[str
     if EVASION.is_file() and not quick:
         from adlne.slugs import read_slugs_file
         add("slugs", "basicEvasion", lambda: read_slugs_file(EVASION), source=EVASION)
+    shutil.rmtree(folder, ignore_errors=True)
     return rows
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    """The campaign as a Markdown table (seconds in this process; the automaton's share of the synthesis)."""
+    lines = ["| problem | ours (s) | without writing the automaton (s) | automaton / synthesis | strategy states | peer / target |",
+             "|---|---:|---:|---:|---:|---|"]
+    for row in rows:
+        o = row["ours"]
+        share = f"{100 * o['automaton_share']:.1f}%" if "automaton_share" in o else "-"
+        seconds = f"{o['seconds']}" + ("" if o["status"] in ("realizable", "unrealizable") else f" ({o['status']})")
+        notes = []
+        if "omega" in row:
+            om = row["omega"]
+            notes.append(f"omega {om.get('seconds')} s ({om['status']}): omega / ours = {row['omega_over_ours']}")
+        if "thesis_strategy_states" in row:
+            notes.append(f"thesis automaton {row['thesis_strategy_states']}")
+        if "slugs" in row:
+            notes.append(f"Slugs {row['slugs'].get('seconds')} s ({row['slugs']['status']}): ours / Slugs = "
+                         f"{row['ours_over_slugs']}")
+        if "slugs_quoted_seconds" in row:
+            notes.append(f"Slugs {row['slugs_quoted_seconds']} s ({row['slugs_quote_source']})")
+        if "target_seconds" in row:
+            notes.append(f"target {row['target_seconds']} s: {'met' if row['meets_target'] else 'missed'}")
+        lines.append(f"| {row['name']} | {seconds} | {_synthesis(row)} | {share} "
+                     f"| {o.get('strategy_states') or '-'} | {'; '.join(notes)} |")
+    return "\n".join(lines) + "\n"
 
 
 def _line(row: dict[str, Any]) -> str:
@@ -170,9 +222,11 @@ def main(argv: list[str] | None = None) -> int:
     rows = campaign(args.quick, args.timeout, args.omega_timeout)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(),
-            "when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "quick": args.quick}
+            "when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "quick": args.quick,
+            "load_average": os.getloadavg()[0]}
     args.out.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {args.out}")
+    print(markdown(rows))
     return 0
 
 
