@@ -72,11 +72,13 @@ def positional(game: Game, paths: tuple[tuple[Any, Any], ...], deadline: Any = N
     for k, (progress, p) in enumerate(paths):
         if deadline is not None:
             deadline.progress("gr1 strategy (targets)", k, len(paths))
-        cases = mgr.and_exists(game.rho_s, p, out) & ~covered
+        # exists y'. rho_s & p is (the SYS_TRANS parts without next outputs) & exists y'. rho_s_out & p;
+        # where those parts fail no move exists for any target, so the smaller product suffices
+        cases = mgr.and_exists(game.rho_s_out, p, out) & ~covered
         if progress is p:
             strat |= cases & p & game.rho_s
         else:
-            ahead = mgr.and_exists(game.rho_s, progress, out) & cases
+            ahead = mgr.and_exists(game.rho_s_out, progress, out) & cases
             strat |= (ahead & progress & game.rho_s) | ((cases & ~ahead) & p & game.rho_s)
         covered |= cases
     return strat
