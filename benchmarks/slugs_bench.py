@@ -2,6 +2,7 @@
 
     SLUGS=/path/to/slugs python -m benchmarks.slugs_bench            # the whole table (long)
     SLUGS=/path/to/slugs python -m benchmarks.slugs_bench --quick    # a few rows of each section
+    SLUGS=/path/to/slugs python -m benchmarks.slugs_bench --only switching   # one section again, merged
 
 Rows: every Slugs example that Slugs decides (``../shared/benchmarks/external/slugs``), switching
 cases 1-9, the grid game for N = 16..256, the vault for N = 5..100, dynamic navigation. Each
@@ -183,6 +184,21 @@ def markdown(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+SECTIONS = ("slugs", "switching", "grid", "vault", "dynamic")
+
+
+def _merge(path: Path, rows: list[dict[str, Any]], meta: dict[str, Any],
+           only: list[str]) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """The earlier results in ``path`` with the sections in ``only`` replaced by this run's rows, in section order."""
+    if not path.is_file():
+        return rows, meta
+    old = json.loads(path.read_text(encoding="utf-8"))
+    kept = [r for r in old.get("rows", []) if r["section"] not in only]
+    merged = sorted(kept + rows, key=lambda r: SECTIONS.index(r["section"]))   # stable: order within a section kept
+    runs = [m for m in old.get("meta", {}).get("runs", [old.get("meta", {})]) if m]
+    return merged, {**meta, "sections": only, "runs": runs + [dict(meta, sections=only)]}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the table, print it, write ``benchmarks/results/gr1_slugs.json``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -190,21 +206,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per process")
     ap.add_argument("--omega-timeout", type=float, default=300.0)
     ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument("--only", action="append", choices=SECTIONS, default=[],
+                    help="run only this section (repeatable); the other sections' rows are kept from --out")
     args = ap.parse_args(argv)
     why = slugs_unavailable()
     print(f"gr1 beside Slugs ({'quick' if args.quick else 'full'}); Slugs: {why or os.environ['SLUGS']}", flush=True)
     rows = []
     with tempfile.TemporaryDirectory(prefix="gr1-slugs-bench-") as tmp:
         for section, name, path, _ in problems(args.quick, Path(tmp)):
+            if args.only and section not in args.only:
+                continue
             rows.append(row(section, name, path, args.timeout, args.omega_timeout))
             r = rows[-1]
             print(f"{name:<32} ours {r['ours_realizability'].get('wall')} / {r['ours_strategy'].get('wall')} s, "
                   f"slugs {r['slugs_realizability'].get('wall')} / {r['slugs_strategy'].get('wall')} s, "
                   f"ratios {r['ratio_realizability']} / {r['ratio_strategy']}", flush=True)
-    print(markdown(rows))
     meta = {"python": platform.python_version(), "cpus": os.cpu_count(), "slugs": why or os.environ["SLUGS"],
             "when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "quick": args.quick,
-            "load_average": os.getloadavg()[0]}
+            "timeout": args.timeout, "load_average": os.getloadavg()[0]}
+    if args.only:
+        rows, meta = _merge(args.out, rows, meta, args.only)
+    print(markdown(rows))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {args.out}")
