@@ -13,8 +13,9 @@ and Slugs' ``EvasionOnGrid/basicEvasion`` (the target is 30 s). When the environ
 and the table shows ours / Slugs; without it, the two Slugs times of issue 3 are shown, labelled
 as quoted. ``benchmarks.slugs_bench`` is the full side-by-side table, process against process.
 Each run of ours also builds the explicit automaton and writes it as JSON (``strategy_json``),
-so the table shows its share of the synthesis (phases ``automaton`` and ``export`` against
-``encode``, ``fixpoint`` and ``strategy``); the targets and omega's ratio leave the writing out.
+so the table shows the building's share of the synthesis (phases ``automaton``, its size, and
+``export``, its states and edges, against ``encode``, ``fixpoint`` and ``strategy``; the
+writing is the phase ``write``); the targets and omega's ratio leave building and writing out.
 Results go to ``benchmarks/results/gr1.json``. Timings are wall-clock seconds of one run each
 (after one warm-up run that loads CUDD); the machine is shared, so compare ratios.
 """
@@ -112,10 +113,11 @@ def slugs(spec: GR1Spec | None, timeout: float, source: Path | None = None) -> d
 
 
 def _synthesis(row: dict[str, Any]) -> float:
-    """Our seconds without writing the explicit automaton (omega and the targets build none)."""
+    """Our seconds without the explicit automaton (built: ``export``, written: ``write``), as
+    omega and the targets build none."""
     o = row["ours"]
     ph = o.get("phases") or {}
-    return round(o["seconds"] - ph.get("export", 0.0), 3)
+    return round(o["seconds"] - ph.get("export", 0.0) - ph.get("write", 0.0), 3)
 
 
 def _ratio(a: float | None, b: float | None) -> float | None:
@@ -170,7 +172,7 @@ def campaign(quick: bool, timeout: float, omega_timeout: float) -> list[dict[str
 
 def markdown(rows: list[dict[str, Any]]) -> str:
     """The campaign as a Markdown table (seconds in this process; the automaton's share of the synthesis)."""
-    lines = ["| problem | ours (s) | without writing the automaton (s) | automaton / synthesis | strategy states | peer / target |",
+    lines = ["| problem | ours (s) | without the explicit automaton (s) | automaton / synthesis | strategy states | peer / target |",
              "|---|---:|---:|---:|---:|---|"]
     for row in rows:
         o = row["ours"]

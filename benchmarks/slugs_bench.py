@@ -65,8 +65,8 @@ def ours(path: Path, options: list[str], defines: dict[str, int], timeout: float
 
 def automaton_share(o: dict[str, Any]) -> str:
     """The explicit automaton (phases ``automaton``, its size, and ``export``, its states and
-    edges; the minimisation is the separate phase ``minimize``) as a share of the synthesis
-    before it (``encode``, ``fixpoint``, ``strategy``), in percent."""
+    edges; the minimisation and the writing are the phases ``minimize`` and ``write``) as a
+    share of the synthesis before it (``encode``, ``fixpoint``, ``strategy``), in percent."""
     ph = o.get("phases") or {}
     synthesis = sum(ph.get(k, 0.0) for k in ("encode", "fixpoint", "strategy"))
     if o.get("status") != "realizable" or not synthesis or "export" not in ph:

@@ -157,7 +157,7 @@ def _extract(strategy: Strategy, options: Mapping[str, Any], details: dict[str, 
         with _phase(stats, "minimize"):
             machine = strategy.minimal_machine(aut, deadline)
         details["minimized_states"] = machine.states
-    with _phase(stats, "export"):
+    with _phase(stats, "write"):
         paths = [p for p in (options["strategy_json"], options["strategy_dot"]) if p]
         if paths:
             if machine is not None:
