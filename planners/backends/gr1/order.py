@@ -182,12 +182,12 @@ def variable_order(spec: GR1Spec, heuristic: bool = True,
             if len(pair) >= 2:
                 hyper.extend((pair, pair))
     degree = {v: sum(v in e for e in hyper) for v in names}
-    near: dict[str, set[str]] = {v: set() for v in names}
+    near: dict[str, set[str]] = {v: set() for v in outputs}     # only the outputs can be hubs
     for formula_names, _ in (edges if edges is not None else _formula_edges(spec)):
         vs = formula_names & known                # every formula counts here, frames included
-        for v in vs:
-            near[v] |= vs - {v}
-    hubs = sorted((v for v in outputs if v in known and 2 * len(near[v]) >= len(known) - 1),
+        for v in vs & near.keys():
+            near[v] |= vs
+    hubs = sorted((v for v in outputs if v in known and 2 * len(near[v] - {v}) >= len(known) - 1),
                   key=lambda v: -degree[v])
     inner = [e - set(hubs) for e in hyper]
     inner = [e for e in inner if len(e) >= 2]
