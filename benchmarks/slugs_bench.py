@@ -2,6 +2,7 @@
 
     SLUGS=/path/to/slugs python -m benchmarks.slugs_bench            # the whole table (long)
     SLUGS=/path/to/slugs python -m benchmarks.slugs_bench --quick    # a few rows of each section
+    SLUGS=/path/to/slugs python -m benchmarks.slugs_bench --only switching   # one section again, merged
 
 Rows: every Slugs example that Slugs decides (``../shared/benchmarks/external/slugs``), switching
 cases 1-9, the grid game for N = 16..256, the vault for N = 5..100, dynamic navigation. Each
@@ -59,7 +60,18 @@ def ours(path: Path, options: list[str], defines: dict[str, int], timeout: float
     d = r.get("details", {})
     return {"status": r["status"], "wall": round(wall, 3), "seconds": r.get("seconds"),
             "strategy_states": d.get("strategy_states"), "minimized_states": d.get("minimized_states"),
-            "reason": d.get("reason", "")}
+            "phases": d.get("seconds"), "reason": d.get("reason", "")}
+
+
+def automaton_share(o: dict[str, Any]) -> str:
+    """The explicit automaton (phases ``automaton``, its size, and ``export``, its states and
+    edges; the minimisation and the writing are the phases ``minimize`` and ``write``) as a
+    share of the synthesis before it (``encode``, ``fixpoint``, ``strategy``), in percent."""
+    ph = o.get("phases") or {}
+    synthesis = sum(ph.get(k, 0.0) for k in ("encode", "fixpoint", "strategy"))
+    if o.get("status") != "realizable" or not synthesis or "export" not in ph:
+        return "-"
+    return f"{100 * (ph.get('automaton', 0.0) + ph['export']) / synthesis:.0f}%"
 
 
 def _slugs(source: Path | None, spec_maker: Callable[[], Any] | None, strategy: bool, timeout: float) -> dict[str, Any]:
@@ -156,20 +168,35 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         return (f"{v:.2f}" if isinstance(v, float) else str(v if v is not None else "-")) + mark
 
     lines = ["| problem | answer | ours real. (s) | Slugs real. (s) | ratio | ours strat. (s) | in-process (s) "
-             "| Slugs strat. (s) | ratio | states ours / minimised / Slugs |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+             "| Slugs strat. (s) | ratio | automaton / synthesis | states ours / minimised / Slugs |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     for r in rows:
         o, s = r["ours_strategy"], r["slugs_strategy"]
         sizes = f"{o.get('strategy_states') or '-'} / {o.get('minimized_states') or '-'} / {s.get('strategy_states') or '-'}"
         lines.append(f"| {r['name']} | {r['ours_realizability'].get('status')} | {cell(r['ours_realizability'])} "
                      f"| {cell(r['slugs_realizability'])} | {r['ratio_realizability']} | {cell(o)} "
-                     f"| {cell(o, 'seconds')} | {cell(s)} | {r['ratio_strategy']} | {sizes} |")
+                     f"| {cell(o, 'seconds')} | {cell(s)} | {r['ratio_strategy']} | {automaton_share(o)} | {sizes} |")
     omega = [r for r in rows if "omega_realizability" in r]
     if omega:
         lines += ["", "| grid | ours real. (s) | omega real. (s, in process) | ours / omega |", "|---|---:|---:|---:|"]
         lines += [f"| {r['name']} | {cell(r['ours_realizability'])} | {cell(r['omega_realizability'])} "
                   f"| {r['ratio_omega']} |" for r in omega]
     return "\n".join(lines) + "\n"
+
+
+SECTIONS = ("slugs", "switching", "grid", "vault", "dynamic")
+
+
+def _merge(path: Path, rows: list[dict[str, Any]], meta: dict[str, Any],
+           only: list[str]) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """The earlier results in ``path`` with the sections in ``only`` replaced by this run's rows, in section order."""
+    if not path.is_file():
+        return rows, meta
+    old = json.loads(path.read_text(encoding="utf-8"))
+    kept = [r for r in old.get("rows", []) if r["section"] not in only]
+    merged = sorted(kept + rows, key=lambda r: SECTIONS.index(r["section"]))   # stable: order within a section kept
+    runs = [m for m in old.get("meta", {}).get("runs", [old.get("meta", {})]) if m]
+    return merged, {**meta, "sections": only, "runs": runs + [dict(meta, sections=only)]}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -179,21 +206,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per process")
     ap.add_argument("--omega-timeout", type=float, default=300.0)
     ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument("--only", action="append", choices=SECTIONS, default=[],
+                    help="run only this section (repeatable); the other sections' rows are kept from --out")
     args = ap.parse_args(argv)
     why = slugs_unavailable()
     print(f"gr1 beside Slugs ({'quick' if args.quick else 'full'}); Slugs: {why or os.environ['SLUGS']}", flush=True)
     rows = []
     with tempfile.TemporaryDirectory(prefix="gr1-slugs-bench-") as tmp:
         for section, name, path, _ in problems(args.quick, Path(tmp)):
+            if args.only and section not in args.only:
+                continue
             rows.append(row(section, name, path, args.timeout, args.omega_timeout))
             r = rows[-1]
             print(f"{name:<32} ours {r['ours_realizability'].get('wall')} / {r['ours_strategy'].get('wall')} s, "
                   f"slugs {r['slugs_realizability'].get('wall')} / {r['slugs_strategy'].get('wall')} s, "
                   f"ratios {r['ratio_realizability']} / {r['ratio_strategy']}", flush=True)
-    print(markdown(rows))
     meta = {"python": platform.python_version(), "cpus": os.cpu_count(), "slugs": why or os.environ["SLUGS"],
             "when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "quick": args.quick,
-            "load_average": os.getloadavg()[0]}
+            "timeout": args.timeout, "load_average": os.getloadavg()[0]}
+    if args.only:
+        rows, meta = _merge(args.out, rows, meta, args.only)
+    print(markdown(rows))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {args.out}")

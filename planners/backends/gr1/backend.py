@@ -108,7 +108,8 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLi
     if fair is not None:
         details["fair_outcomes"] = list(fair.names)
     with _phase(stats, "fixpoint"):
-        fix = solve_game(game, stats, deadline, recycle=options["recycle"], fair=fair)
+        fix = solve_game(game, stats, deadline, recycle=options["recycle"],
+                         targets=not options["realizability_only"], fair=fair)
     if fix.realizable:
         strategy = Strategy(spec, game, fix, stats, deadline=deadline)
         details["winning_initial_states"] = strategy.winning_initial_count()
@@ -157,10 +158,12 @@ def _extract(strategy: Strategy, options: Mapping[str, Any], details: dict[str, 
             log.warning("strategy not built: %s", exc)
             details["export_skipped"] = f"{exc} (option max_strategy_states)"
             return
-        machine = None
-        if options["minimize"]:
+    machine = None
+    if options["minimize"]:
+        with _phase(stats, "minimize"):
             machine = strategy.minimal_machine(aut, deadline)
-            details["minimized_states"] = machine.states
+        details["minimized_states"] = machine.states
+    with _phase(stats, "write"):
         paths = [p for p in (options["strategy_json"], options["strategy_dot"]) if p]
         if paths:
             if machine is not None:

@@ -67,11 +67,12 @@ class FairGroups:
         mgr.tick()
         return out
 
-    def join_rank(self, game: Any, stay: Any, live_y: Any, layer: Any, paths: list[tuple[Any, Any]],
-                  stats: Any, deadline: Deadline | None = None) -> Any:
+    def join_rank(self, game: Any, stay: Any, live_y: Any, yp: Any, layer: Any,
+                  paths: list[tuple[Any, Any, Any]], stats: Any, deadline: Deadline | None = None) -> Any:
         """One ``Y`` step's fair states ``F = fpre(Z, live_y)`` outside ``layer``, joined to it.
 
-        The step's target ``(live_y, live_y | layer')`` goes to ``paths``: towards ``live_y``
+        The step's target ``(live_y, live_y | layer')`` goes to ``paths`` (as ``(Y', layer', TRUE)``,
+        ``game._targets``' form, with ``live_y = (J & Z') | Y'``): towards ``live_y``
         where the system can, else into the layer (a slip is retried at once). It is not
         restricted to ``F`` (a product of a current and a next set is a large BDD): every other
         state it covers is of a higher rank, for which both are progress. A fair state whose
@@ -81,7 +82,7 @@ class FairGroups:
         if deadline is not None:
             deadline.check("gr1 fixpoint (fair outcomes)")
         layer |= f
-        paths.append((live_y, live_y | game.prime(layer)))
+        paths.append((yp, game.prime(layer), game.mgr.true))   # (Y', X', ~A): live_y, else the layer
         return layer
 
 

@@ -230,12 +230,21 @@ class SysFixpoint:
 
 @dataclass(frozen=True)
 class _Round:
-    """What one ``Z`` round shares: ``Z``, ``Z'``, ``Z & safe_pre`` and (for state goals) ``Z & cpre(Z')``."""
+    """What one ``Z`` round shares: ``Z`` and ``Z & safe_pre`` (``zs``), for state goals ``Z & cpre(Z')``
+    (``cz``), each also primed (``zp``, ``zsp``, ``czp``), and the primed goals and assumptions.
+
+    Every set the inner loops need in both forms is renamed here once per round (or once per
+    rank, in ``_rank``): a renaming costs about as much as a ``cpre``.
+    """
 
     z: Any
     zp: Any
     zs: Any
+    zsp: Any
     cz: Any
+    czp: Any
+    goals_p: tuple[Any, ...]
+    fairness_p: tuple[Any, ...]
 
 
 class _Recycler:
@@ -278,31 +287,46 @@ class _Recycler:
 
 def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = True,
                stop_early: bool = True, start: Any = None, hints: Any = None,
-               record: list[list[Any]] | None = None, fair: Any = None) -> SysFixpoint:
+               record: list[list[Any]] | None = None, targets: bool = True,
+               fair: Any = None) -> SysFixpoint:
     """``W = nu Z. AND_j mu Y. OR_i nu X. Z & cpre((J_j & Z') | Y' | (X' & ~A_i))`` (Bloem et al. 2012, section 4).
 
-    Early detection ends a ``Y`` loop at ``Y = Z``; recycling starts every ``X`` from the last
-    round (``_Recycler``); as ``Z`` only shrinks, the loop stops as soon as an initial state is
-    lost (unless ``stop_early`` is False: the whole winning region is wanted).
+    ``Z`` starts at the safety region ``nu Z. Z & cpre(Z')`` (``_safety_region``), which
+    contains ``W``: the states where safety alone is lost never cost a round of the full
+    fixpoint. Early detection ends a ``Y`` loop at ``Y = Z``; recycling starts every ``X``
+    from the last round (``_Recycler``); as ``Z`` only shrinks, the loop stops as soon as an
+    initial state is lost (unless ``stop_early`` is False: the whole winning region is wanted).
 
-    For core extraction (issue 14): ``start`` (default: every state) is where ``Z`` begins; any
-    set that contains the winning region gives the same result. ``hints[r][j]`` starts the least
-    fixpoint ``Y`` of goal ``j`` in round ``r`` above ``FALSE`` (any set below that round's ``Y``
-    gives the same result), and ``record`` receives each round's ``Y`` per goal. With hints the
-    attractor layers no longer start at the goal, so they serve realizability only.
+    For core extraction (issue 14): ``start`` (default: the safety region) is where ``Z``
+    begins; any set that contains the winning region gives the same result. ``hints[r][j]``
+    starts the least fixpoint ``Y`` of goal ``j`` in round ``r`` above ``FALSE`` (any set below
+    that round's ``Y`` gives the same result), and ``record`` receives each round's ``Y`` per
+    goal. With hints the attractor layers no longer start at the goal, so they serve
+    realizability only. A given ``start``, hints or a record keep the rounds as they were
+    (``Z`` starts at ``start`` or every state), so recorded rounds and hints line up. Without
+    ``targets`` the strategy's targets (sets of transitions, the largest sets here) are not built.
 
-    ``fair`` (``fair.FairGroups``, issue 13): the fair outcomes' predecessor joins each ``Y`` step.
+    ``fair`` (``fair.FairGroups``, issue 13): the fair outcomes' predecessor joins each ``Y``
+    step; the confirming round is never skipped then (the fair predecessor reads ``Z``).
     """
     recycler = _Recycler(recycle)
     state_goals = any(not _reads_next(game, g) for g in game.goals)
-    z = game.dom if start is None else game.dom & start
+    if start is not None:
+        z = game.dom & start
+    elif hints is None and record is None:
+        z = _safety_region(game, stats, deadline)
+    else:
+        z = game.dom
+    primed = (tuple(game.prime(g) for g in game.goals), tuple(game.prime(a) for a in game.fairness))
+    confirm = _confirmable(game) and hints is None and fair is None
     round_no = 0
+    cz = None
     while True:
         stats.z += 1
         deadline.progress("gr1 fixpoint (Z iterations)", stats.z, None)
-        rnd = _start_round(game, z, state_goals or fair is not None, stats)
+        rnd = _start_round(game, z, state_goals or fair is not None, primed, stats, cz)
         new_z = z
-        paths: list[tuple[tuple[Any, Any], ...]] = []
+        paths: list[tuple[tuple[Any, Any, Any], ...]] = []
         ranks: list[tuple[Any, ...]] = []
         if record is not None:
             record.append([])
@@ -319,16 +343,74 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
             ranks.append(ranks_j)
         recycler.next_round()
         round_no += 1
+        cz = None
+        if new_z != z and confirm:
+            cz, same = _next_round_is_same(game, rnd, new_z, stats)
+            if same:
+                z = new_z
         if new_z == z:
-            return SysFixpoint(z, game.initial_ok(z), True, tuple(paths), tuple(ranks))
+            built = _targets(game, paths, game.prime(z)) if targets else ()
+            return SysFixpoint(z, game.initial_ok(z), True, built, tuple(ranks))
         z = new_z
 
 
-def _start_round(game: Game, z: Any, state_goals: bool, stats: Stats) -> _Round:
+def _confirmable(game: Game) -> bool:
+    """One goal, and it and every assumption read the current state only (see ``_next_round_is_same``)."""
+    return len(game.goals) == 1 and not any(_reads_next(game, u) for u in game.goals + game.fairness)
+
+
+def _next_round_is_same(game: Game, rnd: _Round, new_z: Any, stats: Stats) -> tuple[Any, bool]:
+    """Whether the round from ``new_z`` would repeat the one just done, and its ``Z & cpre(Z')``.
+
+    With one goal ``J`` and the split (current-state) form, every iterate of the round lies in
+    its result ``new_z``, and only the goal's moves reach beyond it: from ``J & cz`` into
+    ``Z'``. When ``J & cz`` can still force into ``new_z'``, the next round's sets ``J & cz``,
+    ``cpre(Y') & Z & safe_pre`` and (by induction on the ranks, as each ``X`` of this round is a
+    fixpoint of the next round's step inside ``new_z``, and the next round's greatest fixpoint
+    lies below this one's) every ``X`` and ``Y`` equal this round's, so it would return
+    ``new_z``: the confirming round is skipped (its goal targets are rebuilt inside ``new_z``).
+    The set computed for the check is the next round's ``cz`` when the test fails.
+    """
+    cz = game.cpre_within(game.prime(new_z), new_z & game.safe_pre, stats)
+    return cz, (game.goals[0] & rnd.cz & ~cz) == game.mgr.false
+
+
+def _safety_region(game: Game, stats: Stats, deadline: Deadline) -> Any:
+    """``nu Z. Z & cpre(Z')``: where the system can keep both safety parts forever (it contains ``W``)."""
+    z = game.dom
+    while True:
+        stats.z += 1
+        deadline.progress("gr1 fixpoint (safety iterations)", stats.z, None)
+        nz = game.cpre_within(game.prime(z), z & game.safe_pre, stats)
+        if nz == z:
+            return z
+        z = nz
+
+
+def _targets(game: Game, paths: list[tuple[tuple[Any, Any, Any], ...]],
+             zp: Any) -> tuple[tuple[tuple[Any, Any], ...], ...]:
+    """The last round's ``(progress, all)`` targets from ``(Y', X', ~A)`` (built once, not every round):
+    progress reaches the goal inside ``Z`` or a lower rank, ``all`` also waits in ``X`` while ``~A``."""
+    out = []
+    for goal, p in zip(game.goals, paths):
+        reach = goal & zp
+        row = []
+        for yp, xp, waiting in p:
+            live = reach | yp
+            row.append((live, live if waiting is None else live | (xp & waiting)))
+        out.append(tuple(row))
+    return tuple(out)
+
+
+def _start_round(game: Game, z: Any, state_goals: bool, primed: tuple[tuple[Any, ...], tuple[Any, ...]],
+                 stats: Stats, cz: Any = None) -> _Round:
+    """The sets of one ``Z`` round (``cz`` when the previous round's check already computed it)."""
     zp = game.prime(z)
     zs = z & game.safe_pre
-    cz = game.cpre_within(zp, zs, stats) if state_goals else game.mgr.false
-    return _Round(z, zp, zs, cz)
+    if cz is None:
+        cz = game.cpre_within(zp, zs, stats) if state_goals else game.mgr.false
+    czp = game.prime(cz) if state_goals else cz
+    return _Round(z, zp, zs, game.prime(zs), cz, czp, *primed)
 
 
 def _hint(hints: Any, round_no: int, j: int) -> Any:
@@ -340,10 +422,10 @@ def _hint(hints: Any, round_no: int, j: int) -> Any:
 
 def _attractor(game: Game, rnd: _Round, j: int, recycler: _Recycler, stats: Stats,
                deadline: Deadline, y: Any, fair: Any = None
-               ) -> tuple[Any, tuple[tuple[Any, Any], ...], tuple[Any, ...]]:
+               ) -> tuple[Any, tuple[tuple[Any, Any, Any], ...], tuple[Any, ...]]:
     """``mu Y. OR_i nu X. ...`` for goal ``j`` from ``y`` (``FALSE``, or a hint below the fixpoint):
     the layers ``Y_1 <= Y_2 <= ...`` and each rank's targets."""
-    paths: list[tuple[Any, Any]] = []
+    paths: list[tuple[Any, Any, Any]] = []
     ranks: list[Any] = []
     while True:
         stats.y += 1
@@ -362,76 +444,91 @@ def _attractor(game: Game, rnd: _Round, j: int, recycler: _Recycler, stats: Stat
 
 
 def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycler, stats: Stats,
-          deadline: Deadline, groups: Any = None) -> tuple[Any, list[tuple[Any, Any]]]:
-    """One ``Y`` step: ``Y | OR_i nu X. ...``, with each assumption's ``(progress, all)`` targets."""
-    goal = game.goals[j]
+          deadline: Deadline, groups: Any = None) -> tuple[Any, list[tuple[Any, Any, Any]]]:
+    """One ``Y`` step: ``Y | OR_i nu X. ...``, with each assumption's targets ``(Y', X', ~A)``
+    (``~A`` None: no waiting)."""
+    goal, goal_p = game.goals[j], rnd.goals_p[j]
     yp = game.prime(y)
-    live_y = (goal & rnd.zp) | yp                    # reach the goal inside Z, or a lower rank
+    live_y = None                                    # reach the goal inside Z, or a lower rank (transitions)
     by_cases = not _reads_next(game, goal)
-    cy = None                                        # ~J & cpre(Y'), for the split form
+    cy = cyp = None                                  # ~J & cpre(Y'), for the split form, and primed
     new_y = y
-    step_paths = []
+    step_paths: list[tuple[Any, Any, Any]] = []
     for i, fair in enumerate(game.fairness):
         split = by_cases and not _reads_next(game, fair)
         if split and cy is None:
             cy = game.cpre_within(yp, rnd.zs & ~goal, stats)
+        elif not split and live_y is None:           # mixed current and next bits: only when needed
+            live_y = (goal & rnd.zp) | yp
         if fair == game.mgr.true:                    # no waiting: one cpre
             stats.x += 1
             x = (goal & rnd.cz) | cy if split else game.cpre_within(live_y, rnd.zs, stats)
-            step_paths.append((live_y, live_y))
+            step_paths.append((yp, None, None))
         else:
             start = recycler.start(rnd.z, j, i, rank)
             if split:
-                fixed = (goal & rnd.cz) | (cy & fair) | y
-                x = _wait_fixpoint(game, start, fixed, rnd.zs & ~goal & ~fair, stats, deadline)
+                if cyp is None:
+                    cyp = game.prime(cy)
+                fair_p = rnd.fairness_p[i]
+                fixed = ((goal & rnd.cz) | (cy & fair) | y,
+                         (goal_p & rnd.czp) | (cyp & fair_p) | yp)
+                wait = (rnd.zs & ~goal & ~fair, rnd.zsp & ~goal_p & ~fair_p)
+                x, xp = _wait_fixpoint(game, start, fixed, wait, stats, deadline)
             else:
-                x = _wait_transitions(game, rnd, start, live_y, ~fair, stats, deadline)
-            step_paths.append((live_y, live_y | (game.prime(x) & ~fair)))
+                x, xp = _wait_transitions(game, rnd, start, live_y, ~fair, stats, deadline)
+            step_paths.append((yp, xp, ~fair))
         recycler.record(j, i, x)
         new_y |= x
     if groups is not None:                           # fair.py: all moves stay in Z, a fair group reaches live_y
-        new_y = groups.join_rank(game, rnd.cz, live_y, new_y, step_paths, stats, deadline)
+        if live_y is None:
+            live_y = (goal & rnd.zp) | yp
+        new_y = groups.join_rank(game, rnd.cz, live_y, yp, new_y, step_paths, stats, deadline)
     return new_y, step_paths
 
 
 def _wait_transitions(game: Game, rnd: _Round, x: Any, live_y: Any, not_fair: Any, stats: Stats,
-                      deadline: Deadline) -> Any:
-    """``nu X. Z & cpre(live_y | (X' & ~A))`` on transitions (a goal or assumption that reads next values)."""
+                      deadline: Deadline) -> tuple[Any, Any]:
+    """``nu X. Z & cpre(live_y | (X' & ~A))`` on transitions (a goal or assumption that reads next
+    values), and the fixpoint primed."""
+    xp = game.prime(x)
     while True:
         stats.x += 1
         deadline.progress("gr1 fixpoint (X iterations)", stats.x, None)
-        nx = game.cpre_within(live_y | (game.prime(x) & not_fair), rnd.zs, stats)
+        nx = game.cpre_within(live_y | (xp & not_fair), rnd.zs, stats)
         if nx == x:
-            return x
-        x = nx
+            return x, xp
+        x, xp = nx, game.prime(nx)
 
 
-def _wait_fixpoint(game: Game, x: Any, fixed: Any, wait: Any, stats: Stats, deadline: Deadline) -> Any:
-    """``nu X. fixed | (wait & cpre(X'))`` from a start ``x`` above it.
+def _wait_fixpoint(game: Game, x: Any, fixed: tuple[Any, Any], wait: tuple[Any, Any], stats: Stats,
+                   deadline: Deadline) -> tuple[Any, Any]:
+    """``nu X. fixed | (wait & cpre(X'))`` from a start ``x`` above it; the fixpoint and its primed form.
 
-    When a goal ``J`` and an assumption ``A`` read no next values, the step splits by cases on
-    the current state (``Y`` and ``X`` lie inside ``Z``):
+    ``fixed`` and ``wait`` come in both forms (plain, primed). When a goal ``J`` and an
+    assumption ``A`` read no next values, the step splits by cases on the current state
+    (``Y`` and ``X`` lie inside ``Z``):
     ``X = Z & ((J & cpre(Z')) | (~J & A & cpre(Y')) | (~J & ~A & cpre((Y | X)')))``, so each
     target is a set of next states; ``X`` is kept as ``Y | X``, which has the same greatest
     fixpoint contribution (``Y'`` is already a target). It iterates alternately on the plain and
     on the mirrored relations, so the set is never renamed: a step maps a current-state set to a
     next-state set, the following step maps it back. The iterates only shrink, so
-    ``X_(k+1) = X_(k-1)`` (same form) means ``X_k`` is the fixpoint.
+    ``X_(k+1) = X_(k-1)`` (same form) means ``X_k`` is the fixpoint, and ``X_(k-1)``'s other
+    form is the fixpoint's.
     """
-    fixed_p, wait_p = game.prime(fixed), game.prime(wait)
+    (fixed, fixed_p), (wait, wait_p) = fixed, wait
     plain, primed = x, None        # X_k in plain form (k even), X_(k-1) in primed form
     while True:
         stats.x += 1
         deadline.progress("gr1 fixpoint (X iterations)", stats.x, None)
         nxt = fixed_p | game.cpre_mirrored(plain, wait_p, stats)        # X_(k+1), primed
         if nxt == primed:
-            return plain
+            return plain, primed
         primed = nxt
         stats.x += 1
         deadline.progress("gr1 fixpoint (X iterations)", stats.x, None)
         nxt = fixed | game.cpre_within(primed, wait, stats)              # X_(k+2), plain
         if nxt == plain:
-            return nxt
+            return plain, primed
         plain = nxt
 
 
