@@ -1,0 +1,247 @@
+"""Mutex groups of a grounded task: sets of atoms of which at most one is ever true.
+
+The synthesis follows Fast Downward's translator (Helmert 2009, "Concise finite-domain
+representations for PDDL planning tasks", AIJ 173, section 5, "invariant synthesis"): guess a
+candidate, prove it *monotone* (true initially and kept by every operator), and when an operator
+breaks the proof, *refine* the candidate with an atom that the operator deletes and needs, so
+that the operator becomes balanced. Fast Downward guesses and proves over the schemas; here the
+candidates are sets of ground atoms and the proof runs over the ground operators, which works
+the same for every task that ``adlne.grounding.ground`` makes (PDDL or ADLnE, with conditional
+effects) and only ever checks operators that relaxed reachability kept.
+
+A set ``S`` is an invariant when at most one of its atoms is true initially and every operator
+keeps it so. For an operator with precondition ``P`` (true atoms), ``N`` (false atoms), adds
+``A`` and deletes ``D`` (a conditional effect is a separate *unit* whose condition joins
+``P``/``N`` and whose ``D`` includes every delete that surely happens with it), in a state with
+at most one atom of ``S`` true:
+
+* the atoms of ``S`` that may be true before are ``P & S`` when that is not empty (then it is
+  the one true atom; two of them mean the operator never applies), else ``S - N``;
+* the unit is *too heavy* when it may add two atoms of ``S`` (also two conditional effects whose
+  conditions can hold together), and *unbalanced* when it adds ``a`` in ``S`` while an atom of
+  ``S`` other than ``a`` that may be true before is not deleted.
+
+Refining an unbalanced unit adds one atom of ``P & D`` to the candidate (each choice is a new
+candidate, as in Fast Downward); a too-heavy unit, or two initial atoms, rejects it. Candidates
+start from the task's own exactly-one groups (integer variables) and from every pair of atoms
+that one operator exchanges (adds the one, needs and deletes the other) unless groups found so
+far cover both. ``exactly_one`` says where no "none of
+those" value is needed: the group is true initially and every unit that may delete its true
+atom adds one of its atoms.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import AbstractSet, Iterable
+
+from ..limits import Deadline
+from .task import GroundTask
+
+log = logging.getLogger(__name__)
+
+#: candidates checked per seed atom, and in all (Fast Downward: 100,000 candidates in all)
+SEED_BUDGET = 128
+TOTAL_BUDGET = 100_000
+
+
+@dataclass(frozen=True)
+class _Unit:
+    """An operator's unconditional part, or one conditional effect with its operator's part."""
+
+    pre_pos: frozenset[int]
+    pre_neg: frozenset[int]
+    add: frozenset[int]
+    delete: frozenset[int]   # deleted whenever the unit applies
+
+
+def _units(task: GroundTask) -> list[tuple[_Unit, ...]]:
+    """Per operator: its unconditional unit, then one unit per satisfiable conditional effect."""
+    out = []
+    for op in task.operators:
+        base = _Unit(op.pre_pos, op.pre_neg, op.add,
+                     op.delete.union(*(e.delete for e in op.effects
+                                       if e.cond_pos <= op.pre_pos and e.cond_neg <= op.pre_neg)))
+        units = [base]
+        for e in op.effects:
+            pos, neg = op.pre_pos | e.cond_pos, op.pre_neg | e.cond_neg
+            if pos & neg:
+                continue
+            implied = [f for f in op.effects if f.cond_pos <= pos and f.cond_neg <= neg]
+            units.append(_Unit(pos, neg, op.add.union(*(f.add for f in implied)),
+                               op.delete.union(*(f.delete for f in implied))))
+        out.append(tuple(units))
+    return out
+
+
+class _Prover:
+    """The monotonicity proof and its refinement, over precomputed operator units."""
+
+    def __init__(self, task: GroundTask):
+        self.task = task
+        self.units = _units(task)
+        self.adders: list[list[int]] = [[] for _ in task.atoms]
+        for j, units in enumerate(self.units):
+            for a in frozenset().union(*(u.add for u in units)):
+                self.adders[a].append(j)
+        self.exchanges = _exchanges(self.units)
+
+    def operators_adding(self, group: AbstractSet[int]) -> list[int]:
+        """The operators that add some atom of ``group``, in index order."""
+        return sorted({j for a in group for j in self.adders[a]})
+
+    def check(self, group: AbstractSet[int], covered: AbstractSet[int] = frozenset()) -> tuple[int, ...] | None:
+        """None when ``group`` is an invariant; else the atoms that may repair the first operator
+        that breaks it (empty: it cannot be repaired), the likeliest first: atoms outside
+        ``covered`` (the groups found so far), then those most often exchanged with the atom
+        the operator adds."""
+        if len(self.task.initial & group) > 1:
+            return ()
+        for j in self.operators_adding(group):
+            if self._heavy(self.units[j], group):
+                return ()
+            for u in self.units[j]:
+                fix = _unbalanced(u, group)
+                if fix is not None:
+                    added = u.add & group
+                    return tuple(sorted(fix, key=lambda c: (c in covered, -max(
+                        self.exchanges.get(frozenset((c, a)), 0) for a in added))))
+        return None
+
+    @staticmethod
+    def _heavy(units: tuple[_Unit, ...], group: AbstractSet[int]) -> bool:
+        """Whether one application may add two atoms of ``group``."""
+        adds = [(u, u.add & group) for u in units if u.add & group and len(u.pre_pos & group) <= 1]
+        for k, (u, s) in enumerate(adds):
+            if len(s) > 1:
+                return True
+            for v, t in adds[k + 1:]:
+                if s != t and _compatible(u, v, group):
+                    return True
+        return False
+
+
+def _compatible(u: _Unit, v: _Unit, group: AbstractSet[int]) -> bool:
+    """Whether the conditions of two units may hold in one state that respects ``group``."""
+    pos, neg = u.pre_pos | v.pre_pos, u.pre_neg | v.pre_neg
+    return not (pos & neg) and len(pos & group) <= 1
+
+
+def _unbalanced(u: _Unit, group: AbstractSet[int]) -> tuple[int, ...] | None:
+    """None when ``u`` keeps at most one atom of ``group`` true; else the repairing atoms."""
+    added = u.add & group
+    if not added:
+        return None
+    known = u.pre_pos & group
+    if len(known) > 1:
+        return None                       # never applies in a state that respects the group
+    before = known if known else {a for a in group if a not in u.pre_neg}
+    for a in added:
+        if not (before - {a}) <= u.delete:
+            return tuple(sorted((u.pre_pos & u.delete) - group - u.add))
+    return None
+
+
+def is_mutex_group(task: GroundTask, group: Iterable[int]) -> bool:
+    """Whether ``group`` is proven an invariant: at most one of its atoms is true in every state
+    reachable from the initial state (the monotonicity proof of the module docstring)."""
+    return _Prover(task).check(frozenset(group)) is None
+
+
+def mutex_groups(task: GroundTask, deadline: Deadline | None = None) -> tuple[frozenset[int], ...]:
+    """The mutex groups of ``task`` (each of at least two atoms, proven by monotonicity).
+
+    Every group is an invariant of the reachable states (at most one atom true); together they
+    cover every atom that some group can cover, in the order the seeds were tried. The search
+    is bounded (``SEED_BUDGET`` candidates per seed, ``TOTAL_BUDGET`` in all) and checks
+    ``deadline``.
+    """
+    deadline = deadline or Deadline.never()
+    prover = _Prover(task)
+    found: list[frozenset[int]] = []
+    seen: set[frozenset[int]] = set()
+    covered: set[int] = set()
+    budget = [TOTAL_BUDGET]
+    seeds: list[frozenset[int]] = [frozenset(g) for g in task.groups if len(g) > 1]
+    seeds += list(prover.exchanges)   # the ground form of Fast Downward's initial candidates
+    for count, seed in enumerate(seeds):
+        if not count & 31:
+            deadline.check("invariant synthesis")
+        if seed <= covered or budget[0] <= 0:
+            continue
+        for group in _refine(prover, seed, seen, covered, budget, deadline):
+            if len(group) > 1 and group not in found:
+                found.append(group)
+                covered |= group
+    log.debug("invariant synthesis: %d mutex groups, %d candidates checked", len(found),
+              TOTAL_BUDGET - budget[0])
+    return tuple(_maximal(found))
+
+
+def _exchanges(all_units: list[tuple[_Unit, ...]]) -> dict[frozenset[int], int]:
+    """For each pair ``{a, b}`` that some unit exchanges (adds ``a``, not already true, and needs
+    and deletes ``b``: what one operator moves from ``b`` to ``a``), how many units do, the
+    pairs that more units exchange first, else in operator order."""
+    count: dict[frozenset[int], int] = {}
+    for units in all_units:
+        for u in units:
+            swapped = u.pre_pos & u.delete
+            for a in sorted(u.add - u.pre_pos):
+                for b in sorted(swapped - u.add):
+                    pair = frozenset((a, b))
+                    count[pair] = count.get(pair, 0) + 1
+    order = {pair: k for k, pair in enumerate(count)}
+    return {pair: count[pair] for pair in sorted(count, key=lambda pair: (-count[pair], order[pair]))}
+
+
+def _refine(prover: _Prover, seed: frozenset[int], seen: set[frozenset[int]], covered: AbstractSet[int],
+            budget: list[int], deadline: Deadline) -> list[frozenset[int]]:
+    """The first invariant reached from ``seed`` by refinement (or none), depth first: each
+    repair is a branch, in the order of ``_Prover.check``."""
+    out = []
+    stack = [seed]
+    local = SEED_BUDGET
+    while stack and local > 0 and budget[0] > 0:
+        group = stack.pop()
+        if group in seen:
+            continue
+        seen.add(group)
+        local -= 1
+        budget[0] -= 1
+        if not budget[0] & 255:
+            deadline.check("invariant synthesis")
+        fix = prover.check(group, covered)
+        if fix is None:
+            return [group]
+        stack.extend(group | {a} for a in reversed(fix))
+    return []
+
+
+def _maximal(groups: list[frozenset[int]]) -> list[frozenset[int]]:
+    """The groups that are not a subset of another group (order kept)."""
+    by_size = sorted(groups, key=len, reverse=True)
+    kept: list[frozenset[int]] = []
+    for g in by_size:
+        if not any(g <= k for k in kept):
+            kept.append(g)
+    keep = set(kept)
+    return [g for g in groups if g in keep]
+
+
+def exactly_one(task: GroundTask, group: Iterable[int]) -> bool:
+    """Whether the mutex group ``group`` always has exactly one true atom (no "none of those"
+    value needed): one atom is true initially, and every unit that may delete the true atom
+    adds an atom of the group."""
+    g = frozenset(group)
+    if len(task.initial & g) != 1:
+        return False
+    for units in _units(task):
+        for u in units:
+            known = u.pre_pos & g
+            if len(known) > 1 or u.pre_pos & u.pre_neg:
+                continue
+            before = known if known else g - u.pre_neg
+            if before & u.delete and not u.add & g:
+                return False
+    return True
