@@ -36,6 +36,8 @@ from .bitset import BitTask, bits
 INF = float("inf")
 
 Heuristic = Callable[[int], "int | float"]
+#: landmarks of a state with their costs: ``(cost, relaxed operator indices)`` each
+Landmarks = tuple[tuple[int, frozenset[int]], ...]
 
 ADMISSIBLE = frozenset({"blind", "hmax", "lmcut"})
 
@@ -127,6 +129,7 @@ class RelaxedTask:
         self.fact_i, self.fact_g = 2 * n, 2 * n + 1
         self.n_facts = 2 * n + 2
         merged: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
+        units_of: dict[int, tuple[tuple[int, ...], tuple[int, ...]]] = {}
         for i in ops:
             # the operator's unconditional effects, then one unit per conditional effect
             units = [(bt.pre_pos[i], bt.pre_neg[i], bt.add[i], bt.delete[i])]
@@ -140,6 +143,11 @@ class RelaxedTask:
                 key = (p or (self.fact_i,), a)
                 if key not in merged or bt.cost[i] < merged[key]:
                     merged[key] = bt.cost[i]
+                if not conditional:
+                    units_of[i] = key
+        index = {key: k for k, key in enumerate(merged)}
+        #: the relaxed operator of each operator without conditional effects (-1: none, dropped)
+        self.relaxed_of = tuple(index[units_of[i]] if i in units_of else -1 for i in ops)
         pre = [list(k[0]) for k in merged]
         add = [list(k[1]) for k in merged]
         cost = list(merged.values())
@@ -151,6 +159,9 @@ class RelaxedTask:
         cost.append(0)
         self.pre, self.add, self.cost = pre, add, cost
         self.add_mask = [sum(1 << f for f in a) for a in add]
+        # each operator's effects as atom masks: the atoms it adds, the atoms whose "false" fact it adds
+        self.add_true = [sum(1 << f for f in a if f < n) for a in add]
+        self.add_false = [sum(1 << (f - n) for f in a if n <= f < 2 * n) for a in add]
         self.n_pre = [len(p) for p in pre]
         self.pre_of: list[list[int]] = [[] for _ in range(self.n_facts)]
         self.achievers: list[list[int]] = [[] for _ in range(self.n_facts)]
@@ -161,6 +172,18 @@ class RelaxedTask:
                 self.achievers[f].append(o)
         self.pre_of = [tuple(x) for x in self.pre_of]  # type: ignore[misc]
         self.achievers = [tuple(x) for x in self.achievers]  # type: ignore[misc]
+
+    def new_effects(self, o: int, s: int) -> list[int]:
+        """The effects of operator ``o`` that are not facts of ``s`` (a fact of the state is reached
+        at cost 0, so an edge into it changes neither h_max nor a cut)."""
+        if o == self.goal_op:
+            return self.add[o]
+        out = bits(self.add_true[o] & ~s)
+        y = self.add_false[o] & s
+        if y:
+            n = self.n
+            out += [n + x for x in bits(y)]
+        return out
 
     def facts(self, s: int) -> list[int]:
         """The relevant facts true in ``s``, and ``I``."""
@@ -184,18 +207,26 @@ class HMax:
     def __call__(self, s: int) -> int | float:
         """The heuristic value of ``s``."""
         rt = self.rt
-        hf, _, _ = hmax_exploration(rt, rt.facts(s), rt.cost, stop_at_goal=True)
+        hf, _, _, _ = hmax_exploration(rt, rt.facts(s), rt.cost, stop_at_goal=True)
         return hf[rt.fact_g]
 
 
-def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at_goal: bool = False):
-    """h_max of every fact from ``start``, each reached operator's supporter (else -1), and per fact
-    the operators it supports (None with ``stop_at_goal``).
+def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at_goal: bool = False,
+                     state: int | None = None):
+    """h_max of every fact from ``start``, each reached operator's supporter (else -1), per fact
+    the operators it supports (None with ``stop_at_goal``), and per operator its effects.
 
     With ``stop_at_goal`` the exploration ends once the goal operator applies, when ``G`` is
-    final (enough for h_max itself; LM-cut needs the whole justification graph).
+    final (enough for h_max itself; LM-cut needs the whole justification graph). With ``state``
+    (whose facts are ``start``) a reached operator's effects are only those not already true
+    (``RelaxedTask.new_effects``; None for operators not reached), which changes no value.
     """
-    pre_of, add = rt.pre_of, rt.add
+    pre_of = rt.pre_of
+    if state is None:
+        add = rt.add
+    else:
+        add = [None] * len(rt.add)
+        new_effects = rt.new_effects
     hf: list = [INF] * rt.n_facts
     unsat = rt.n_pre[:]
     supp = [-1] * len(unsat)
@@ -222,10 +253,12 @@ def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at
                 supp[o] = f
                 if o == goal_op:
                     hf[rt.fact_g] = v
-                    return hf, supp, None
+                    return hf, supp, None, add
                 if sup is not None:
                     sup[f].append(o)
                 nv = v + cost[o]
+                if state is not None:
+                    add[o] = new_effects(o, state)
                 for e in add[o]:
                     if nv < hf[e]:
                         hf[e] = nv
@@ -236,7 +269,7 @@ def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at
                         else:
                             nb.append(e)
         del buckets[v]
-    return hf, supp, sup
+    return hf, supp, sup, add
 
 
 class HAdd:
@@ -349,29 +382,63 @@ class LMCut:
 
     def __call__(self, s: int) -> int | float:
         """The heuristic value of ``s``."""
+        return self.landmarks(s)[0]
+
+    def landmarks(self, s: int, inherited: Landmarks = ()) -> tuple[int | float, Landmarks]:
+        """The value of ``s`` and its landmarks, each ``(cost, relaxed operators)``.
+
+        ``inherited`` are landmarks known to hold in ``s`` with costs that some operators' costs
+        cover together (a cost partitioning); their costs are taken off first and the cuts go on
+        with what is left, so the value stays admissible (``child``).
+        """
         rt = self.rt
         start = rt.facts(s)
         cost = rt.cost[:]
-        hf, supp, sup = self.compute_hmax(start, cost)
+        total = 0
+        for m, ops in inherited:
+            total += m
+            for o in ops:
+                cost[o] -= m
+        hf, supp, sup, add = self.compute_hmax(start, cost, s)
         goal = rt.fact_g
         if hf[goal] == INF:
-            return INF
+            return INF, ()
         supp_cost = [hf[f] if f >= 0 else INF for f in supp]
-        total = 0
+        # the state's facts that support an operator (no update makes a fact of h_max 0 a supporter)
+        roots = [f for f in start if sup[f]]
+        found = list(inherited)
         while hf[goal]:
             zone = self.compute_goal_plateau(supp, cost)
-            cut = self.find_cut(start, supp, sup, zone)
+            cut = self.find_cut(start, supp, sup, zone, add, roots)
             m = min(map(cost.__getitem__, cut))
             assert m > 0, "a cut has positive cost"
             total += m
             for o in cut:
                 cost[o] -= m
-            self.update_hmax(hf, supp, supp_cost, sup, cost, cut)
-        return total
+            found.append((m, frozenset(cut)))
+            self.update_hmax(hf, supp, supp_cost, sup, cost, cut, add)
+        return total, tuple(found)
 
-    def compute_hmax(self, start: list[int], cost: list[int]):
-        """h_max of every fact and each operator's supporter (the precondition reached last)."""
-        return hmax_exploration(self.rt, start, cost)
+    def child(self, t: int, parent: Landmarks, op: int) -> tuple[int | float, Landmarks]:
+        """The value of ``t``, reached by operator ``op`` from a state with landmarks ``parent``:
+        incremental LM-cut (Pommerening and Helmert 2013, "Incremental LM-cut", ICAPS).
+
+        A plan from ``t`` after ``op`` is a plan from the parent, so it uses an operator of every
+        parent landmark; those without ``op``'s relaxed operator are landmarks of ``t`` and keep
+        their costs, and new cuts are found only for what is left.
+        """
+        r = self.rt.relaxed_of[op]
+        return self.landmarks(t, tuple(lm for lm in parent if r not in lm[1]))
+
+    def compute_hmax(self, start: list[int], cost: list[int], s: int):
+        """h_max of every fact, each operator's supporter (the precondition reached last) and the
+        reached operators' effects that ``s`` does not already make true.
+
+        A fact of the state is never in the goal zone while ``h_max(G) > 0`` (a zero-cost path
+        through supporters from it to ``G`` would make ``h_max(G) = 0``), and it is reached at
+        cost 0, so edges into it change no cut and no h_max: on the vault they are most edges.
+        """
+        return hmax_exploration(self.rt, start, cost, state=s)
 
     def compute_goal_plateau(self, supp: list[int], cost: list[int]) -> int:
         """The facts from which ``G`` is reached at zero cost through supporters (the goal zone),
@@ -389,15 +456,19 @@ class LMCut:
                         stack.append(p)
         return zone
 
-    def find_cut(self, start: list[int], supp: list[int], sup: list[list[int]], zone: int) -> list[int]:
+    def find_cut(self, start: list[int], supp: list[int], sup: list[list[int]], zone: int,
+                 add: list, roots: list[int] | None = None) -> list[int]:
         """The operators whose supporter is reached from the state outside the zone and that add a
-        zone fact (in the order found); the other operators reached so reach their effects."""
+        zone fact (in the order found); the other operators reached so reach their effects.
+        ``roots`` are the facts of ``start`` that support some operator (default: all of them)."""
         rt = self.rt
-        add, add_mask = rt.add, rt.add_mask
+        add_mask = rt.add_mask
         reached = bytearray(rt.n_facts)
         for f in start:
             reached[f] = 1
-        stack = [rt.fact_i] + [f for f in start if f != rt.fact_i]
+        if roots is None:
+            roots = start
+        stack = [f for f in roots if f == rt.fact_i] + [f for f in roots if f != rt.fact_i]
         cut: list[int] = []
         in_cut = set()
         while stack:
@@ -416,11 +487,10 @@ class LMCut:
         return cut
 
     def update_hmax(self, hf: list, supp: list[int], supp_cost: list, sup: list[list[int]], cost: list[int],
-                    cut: list[int]) -> None:
+                    cut: list[int], add: list) -> None:
         """h_max after the cut's costs fell: only what got cheaper is propagated (Fast Downward's
         ``first_exploration_incremental``), a supporter moving to a costlier precondition."""
-        rt = self.rt
-        add, pre = rt.add, rt.pre
+        pre = self.rt.pre
         buckets: dict[int, list[int]] = {}
         keys: list[int] = []
 

@@ -80,7 +80,13 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
     cond = bt.cond or (None,) * len(add)
     w = 1 if search == "astar" else weight
     greedy = search == "gbfs"
-    h0 = h(s0)
+    # incremental LM-cut: an evaluated state's landmarks, kept until it is expanded
+    incremental = getattr(h, "child", None)
+    marks: dict[int, object] = {}
+    if incremental is not None:
+        h0, marks[s0] = h.landmarks(s0)  # type: ignore[attr-defined]
+    else:
+        h0 = h(s0)
     if h0 == INF:
         return SearchOutcome("no_plan", stats=SearchStats(0, 0, 1, 0, h0, time.perf_counter() - t0))
     # state -> (g, parent state, operator, h): replaced as a whole, never in parts
@@ -109,6 +115,10 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
             return SearchOutcome("plan", ops, g, stats())
         if deadline is not None and not expansions & 15 and clock() > deadline:
             return SearchOutcome("timeout", stats=stats())
+        if incremental is not None:
+            lm = marks.pop(s, None)
+            if lm is None:              # reopened: its landmarks were dropped when first expanded
+                lm = h.landmarks(s)[1]  # type: ignore[attr-defined]
         for o in succ(s):
             ce = cond[o]
             t = (s & keep[o]) | add[o] if ce is None else apply_conditional(s, keep[o], add[o], ce)
@@ -116,7 +126,10 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
             ng = g + cost[o]
             old = info.get(t)
             if old is None:
-                ht = h(t)
+                if incremental is None:
+                    ht = h(t)
+                else:
+                    ht, marks[t] = incremental(t, lm, o)
                 evaluated += 1
             elif ng < old[0]:
                 ht = old[3]
