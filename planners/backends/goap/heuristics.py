@@ -39,6 +39,9 @@ Heuristic = Callable[[int], "int | float"]
 #: landmarks of a state with their costs: ``(cost, relaxed operator indices)`` each
 Landmarks = tuple[tuple[int, frozenset[int]], ...]
 
+#: the most effect lists one operator keeps (``RelaxedTask.new_effects``)
+MEMO_LIMIT = 256
+
 ADMISSIBLE = frozenset({"blind", "hmax", "lmcut"})
 
 
@@ -162,6 +165,8 @@ class RelaxedTask:
         # each operator's effects as atom masks: the atoms it adds, the atoms whose "false" fact it adds
         self.add_true = [sum(1 << f for f in a if f < n) for a in add]
         self.add_false = [sum(1 << (f - n) for f in a if n <= f < 2 * n) for a in add]
+        # per operator: its new effects by (added atoms not in s, atoms in s whose "false" fact it adds)
+        self._new_effects: list[dict[tuple[int, int], list[int]]] = [{} for _ in add]
         self.n_pre = [len(p) for p in pre]
         self.pre_of: list[list[int]] = [[] for _ in range(self.n_facts)]
         self.achievers: list[list[int]] = [[] for _ in range(self.n_facts)]
@@ -176,13 +181,18 @@ class RelaxedTask:
     def new_effects(self, o: int, s: int) -> list[int]:
         """The effects of operator ``o`` that are not facts of ``s`` (a fact of the state is reached
         at cost 0, so an edge into it changes neither h_max nor a cut)."""
-        if o == self.goal_op:
-            return self.add[o]
-        out = bits(self.add_true[o] & ~s)
+        x = self.add_true[o] & ~s
         y = self.add_false[o] & s
-        if y:
+        if x == self.add_true[o] and y == self.add_false[o]:
+            return self.add[o]          # no effect is true in s (and always the goal operator)
+        memo = self._new_effects[o]
+        key = (x, y)
+        out = memo.get(key)
+        if out is None:
             n = self.n
-            out += [n + x for x in bits(y)]
+            out = bits(x) + [n + b for b in bits(y)]
+            if len(memo) < MEMO_LIMIT:
+                memo[key] = out
         return out
 
     def facts(self, s: int) -> list[int]:
@@ -221,12 +231,13 @@ def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at
     (whose facts are ``start``) a reached operator's effects are only those not already true
     (``RelaxedTask.new_effects``; None for operators not reached), which changes no value.
     """
-    pre_of = rt.pre_of
+    pre_of, full = rt.pre_of, rt.add
     if state is None:
-        add = rt.add
+        add = full
     else:
-        add = [None] * len(rt.add)
-        new_effects = rt.new_effects
+        add = [None] * len(full)
+        new_effects, add_true, add_false = rt.new_effects, rt.add_true, rt.add_false
+        not_state = ~state
     hf: list = [INF] * rt.n_facts
     unsat = rt.n_pre[:]
     supp = [-1] * len(unsat)
@@ -257,9 +268,13 @@ def hmax_exploration(rt: RelaxedTask, start: list[int], cost: list[int], stop_at
                 if sup is not None:
                     sup[f].append(o)
                 nv = v + cost[o]
-                if state is not None:
-                    add[o] = new_effects(o, state)
-                for e in add[o]:
+                if state is None:
+                    effects = full[o]
+                elif add_true[o] & state or add_false[o] & not_state:
+                    effects = add[o] = new_effects(o, state)
+                else:                   # (the common case of new_effects, inline)
+                    effects = add[o] = full[o]
+                for e in effects:
                     if nv < hf[e]:
                         hf[e] = nv
                         nb = buckets.get(nv)
