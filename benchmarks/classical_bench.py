@@ -147,7 +147,10 @@ def main() -> None:
                                                  for p in planners), flush=True)
     summary = summarise(rows, planners)
     command = "python -m benchmarks.classical_bench" + (" --quick" if args.quick else "") + \
-        (f" --timeout {args.timeout:g}" if args.timeout != 60 else "")
+        (f" --timeout {args.timeout:g}" if args.timeout != 60 else "") + \
+        (f" --planners {','.join(planners)}" if planners != list(PLANNERS) else "") + \
+        (f" --out {Path(args.out).relative_to(ROOT)}" if Path(args.out).resolve() != (RESULTS / "classical").resolve()
+         and Path(args.out).resolve().is_relative_to(ROOT) else "")
     text = markdown(summary, args.timeout, command)
     print(text)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -26,7 +26,7 @@ from typing import Any, Callable, Mapping
 
 from adlne.errors import BackendError, OptionError, TooLargeError
 from adlne.expr import eval_int, holds
-from adlne.grounding import apply, goal_relaxed_reachable, ground
+from adlne.grounding import apply, goal_relaxed_reachable, ground, mutex_groups
 from adlne.grounding.ground import check_classical
 from adlne.grounding.initial import classical_initial
 from adlne.grounding.relaxed import relaxed_levels
@@ -97,6 +97,8 @@ class SATBackend:
         "amo": Option("ladder", str, "at-most-one encoding of pysat.card", tuple(AMO_ENCODINGS)),
         "relevance": Option(True, parse_bool, "drop the operators and atoms no goal needs "
                             "(backward relevance analysis) before encoding"),
+        "mutexes": Option(True, parse_bool, "encoding=sat: the mutex groups of invariant synthesis "
+                          "as at-most-one constraints at every step"),
     })  # frozen: shared by every instance, never mutated
 
     def _solve(self, model: Model, options: Mapping[str, Any], limit: Deadline) -> Result:
@@ -186,8 +188,11 @@ class SATBackend:
             states = _state_bound(task)
             counter = lambda: _reachable_count(task, REACHABLE_LIMIT)  # noqa: E731
             small = len(task.atoms) <= LOOPFREE_AUTO_ATOMS
+            known = {frozenset(g) for g in task.groups}   # already exactly-one at every step
+            mutexes = tuple(g for g in mutex_groups(task, limit) if g not in known) if options["mutexes"] else ()
+            info["mutex_groups"] = len(mutexes)
             enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
-                                options["loopfree"] == "on")
+                                options["loopfree"] == "on", mutexes)
             extract: Callable[[], tuple[tuple[str, ...], list[dict[str, int]]]] = \
                 lambda: _sat_plan(enc, parallel, info, model, determinisation)
         else:

@@ -19,7 +19,10 @@ of clauses are optional: landmark constraints (each landmark occurs by ``T``; wi
 disjoint landmarks and one operator per step, at most ``T - k`` steps are not the first
 occurrence of a landmark, a counting argument that CDCL cannot find by itself, as on the
 pigeonhole formulas), and loop-free path constraints (all states differ) under one literal
-``λ``, used to prove that no longer plan can exist.
+``λ``, used to prove that no longer plan can exist. The mutex groups of invariant synthesis
+(``adlne.grounding.invariants``, Helmert 2009) are at-most-one constraints at every step, as
+Rintanen's planners add invariants: they hold in every reachable state, so they cut only
+assignments that no execution has.
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ class Encoding:
     amo: str = "ladder"
     landmarks: Landmarks | None = None
     loopfree: bool = False
+    mutexes: tuple[frozenset[int], ...] = ()   # mutex groups (adlne.grounding.invariants)
     horizon: int = 0
     levels: Levels = field(init=False)
     seconds_encoding: float = 0.0
@@ -157,7 +161,20 @@ class Encoding:
             lits = [x for x in lits if x != -self.true]
             clauses.append(lits)
             clauses += self._amo(lits)
+        clauses += self._mutex_clauses(t)
         self._add(clauses)
+
+    def _mutex_clauses(self, t: int) -> list[list[int]]:
+        """At most one atom of each mutex group at step ``t``: invariants of every reachable
+        state, so no plan is lost, but the solver need not learn them at every step."""
+        out: list[list[int]] = []
+        for g in self.mutexes:
+            lits = [self.atom(a, t) for a in sorted(g)]
+            if self.true in lits:
+                out += [[-x] for x in lits if x not in (self.true, -self.true)]
+                continue
+            out += self._amo([x for x in lits if x != -self.true])
+        return out
 
     def extend(self) -> None:
         """Add the transition from the current horizon ``t`` to ``t + 1``."""
