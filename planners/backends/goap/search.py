@@ -1,9 +1,11 @@
 """Best-first search on bit-set states: A*, weighted A* and greedy best-first search.
 
 A* (Hart, Nilsson and Raphael 1968) with a closed set and a decrease-key-free open list: a
-``heapq`` of ``(priority, h, insertion number, g, state)`` entries, where an entry whose ``g``
-is no longer the state's best is skipped when popped (lazy deletion). A state's best ``g``, its
-parent and the operator that reached it are one record, replaced together. The goal test is
+``heapq`` of ``OpenEntry`` records ``(priority, h, order, g, state)``, where an entry whose
+``g`` is no longer the state's best is skipped when popped (lazy deletion). A state's best
+``g``, its parent, the operator that reached it and its ``h`` are one ``Node`` record,
+replaced together. With LM-cut, a child is evaluated incrementally from its parent's
+landmarks (``heuristics.LMCut.child``), which are kept until the parent is expanded. The goal test is
 on expansion, so with an admissible heuristic the first goal expanded is cheapest; a closed
 state reached again more cheaply is reopened (LM-cut is admissible but not consistent).
 Ties on the priority go to the smaller ``h``, then to the older entry (as in pyperplan).
@@ -17,7 +19,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
-from typing import Callable
+from typing import Callable, NamedTuple
 
 from .bitset import BitTask, SuccessorGenerator, apply_conditional
 from .heuristics import INF, Heuristic
@@ -53,15 +55,35 @@ class SearchOutcome:
     stats: SearchStats = field(default_factory=SearchStats)
 
 
-def extract(info: dict[int, tuple], s: int) -> tuple[int, ...]:
+class Node(NamedTuple):
+    """What the search knows of a state: its best ``g``, the parent and operator that gave it
+    (None and -1 at the start), and its heuristic value."""
+
+    g: int
+    parent: int | None
+    op: int
+    h: float | int
+
+
+class OpenEntry(NamedTuple):
+    """An entry of the open list, ordered by priority, then ``h``, then age (``order``)."""
+
+    priority: float | int
+    h: float | int
+    order: int
+    g: int
+    state: int
+
+
+def extract(info: dict[int, Node], s: int) -> tuple[int, ...]:
     """The operators on the recorded path from the initial state to ``s``."""
     ops = []
     while True:
-        _, parent, op, _ = info[s]
-        if parent is None:
+        node = info[s]
+        if node.parent is None:
             break
-        ops.append(op)
-        s = parent
+        ops.append(node.op)
+        s = node.parent
     ops.reverse()
     return tuple(ops)
 
@@ -90,9 +112,9 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
     if h0 == INF:
         return SearchOutcome("no_plan", stats=SearchStats(0, 0, 1, 0, h0, time.perf_counter() - t0))
     # state -> (g, parent state, operator, h): replaced as a whole, never in parts
-    info: dict[int, tuple] = {s0: (0, None, -1, h0)}
+    info: dict[int, Node] = {s0: Node(0, None, -1, h0)}
     closed: set[int] = set()
-    open_list = [(h0 if greedy else w * h0, h0, 0, 0, s0)]
+    open_list = [OpenEntry(h0 if greedy else w * h0, h0, 0, 0, s0)]
     counter = expansions = generated = reopened = 0
     evaluated = 1
     clock = time.perf_counter
@@ -101,9 +123,9 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
         return SearchStats(expansions, generated, evaluated, reopened, h0, clock() - t0)
 
     while open_list:
-        _, _, _, g, s = heappop(open_list)
-        rec = info[s]
-        if rec[0] != g:
+        entry = heappop(open_list)
+        g, s = entry.g, entry.state
+        if info[s].g != g:
             continue  # a cheaper path to s was found after this entry was pushed
         if s in closed:
             reopened += 1
@@ -131,13 +153,13 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
                 else:
                     ht, marks[t] = incremental(t, lm, o)
                 evaluated += 1
-            elif ng < old[0]:
-                ht = old[3]
+            elif ng < old.g:
+                ht = old.h
             else:
                 continue
-            info[t] = (ng, s, o, ht)
+            info[t] = Node(ng, s, o, ht)
             if ht == INF:
                 continue
             counter += 1
-            heappush(open_list, (ht if greedy else ng + w * ht, ht, counter, ng, t))
+            heappush(open_list, OpenEntry(ht if greedy else ng + w * ht, ht, counter, ng, t))
     return SearchOutcome("no_plan", stats=stats())
