@@ -229,3 +229,16 @@ def test_values_translate_both_ways():
     fd: FDTask = finite_domain(task)
     for atoms in ({0}, {1}, {2, 3}, {0, 3}):
         assert fd.atoms_of(fd.values_of(frozenset(atoms))) == atoms
+
+
+def test_vault_places_are_one_group():
+    # moveTo[X] adds at_cabinet[X] and deletes every other place without needing them: the
+    # candidate is what it adds with what it deletes (no exchange pair exists)
+    task = ground(load_file(EXAMPLES / "vault.adl", {"N": 4}), relevance=True)
+    places = frozenset({"at_dockingArea"} | {f"at_cabinet[{k}]" for k in range(1, 5)})
+    assert named(task, mutex_groups(task)) == {places}
+    fd = finite_domain(task)
+    var = next(v for v in fd.variables if len(v.atoms) == 5)
+    assert not var.none and exactly_one(task, var.atoms)
+    # every effect of the finite-domain operators is unconditional
+    assert all(not e.cond and not e.cond_not for op in fd.operators for e in op.effects)

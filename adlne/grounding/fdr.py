@@ -10,7 +10,7 @@ variable (the atom, then "none", which is "false"). Each atom is one value of on
 Operators translate as the atoms say: a positive precondition is ``var = value``; a negative
 one is ``var != value`` (on a binary variable: ``var = none``); an add is ``var := value``; a
 delete of an atom whose variable gets no value is ``var := none``, conditional on
-``var = value`` unless the precondition already says so. Where several effects fire on one
+``var = value`` unless the precondition already says so or the variable has no other atom. Where several effects fire on one
 variable in one step, a value other than "none" wins (PDDL's delete-then-add); the mutex groups
 make that value unique. Operators whose precondition needs two values of one variable never
 apply and are dropped.
@@ -257,7 +257,8 @@ class _Translator:
             none = self.variables[var].none_value
             if none is None:
                 continue               # exactly one: an add of this step takes its place
-            if known.get(var) == value:
+            if known.get(var) == value or len(self.variables[var].atoms) == 1:
+                # (a variable of one atom is "none" after the delete whatever it was before)
                 out.append(FDEffect(var, none, cond, cond_not))
             else:
                 out.append(FDEffect(var, none, tuple(sorted(set(cond) | {(var, value)})), cond_not))

@@ -23,11 +23,11 @@ at most one atom of ``S`` true:
 
 Refining an unbalanced unit adds one atom of ``P & D`` to the candidate (each choice is a new
 candidate, as in Fast Downward); a too-heavy unit, or two initial atoms, rejects it. Candidates
-start from the task's own exactly-one groups (integer variables) and from every pair of atoms
-that one operator exchanges (adds the one, needs and deletes the other) unless groups found so
-far cover both. ``exactly_one`` says where no "none of
-those" value is needed: the group is true initially and every unit that may delete its true
-atom adds one of its atoms.
+start from the task's own exactly-one groups (integer variables), from every pair of atoms
+that one operator exchanges (adds the one, needs and deletes the other), then from each atom
+that an operator adds with the atoms it deletes, unless groups found so far cover the seed.
+``exactly_one`` says where no "none of those" value is needed: the group is true initially and
+every unit that may delete its true atom adds one of its atoms.
 """
 
 from __future__ import annotations
@@ -165,6 +165,7 @@ def mutex_groups(task: GroundTask, deadline: Deadline | None = None) -> tuple[fr
     budget = [TOTAL_BUDGET]
     seeds: list[frozenset[int]] = [frozenset(g) for g in task.groups if len(g) > 1]
     seeds += list(prover.exchanges)   # the ground form of Fast Downward's initial candidates
+    seeds += _replacements(prover.units)
     for count, seed in enumerate(seeds):
         if not count & 31:
             deadline.check("invariant synthesis")
@@ -193,6 +194,18 @@ def _exchanges(all_units: list[tuple[_Unit, ...]]) -> dict[frozenset[int], int]:
                     count[pair] = count.get(pair, 0) + 1
     order = {pair: k for k, pair in enumerate(count)}
     return {pair: count[pair] for pair in sorted(count, key=lambda pair: (-count[pair], order[pair]))}
+
+
+def _replacements(all_units: list[tuple[_Unit, ...]]) -> list[frozenset[int]]:
+    """For each unit that adds one atom and deletes others without needing them (the vault's
+    ``moveTo``: at one cabinet, at no other place), the atom with what it deletes, in operator
+    order: the candidates that exchanges miss where a precondition is negative or absent."""
+    out: dict[frozenset[int], None] = {}
+    for units in all_units:
+        for u in units:
+            if len(u.add) == 1 and len(u.delete) > 0:
+                out.setdefault(u.add | u.delete, None)
+    return list(out)
 
 
 def _refine(prover: _Prover, seed: frozenset[int], seen: set[frozenset[int]], covered: AbstractSet[int],
