@@ -7,7 +7,8 @@ operator without conditional effects assigns constants, so its image needs no pr
 pre``, where ``changed`` are the bits of the variables it assigns — the partitioned transition
 relation of symbolic planners (Torralba et al. 2017, "Efficient symbolic search for
 cost-optimal planning", AIJ 242; Edelkamp and Helmert 2001's finite-domain encoding), one part
-per operator.
+per operator. A delete whose value the operator does not know (``if v = x then v := none`` in
+``fdr``) splits the operator into the cases ``v = x`` and ``v != x``.
 """
 
 from __future__ import annotations
@@ -19,16 +20,26 @@ from adlne.errors import UnsupportedError
 from adlne.grounding.fdr import FDOperator, FDTask
 from planners.bdd.manager import Manager
 
+#: the most deletes of unknown values one operator may have (each doubles its parts)
+MAX_CASES = 6
+
+
+@dataclass(frozen=True)
+class Part:
+    """One case of an operator: where ``pre`` holds, the variables of ``changed`` become ``eff``."""
+
+    pre: Any
+    eff: Any
+    changed: tuple[str, ...]
+
 
 @dataclass(frozen=True)
 class SymbolicOperator:
-    """One operator's part of the transition relation."""
+    """One operator's part of the transition relation: one ``Part`` per case of its deletes."""
 
     index: int           # in ``FDTask.operators``
     cost: int
-    pre: Any             # BDD over current bits
-    eff: Any             # BDD: the assigned variables' new values
-    changed: tuple[str, ...]
+    parts: tuple[Part, ...]
 
 
 class SymbolicTask:
@@ -90,26 +101,52 @@ class SymbolicTask:
         return self.decode(next(iter(self.mgr.pick_iter(u, self.all_bits))))
 
     def _operator(self, j: int, op: FDOperator) -> SymbolicOperator:
+        """The parts of ``op``: its unconditional assignments, and per delete that is conditional
+        on the deleted value itself (``if v = x then v := none``) the two cases."""
         assigned: dict[int, int] = {}
+        deletes: dict[int, int] = {}
         for e in op.effects:
-            if e.cond or e.cond_not:
+            none = self.fd.variables[e.var].none_value
+            if e.cond_not or (e.cond and (e.cond != ((e.var, e.cond[0][1]),) or e.value != none)):
                 raise UnsupportedError(f"symbolic: operator {op.name} has a conditional effect "
                                        "(the images assign constants only); use goap or sat")
-            none = self.fd.variables[e.var].none_value
+            if e.cond:
+                deletes[e.var] = e.cond[0][1]
+                continue
             old = assigned.get(e.var)
             if old is None or old == none:
                 assigned[e.var] = e.value
             elif e.value != none and e.value != old:
-                raise UnsupportedError(f"symbolic: operator {op.name} assigns two values to one "
-                                       "variable")
-        eff = self.facts(sorted(assigned.items()))
-        changed = tuple(b for v in sorted(assigned) for b in self.bits[v])
-        return SymbolicOperator(j, op.cost, self.facts(op.pre, op.pre_not), eff, changed)
+                raise UnsupportedError(f"symbolic: operator {op.name} assigns two values to one variable")
+        cases = [(v, x) for v, x in sorted(deletes.items()) if v not in assigned]
+        if len(cases) > MAX_CASES:
+            raise UnsupportedError(f"symbolic: operator {op.name} deletes {len(cases)} values it does not "
+                                   f"know (at most {MAX_CASES}: one image per case)")
+        base = self.facts(op.pre, op.pre_not)
+        parts = []
+        for mask in range(1 << len(cases)):
+            pre, eff = base, dict(assigned)
+            for k, (v, x) in enumerate(cases):
+                if mask >> k & 1:
+                    pre &= self.value(v, x)
+                    eff[v] = self.fd.variables[v].none_value   # type: ignore[assignment]
+                else:
+                    pre &= ~self.value(v, x)
+            if pre != self.mgr.false:
+                changed = tuple(b for v in sorted(eff) for b in self.bits[v])
+                parts.append(Part(pre, self.facts(sorted(eff.items())), changed))
+        return SymbolicOperator(j, op.cost, tuple(parts))
 
     def image(self, op: SymbolicOperator, states: Any) -> Any:
         """The states ``op`` leads to from ``states``."""
-        return self.mgr.and_exists(states, op.pre, op.changed) & op.eff
+        out = self.mgr.false
+        for p in op.parts:
+            out |= self.mgr.and_exists(states, p.pre, p.changed) & p.eff
+        return out
 
     def preimage(self, op: SymbolicOperator, states: Any) -> Any:
         """The valid states from which ``op`` leads into ``states``."""
-        return self.mgr.and_exists(states, op.eff, op.changed) & op.pre & self.valid
+        out = self.mgr.false
+        for p in op.parts:
+            out |= self.mgr.and_exists(states, p.eff, p.changed) & p.pre
+        return out & self.valid
