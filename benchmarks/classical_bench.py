@@ -1,6 +1,7 @@
 """Classical planning side by side: goap, sat, Fast Downward and pyperplan on STRIPS and ipc-costs.
 
     python -m benchmarks.classical_bench [--quick] [--timeout S] [--planners goap,sat,fd,pyperplan]
+                                        [--sets strips,ipc-costs]   (also: --planners symbolic,fd)
 
 Every planner runs on every task in its own process, one at a time, under the same wall-clock
 limit; CPU seconds are the child's (``resource.getrusage(RUSAGE_CHILDREN)``, which includes Fast
@@ -98,6 +99,8 @@ def summarise(rows: list[dict], planners: list[str]) -> list[dict]:
     out = []
     for kind in ("strips", "ipc-costs"):
         mine = [r for r in rows if r["set"] == kind]
+        if not mine:
+            continue
         for p in planners:
             solved = [r for r in mine if r[p]["status"] == "plan"]
             optimal = [r for r in solved if r["optimum"] is not None and r[p]["cost"] == r["optimum"]]
@@ -131,10 +134,14 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--planners", default=",".join(PLANNERS))
     ap.add_argument("--out", default=str(RESULTS / "classical"))
+    ap.add_argument("--sets", default="strips,ipc-costs", help="strips, ipc-costs or both")
     args = ap.parse_args()
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     rows = []
+    sets = [x.strip() for x in args.sets.split(",") if x.strip()]
     for task in tasks(args.quick):
+        if task["set"] not in sets:
+            continue
         row = {k: (str(v) if isinstance(v, Path) else v) for k, v in task.items()}
         for p in planners:
             if p == "pyperplan" and task["set"] == "ipc-costs" and "psr-small" not in task["name"]:
@@ -149,6 +156,7 @@ def main() -> None:
     command = "python -m benchmarks.classical_bench" + (" --quick" if args.quick else "") + \
         (f" --timeout {args.timeout:g}" if args.timeout != 60 else "") + \
         (f" --planners {','.join(planners)}" if planners != list(PLANNERS) else "") + \
+        (f" --sets {','.join(sets)}" if sets != ["strips", "ipc-costs"] else "") + \
         (f" --out {Path(args.out).relative_to(ROOT)}" if Path(args.out).resolve() != (RESULTS / "classical").resolve()
          and Path(args.out).resolve().is_relative_to(ROOT) else "")
     text = markdown(summary, args.timeout, command)
