@@ -157,8 +157,8 @@ def main() -> None:
         (f" --timeout {args.timeout:g}" if args.timeout != 60 else "") + \
         (f" --planners {','.join(planners)}" if planners != list(PLANNERS) else "") + \
         (f" --sets {','.join(sets)}" if sets != ["strips", "ipc-costs"] else "") + \
-        (f" --out {Path(args.out).relative_to(ROOT)}" if Path(args.out).resolve() != (RESULTS / "classical").resolve()
-         and Path(args.out).resolve().is_relative_to(ROOT) else "")
+        (f" --out {os.path.relpath(Path(args.out).resolve(), ROOT)}"
+         if Path(args.out).resolve() != (RESULTS / "classical").resolve() else "")
     text = markdown(summary, args.timeout, command)
     print(text)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
