@@ -96,7 +96,9 @@ def test_compare_on_the_cost_example_says_equivalent():
     assert out["results"]["goap"]["length"] == 7 and out["results"]["goap"]["cost"] == 9
     assert out["results"]["goap"]["optimal"] == "cost"
     assert out["results"]["sat"]["length"] == out["results"]["gr1"]["length"] == 6
-    assert out["equivalence"]["judged"] == ["goap: cost 9", "gr1: length 6", "sat: length 6"]
+    # every installed backend is compared; the symbolic backend's plan is cost-optimal too
+    assert out["results"]["symbolic"]["cost"] == 9 and out["results"]["symbolic"]["optimal"] == "cost"
+    assert out["equivalence"]["judged"] == ["goap: cost 9", "gr1: length 6", "sat: length 6", "symbolic: cost 9"]
     assert (out["equivalence"]["optimum"], out["equivalence"]["optimum_cost"]) == (6, 9)
 
 
