@@ -78,6 +78,12 @@ OPTIONS: dict[str, Option] = {
     "max_strategy_states": Option(100_000, _positive_int, "largest explicit automaton to build"),
     "minimize": Option(False, parse_bool, "minimise the explicit strategy (the bisimulation quotient of "
                        "its Mealy machine) and report and export the minimal machine"),
+    # FOND PDDL problems (planners.backends.gr1.fond)
+    "solution": Option("strong-cyclic", _choice("solution", ("strong-cyclic", "strong")),
+                       "FOND PDDL: the kind of policy (strong-cyclic: oneof outcomes fair; strong: acyclic)",
+                       ("strong-cyclic", "strong")),
+    "policy": Option("", str, "FOND PDDL: write the policy to this file (JSON when it ends with .json, "
+                     "PRP-style text otherwise)"),
 }
 
 
@@ -221,7 +227,10 @@ class GR1Backend:
     options = OPTIONS
 
     def _solve(self, model: Model, options: Mapping[str, Any], deadline: Deadline) -> Result:
-        """Translate the model (spec section 6) and synthesize."""
+        """Translate the model (spec section 6) and synthesize; a FOND PDDL problem goes to ``fond``."""
+        from .fond.solve import fond_route, solve_fond
+        if fond_route(model):
+            return solve_fond(model, options, deadline, self.name)
         from adlne.translate_gr1 import to_gr1
         return self._run(to_gr1(model), options, deadline, model)
 

@@ -1,0 +1,313 @@
+"""Exact explicit-state strong and strong-cyclic search: the fixpoint on a growing AND/OR graph.
+
+The algorithm is LAO*'s loop (Hansen & Zilberstein 2001) with the value revision replaced by
+the exact fixpoints of the FOND literature on the explored graph:
+
+- strong-cyclic (Cimatti, Pistore, Roveri & Traverso 2003): ``W = nu Z. mu Y. Goal | FairPre(Z, Y)``,
+  where a state is in ``FairPre(Z, Y)`` when it has a fair operator whose outcomes all lie in
+  ``Z`` and one of which lies in ``Y``, or an adversarial operator whose outcomes all lie in ``Y``
+  (the fair predecessor of Banerjee, Majumdar, Mallik, Schmuck & Soudjani 2022, which mixes the
+  two: "dual FOND");
+- strong: ``mu Y. Goal | StrongPre(Y)`` (every outcome in ``Y``), an acyclic policy.
+
+States not yet expanded (the frontier) count as winning, at their heuristic distance (FF), so
+the fixpoint over-approximates the winning region: an initial state outside it is a proof that
+no policy exists (the expanded part is exact; a state whose goal is not even relaxed-reachable
+is a dead end). Inside it, the least fixpoint's ranks give a policy (each state takes an
+operator that leads, through some outcome, to a lower rank; for adversarial operators, through
+all of them). When the states reachable under that policy contain no frontier state, it is a
+solution; otherwise those frontier states are expanded (each followed by a greedy dive along
+the lowest heuristic successor, so a weak plan is found at once) and the fixpoint is computed
+again. States are identified up to their live atoms (``compiled``): a bisimulation, so the
+search is exact on the quotient.
+"""
+
+from __future__ import annotations
+
+import heapq
+import logging
+from collections import deque
+from dataclasses import dataclass, field
+
+from adlne.limits import Deadline
+
+from .compiled import INF, Compiled
+
+log = logging.getLogger(__name__)
+
+FRONTIER, EXPANDED, GOAL, DEAD = 0, 1, 2, 3
+LIVENESS_TRIAL = 200      # states analysed before liveness is given up when it never forgets anything
+DIVE_LIMIT = 5000         # greedy steps of one dive
+
+
+@dataclass
+class SearchStats:
+    """Counters of one search."""
+
+    expanded: int = 0
+    generated: int = 0
+    analysed: int = 0
+    dead_ends: int = 0
+    fixpoints: int = 0
+    z_rounds: int = 0
+    liveness: bool = True
+
+    def as_dict(self) -> dict[str, int | bool]:
+        """For ``details``."""
+        return dict(self.__dict__)
+
+
+@dataclass
+class Solution:
+    """A policy: for each node reachable under it (not a goal), its operator; nodes by id."""
+
+    policy: dict[int, int]
+    raw: list[int]
+    live: list[int]
+    init: int
+    stats: SearchStats
+    depth: int = 0           # the longest rank along the policy (strong: the longest run)
+
+
+@dataclass
+class Refutation:
+    """No policy: the initial state is outside the fixpoint of the explored graph."""
+
+    explored: int
+    dead_ends: int
+    stats: SearchStats
+    reason: str = ""
+
+
+@dataclass
+class _Graph:
+    raw: list[int] = field(default_factory=list)
+    live: list[int] = field(default_factory=list)
+    h: list[float] = field(default_factory=list)
+    kind: list[int] = field(default_factory=list)
+    acts: list[list[tuple[int, tuple[int, ...]]]] = field(default_factory=list)
+    preds: list[list[tuple[int, int]]] = field(default_factory=list)
+    helpful: list[frozenset[int]] = field(default_factory=list)
+
+
+class ExplicitSearch:
+    """One search on one compiled task (``strong``: acyclic policies, every outcome adversarial)."""
+
+    def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto"):
+        self.c = c
+        self.deadline = deadline
+        self.strong = strong
+        self.stats = SearchStats(liveness=liveness != "off")
+        self.liveness_mode = liveness
+        self.g = _Graph()
+        self.by_raw: dict[int, int] = {}
+        self.by_key: dict[int, int] = {}
+        self.forgot = False
+        self.goal_node = self._new(0, 0, 0.0, GOAL)
+        self.fair = [f and not strong for f in c.fair]
+
+    # --- nodes -----------------------------------------------------------------------------------
+    def _new(self, raw: int, live: int, h: float, kind: int) -> int:
+        g = self.g
+        g.raw.append(raw)
+        g.live.append(live)
+        g.h.append(h)
+        g.kind.append(kind)
+        g.acts.append([])
+        g.preds.append([])
+        g.helpful.append(frozenset())
+        return len(g.raw) - 1
+
+    def node(self, s: int) -> int:
+        """The node of raw state ``s`` (created, analysed and classified on first sight)."""
+        found = self.by_raw.get(s)
+        if found is not None:
+            return found
+        c = self.c
+        self.stats.generated += 1
+        if c.is_goal(s):
+            self.by_raw[s] = self.goal_node
+            return self.goal_node
+        a = c.analyse(s, self.stats.liveness)
+        self.stats.analysed += 1
+        live = a.live
+        if self.stats.liveness and self.liveness_mode == "auto" and not self.forgot:
+            if live & c.readable != c.readable:
+                self.forgot = True
+            elif self.stats.analysed >= LIVENESS_TRIAL:
+                self.stats.liveness = False   # it never forgot anything: stop paying for it
+        key = (live << c.n) | (s & live)
+        found = self.by_key.get(key)
+        if found is None:
+            found = self._new(s, live, a.h, DEAD if a.h == INF else FRONTIER)
+            self.g.helpful[found] = a.helpful
+            self.by_key[key] = found
+            if a.h == INF:
+                self.stats.dead_ends += 1
+        self.by_raw[s] = found
+        return found
+
+    def expand(self, i: int) -> None:
+        """Generate the operators of frontier node ``i`` and their successor nodes."""
+        g, c = self.g, self.c
+        s = g.raw[i]
+        acts: list[tuple[int, tuple[int, ...]]] = []
+        seen: set[tuple[int, ...]] = set()
+        for o in c.applicable(s):
+            succ = {self.node(out.apply(s)) for out in c.outcomes[o]}
+            if self.fair[o]:
+                succ.discard(i)          # retrying is harmless under fairness
+            elif i in succ:
+                continue                 # an adversarial self-loop can repeat for ever
+            if not succ or any(g.kind[t] == DEAD for t in succ):
+                continue
+            key = tuple(sorted(succ))
+            if key in seen:
+                continue
+            seen.add(key)
+            acts.append((o, key))
+        self.stats.expanded += 1
+        g.acts[i] = acts
+        if not acts:
+            g.kind[i] = DEAD
+            self.stats.dead_ends += 1
+            return
+        g.kind[i] = EXPANDED
+        for k, (_, succ) in enumerate(acts):
+            for t in succ:
+                g.preds[t].append((i, k))
+
+    def dive(self, start: int) -> None:
+        """Expand ``start``, then follow the lowest-heuristic successor of its best operator."""
+        g = self.g
+        cur = start
+        for _ in range(DIVE_LIMIT):
+            if g.kind[cur] != FRONTIER:
+                return
+            self.deadline.check("FOND search (expanding states)")
+            self.expand(cur)
+            if g.kind[cur] != EXPANDED:
+                return
+            best, best_val = None, INF
+            helpful = g.helpful[cur]
+            for o, succ in g.acts[cur]:
+                hs = [0.0 if g.kind[t] == GOAL else g.h[t] for t in succ]
+                val = (min(hs) if self.fair[o] else max(hs)) + (0 if o in helpful else 0.5)
+                if val < best_val:
+                    best, best_val = succ, val
+            if best is None:
+                return
+            nxt = [t for t in best if g.kind[t] == FRONTIER]
+            if not nxt:
+                return
+            cur = min(nxt, key=lambda t: g.h[t])
+
+    # --- the fixpoint ------------------------------------------------------------------------------
+    def fixpoint(self) -> tuple[list[bool], list[float], list[int]]:
+        """``(in_Z, rank, best operator index)`` of the (strong or strong-cyclic) fixpoint on the graph."""
+        g = self.g
+        n = len(g.raw)
+        self.stats.fixpoints += 1
+        in_z = [k != DEAD for k in g.kind]
+        while True:
+            self.stats.z_rounds += 1
+            self.deadline.check("FOND search (fixpoint)")
+            rank, best = self._ranks(in_z)
+            y = [r < INF for r in rank]
+            if self.strong or all(y[i] or not in_z[i] for i in range(n)):
+                return [in_z[i] and y[i] for i in range(n)], rank, best
+            in_z = [in_z[i] and y[i] for i in range(n)]
+
+    def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
+        """The least fixpoint inside ``in_z`` as ranks (Dijkstra; frontier nodes enter at their heuristic)."""
+        g = self.g
+        n = len(g.raw)
+        rank = [INF] * n
+        best = [-1] * n
+        done = [False] * n
+        heap: list[tuple[float, int]] = []
+        remaining: dict[tuple[int, int], int] = {}
+        valid: dict[tuple[int, int], bool] = {}
+        for i in range(n):
+            k = g.kind[i]
+            if k == GOAL:
+                rank[i] = 0.0
+                heap.append((0.0, i))
+            elif k == FRONTIER and in_z[i]:
+                rank[i] = g.h[i]
+                heap.append((g.h[i], i))
+        heapq.heapify(heap)
+        fair = self.fair
+        while heap:
+            r, m = heapq.heappop(heap)
+            if done[m] or r > rank[m]:
+                continue
+            done[m] = True
+            for i, k in g.preds[m]:
+                if not in_z[i] or done[i]:
+                    continue
+                key = (i, k)
+                o, succ = g.acts[i][k]
+                ok = valid.get(key)
+                if ok is None:
+                    ok = valid[key] = all(in_z[t] for t in succ)
+                if not ok:
+                    continue
+                if not fair[o]:
+                    left = remaining.get(key, len(succ)) - 1
+                    remaining[key] = left
+                    if left:
+                        continue
+                cand = r + 1.0
+                if cand < rank[i]:
+                    rank[i] = cand
+                    best[i] = k
+                    heapq.heappush(heap, (cand, i))
+        return rank, best
+
+    # --- the loop -----------------------------------------------------------------------------------
+    def run(self) -> Solution | Refutation:
+        """Search until a policy is closed or the initial state leaves the fixpoint."""
+        g = self.g
+        init = self.node(self.c.init)
+        if g.kind[init] == GOAL:
+            return Solution({}, g.raw, g.live, init, self.stats)
+        self.dive(init)
+        while True:
+            in_w, rank, best = self.fixpoint()
+            if not in_w[init]:
+                return Refutation(len(g.raw), self.stats.dead_ends, self.stats,
+                                  f"the initial state is outside the {'strong' if self.strong else 'strong-cyclic'} "
+                                  f"fixpoint of the {len(g.raw)} states explored "
+                                  f"({self.stats.dead_ends} proven dead ends)")
+            policy, frontier, depth = self._follow(init, rank, best)
+            if not frontier:
+                return Solution(policy, g.raw, g.live, init, self.stats, depth)
+            for f in frontier:
+                self.dive(f)
+
+    def _follow(self, init: int, rank: list[float], best: list[int]) -> tuple[dict[int, int], list[int], int]:
+        """The policy from ``init`` under the ranks: its nodes and operators, and the frontier it reaches."""
+        g = self.g
+        policy: dict[int, int] = {}
+        frontier: list[int] = []
+        seen = {init}
+        queue = deque([init])
+        depth = 0
+        while queue:
+            i = queue.popleft()
+            k = g.kind[i]
+            if k == GOAL:
+                continue
+            if k == FRONTIER:
+                frontier.append(i)
+                continue
+            assert k == EXPANDED and best[i] >= 0, "a node of the fixpoint has a ranked operator"
+            o, succ = g.acts[i][best[i]]
+            policy[i] = o
+            depth = max(depth, int(rank[i]))
+            for t in succ:
+                if t not in seen:
+                    seen.add(t)
+                    queue.append(t)
+        return policy, frontier, depth
