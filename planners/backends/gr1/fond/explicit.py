@@ -36,7 +36,7 @@ from .compiled import INF, Compiled
 log = logging.getLogger(__name__)
 
 FRONTIER, EXPANDED, GOAL, DEAD = 0, 1, 2, 3
-LIVENESS_TRIAL = 200      # states analysed before liveness is given up when it never forgets anything
+LIVENESS_TRIAL = 50       # states analysed before liveness is given up when it never forgets anything
 DIVE_LIMIT = 5000         # greedy steps of one dive
 
 
@@ -88,17 +88,20 @@ class _Graph:
     acts: list[list[tuple[int, tuple[int, ...]]]] = field(default_factory=list)
     preds: list[list[tuple[int, int]]] = field(default_factory=list)
     helpful: list[frozenset[int]] = field(default_factory=list)
+    analysed: list[bool] = field(default_factory=list)
 
 
 class ExplicitSearch:
     """One search on one compiled task (``strong``: acyclic policies, every outcome adversarial)."""
 
-    def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto"):
+    def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto",
+                 lazy: bool = True):
         self.c = c
         self.deadline = deadline
         self.strong = strong
         self.stats = SearchStats(liveness=liveness != "off")
         self.liveness_mode = liveness
+        self.lazy = lazy
         self.g = _Graph()
         self.by_raw: dict[int, int] = {}
         self.by_key: dict[int, int] = {}
@@ -116,10 +119,16 @@ class ExplicitSearch:
         g.acts.append([])
         g.preds.append([])
         g.helpful.append(frozenset())
+        g.analysed.append(True)
         return len(g.raw) - 1
 
-    def node(self, s: int) -> int:
-        """The node of raw state ``s`` (created, analysed and classified on first sight)."""
+    def node(self, s: int, h: float = 0.0) -> int:
+        """The node of raw state ``s`` (created, analysed and classified on first sight).
+
+        Once liveness is off (every readable atom counts), a new state is analysed only when it
+        is expanded (deferred evaluation, as Fast Downward's lazy search): until then it enters
+        the frontier at ``h``, its parent's estimate.
+        """
         found = self.by_raw.get(s)
         if found is not None:
             return found
@@ -128,6 +137,15 @@ class ExplicitSearch:
         if c.is_goal(s):
             self.by_raw[s] = self.goal_node
             return self.goal_node
+        if self.lazy and not self.stats.liveness:
+            key = (c.readable << c.n) | (s & c.readable)
+            found = self.by_key.get(key)
+            if found is None:
+                found = self._new(s, c.readable, h, FRONTIER)
+                self.g.analysed[found] = False
+                self.by_key[key] = found
+            self.by_raw[s] = found
+            return found
         a = c.analyse(s, self.stats.liveness)
         self.stats.analysed += 1
         live = a.live
@@ -151,10 +169,20 @@ class ExplicitSearch:
         """Generate the operators of frontier node ``i`` and their successor nodes."""
         g, c = self.g, self.c
         s = g.raw[i]
+        if not g.analysed[i]:
+            a = c.analyse(s, False)
+            self.stats.analysed += 1
+            g.analysed[i] = True
+            g.h[i], g.helpful[i] = a.h, a.helpful
+            if a.h == INF:
+                g.kind[i] = DEAD
+                self.stats.dead_ends += 1
+                return
         acts: list[tuple[int, tuple[int, ...]]] = []
         seen: set[tuple[int, ...]] = set()
+        h = max(0.0, g.h[i] - 1.0)
         for o in c.applicable(s):
-            succ = {self.node(out.apply(s)) for out in c.outcomes[o]}
+            succ = {self.node(out.apply(s), h) for out in c.outcomes[o]}
             if self.fair[o]:
                 succ.discard(i)          # retrying is harmless under fairness
             elif i in succ:
@@ -178,29 +206,45 @@ class ExplicitSearch:
                 g.preds[t].append((i, k))
 
     def dive(self, start: int) -> None:
-        """Expand ``start``, then follow the lowest-heuristic successor of its best operator."""
+        """A weak plan from frontier node ``start``: greedy best-first search until the explored graph.
+
+        Lazy greedy best-first search with preferred operators (Richter & Helmert 2009, Fast
+        Downward's ``lazy_greedy``): a node is evaluated when it is expanded; its successors
+        enter an open list at its heuristic value, those of helpful operators in a second list
+        taken in turn with the first. The search stops at the goal or at a node expanded before
+        it (the plan joins the explored graph), or after ``DIVE_LIMIT`` expansions; every node it
+        expands stays in the AND/OR graph, so the next fixpoint judges them all.
+        """
         g = self.g
-        cur = start
+        if g.kind[start] != FRONTIER:
+            return
+        lists: tuple[list, list] = ([], [(g.h[start], 0, start)])
+        opened = {start}
+        count = 0
+        turn = 0
         for _ in range(DIVE_LIMIT):
-            if g.kind[cur] != FRONTIER:
+            if not lists[0] and not lists[1]:
                 return
+            q = turn if lists[turn] else 1 - turn
+            turn = 1 - turn
+            _, _, cur = heapq.heappop(lists[q])
+            if g.kind[cur] != FRONTIER:
+                continue
             self.deadline.check("FOND search (expanding states)")
             self.expand(cur)
             if g.kind[cur] != EXPANDED:
-                return
-            best, best_val = None, INF
-            helpful = g.helpful[cur]
+                continue
+            helpful, h = g.helpful[cur], g.h[cur]
             for o, succ in g.acts[cur]:
-                hs = [0.0 if g.kind[t] == GOAL else g.h[t] for t in succ]
-                val = (min(hs) if self.fair[o] else max(hs)) + (0 if o in helpful else 0.5)
-                if val < best_val:
-                    best, best_val = succ, val
-            if best is None:
-                return
-            nxt = [t for t in best if g.kind[t] == FRONTIER]
-            if not nxt:
-                return
-            cur = min(nxt, key=lambda t: g.h[t])
+                for t in succ:
+                    k = g.kind[t]
+                    if k == GOAL or (k == EXPANDED and t not in opened):
+                        return
+                    if k == FRONTIER and t not in opened:
+                        opened.add(t)
+                        count += 1
+                        heapq.heappush(lists[0 if o in helpful else 1],
+                                       (g.h[t] if g.analysed[t] else h, count, t))
 
     # --- the fixpoint ------------------------------------------------------------------------------
     def fixpoint(self) -> tuple[list[bool], list[float], list[int]]:
