@@ -106,7 +106,7 @@ def run_instance(domain: str, problem: str, timeout: float, solution: str, check
         rec.update(status=r.status.value, seconds=round(time.perf_counter() - start, 3),
                    reason=str(r.details.get("reason", "")), engine=r.details.get("engine", "bdd game"),
                    policy_size=r.details.get("policy_size"), policy_nodes=r.details.get("policy_nodes"),
-                   search=r.details.get("search"))
+                   phase=r.details.get("phase"), search=r.details.get("search"))
         if r.status.value == "realizable" and Path(path).is_file():
             t = time.perf_counter()
             try:

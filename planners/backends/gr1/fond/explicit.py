@@ -37,7 +37,8 @@ log = logging.getLogger(__name__)
 
 FRONTIER, EXPANDED, GOAL, DEAD = 0, 1, 2, 3
 LIVENESS_TRIAL = 50       # states analysed before liveness is given up when it never forgets anything
-DIVE_LIMIT = 5000         # greedy steps of one dive
+DIVE_LIMIT = 5000
+EXTEND_BELOW = 4          # fewer frontier nodes under the policy than this: extend greedily (``_extend``)         # greedy steps of one dive
 
 
 @dataclass
@@ -95,13 +96,16 @@ class ExplicitSearch:
     """One search on one compiled task (``strong``: acyclic policies, every outcome adversarial)."""
 
     def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto",
-                 lazy: bool = True):
+                 lazy: bool = True, blind: bool = False):
         self.c = c
         self.deadline = deadline
         self.strong = strong
         self.stats = SearchStats(liveness=liveness != "off")
         self.liveness_mode = liveness
         self.lazy = lazy
+        self.blind = blind                    # no heuristic: ``explore`` builds the whole reachable graph
+        if blind:
+            self.stats.liveness = False
         self.g = _Graph()
         self.by_raw: dict[int, int] = {}
         self.by_key: dict[int, int] = {}
@@ -169,7 +173,7 @@ class ExplicitSearch:
         """Generate the operators of frontier node ``i`` and their successor nodes."""
         g, c = self.g, self.c
         s = g.raw[i]
-        if not g.analysed[i]:
+        if not g.analysed[i] and not self.blind:
             a = c.analyse(s, False)
             self.stats.analysed += 1
             g.analysed[i] = True
@@ -282,11 +286,15 @@ class ExplicitSearch:
                 heap.append((g.h[i], i))
         heapq.heapify(heap)
         fair = self.fair
+        pops = 0
         while heap:
             r, m = heapq.heappop(heap)
             if done[m] or r > rank[m]:
                 continue
             done[m] = True
+            pops += 1
+            if not pops & 8191:
+                self.deadline.check("FOND search (fixpoint)")
             for i, k in g.preds[m]:
                 if not in_z[i] or done[i]:
                     continue
@@ -310,6 +318,41 @@ class ExplicitSearch:
         return rank, best
 
     # --- the loop -----------------------------------------------------------------------------------
+    def explore(self, limit: int, deadline: Deadline) -> Solution | Refutation | None:
+        """Blind: expand every reachable node (at most ``limit``), then one exact fixpoint; None past the limit."""
+        assert self.blind and self.lazy
+        g = self.g
+        init = self.node(self.c.init)
+        if g.kind[init] == GOAL:
+            return Solution({}, g.raw, g.live, init, self.stats)
+        queue = deque([init])
+        while queue:
+            i = queue.popleft()
+            if g.kind[i] != FRONTIER:
+                continue
+            if len(g.raw) > limit:
+                return None
+            if not self.stats.expanded & 31:
+                deadline.check("FOND search (exploring every reachable state)")
+            self.expand(i)
+            for _, succ in g.acts[i]:
+                queue.extend(t for t in succ if g.kind[t] == FRONTIER)
+        return self._answer(init)
+
+    def _answer(self, init: int) -> Solution | Refutation | None:
+        in_w, rank, best = self.fixpoint()
+        if not in_w[init]:
+            return self._refutation()
+        policy, frontier, depth = self._follow(init, rank, best)
+        return None if frontier else Solution(policy, self.g.raw, self.g.live, init, self.stats, depth)
+
+    def _refutation(self) -> Refutation:
+        g = self.g
+        return Refutation(len(g.raw), self.stats.dead_ends, self.stats,
+                          f"the initial state is outside the {'strong' if self.strong else 'strong-cyclic'} "
+                          f"fixpoint of the {len(g.raw)} states explored "
+                          f"({self.stats.dead_ends} proven dead ends)")
+
     def run(self) -> Solution | Refutation:
         """Search until a policy is closed or the initial state leaves the fixpoint."""
         g = self.g
@@ -320,15 +363,58 @@ class ExplicitSearch:
         while True:
             in_w, rank, best = self.fixpoint()
             if not in_w[init]:
-                return Refutation(len(g.raw), self.stats.dead_ends, self.stats,
-                                  f"the initial state is outside the {'strong' if self.strong else 'strong-cyclic'} "
-                                  f"fixpoint of the {len(g.raw)} states explored "
-                                  f"({self.stats.dead_ends} proven dead ends)")
+                return self._refutation()
             policy, frontier, depth = self._follow(init, rank, best)
             if not frontier:
                 return Solution(policy, g.raw, g.live, init, self.stats, depth)
-            for f in frontier:
-                self.dive(f)
+            if len(frontier) > EXTEND_BELOW:
+                for f in frontier:
+                    self.dive(f)
+            else:   # one open state at a time would cost a fixpoint per state
+                self._extend(init, rank, best)
+
+    def _extend(self, init: int, rank: list[float], best: list[int]) -> None:
+        """Grow the graph along the policy without a new fixpoint, as PRP closes open states one by one.
+
+        From ``init``, each ranked node takes its ranked operator, each frontier node is dived
+        into (``dive``) and then takes its greedy best operator (the lowest rank, or heuristic
+        for nodes the last fixpoint did not see, over its successors: the lowest for a fair
+        operator, the highest for an adversarial one), until the greedy policy is closed or a
+        node has no operator left. Only the next fixpoint decides what the graph proves.
+        """
+        g = self.g
+        known = len(rank)
+        seen = {init}
+        queue = deque([init])
+
+        def value(t: int) -> float:
+            if g.kind[t] == GOAL:
+                return 0.0
+            if t < known and rank[t] < INF:
+                return rank[t]
+            if g.kind[t] == DEAD:
+                return INF
+            return g.h[t] if g.analysed[t] else g.h[t] + 3.0   # a guess: worse than a known value
+
+        while queue:
+            i = queue.popleft()
+            if g.kind[i] == FRONTIER:
+                self.dive(i)
+            if g.kind[i] == GOAL:
+                continue
+            if g.kind[i] != EXPANDED:
+                return
+            acts = g.acts[i]
+            k = best[i] if i < known else -1
+            if k < 0 or any(g.kind[t] == DEAD for t in acts[k][1]):
+                scores = [(min if self.fair[o] else max)(value(t) for t in succ) for o, succ in acts]
+                k = min(range(len(acts)), key=scores.__getitem__)
+                if scores[k] == INF:
+                    return
+            for t in acts[k][1]:
+                if t not in seen:
+                    seen.add(t)
+                    queue.append(t)
 
     def _follow(self, init: int, rank: list[float], best: list[int]) -> tuple[dict[int, int], list[int], int]:
         """The policy from ``init`` under the ranks: its nodes and operators, and the frontier it reaches."""

@@ -15,19 +15,23 @@ import logging
 import time
 from typing import Any, Mapping
 
-from adlne.errors import TooLargeError, UnsupportedError
+from adlne.errors import TimeLimitExceeded, TooLargeError, UnsupportedError
 from adlne.fond.model import fond_task
 from adlne.limits import Deadline
 from adlne.model import Model
 from planners.base import Result, Status
 
 from .compiled import Compiled
-from .explicit import ExplicitSearch, Solution
+from .explicit import ExplicitSearch, Refutation, Solution
 from .policy import policy_states, write_policy
 
 log = logging.getLogger(__name__)
 
 SOLUTIONS = ("strong-cyclic", "strong")
+BLIND_STATES = 15_000
+BLIND_SECONDS = 1.5
+HEURISTIC_SHARE = 0.6
+MAX_STATES = 1_000_000
 ENGINE = "explicit-state AND/OR search with the exact strong / strong-cyclic fixpoint (gr1.fond)"
 
 
@@ -48,6 +52,49 @@ def fond_route(model: Model) -> bool:
     return True
 
 
+def _search(compiled: Compiled, deadline: Deadline, strong: bool) -> tuple[ExplicitSearch, Solution | Refutation]:
+    """A small portfolio of the same exact fixpoint, in three phases.
+
+    First the whole reachable graph when it is tiny (``BLIND_STATES`` within ``BLIND_SECONDS``);
+    then the heuristic search (LAO*-style, FF) for ``HEURISTIC_SHARE`` of the time left; then,
+    when that gave no answer, the whole reachable graph again with the rest of the time (up to
+    ``MAX_STATES``). Each phase is exact on its own; the heuristic phase runs to the end when
+    there is no time limit.
+    """
+    first = _blind(compiled, deadline, strong, BLIND_STATES, deadline.within(BLIND_SECONDS))
+    if first is not None:
+        return first
+    left = deadline.remaining()
+    search = ExplicitSearch(compiled, deadline, strong=strong)
+    if left is None:
+        return search, search.run()
+    budget = deadline.within(HEURISTIC_SHARE * left)
+    search.deadline = budget
+    try:
+        found = search.run()
+    except TimeLimitExceeded:
+        deadline.check("FOND search (heuristic phase)")
+    else:
+        return search, found
+    last = _blind(compiled, deadline, strong, MAX_STATES, deadline)
+    if last is None:
+        raise TooLargeError(f"no answer: the heuristic search ran out of its time and the reachable graph "
+                            f"has more than {MAX_STATES} states")
+    return last
+
+
+def _blind(compiled: Compiled, deadline: Deadline, strong: bool, limit: int,
+           budget: Deadline) -> tuple[ExplicitSearch, Solution | Refutation] | None:
+    """The exact fixpoint on the whole reachable graph, or None past ``limit`` states or ``budget``."""
+    blind = ExplicitSearch(compiled, deadline, strong=strong, blind=True)
+    try:
+        found = blind.explore(limit, budget)
+    except TimeLimitExceeded:
+        deadline.check("FOND search (exploring every reachable state)")
+        return None
+    return None if found is None else (blind, found)
+
+
 def solve_fond(model: Model, options: Mapping[str, Any], deadline: Deadline, backend: str = "gr1") -> Result:
     """Search a policy of the kind ``options['solution']`` asks for; write it to ``options['policy']``."""
     start = time.perf_counter()
@@ -56,10 +103,10 @@ def solve_fond(model: Model, options: Mapping[str, Any], deadline: Deadline, bac
     task = fond_task(model, adversarial=strong, fair_outcomes=not strong)
     deadline.check("grounding the FOND task")
     compiled = Compiled(task)
-    search = ExplicitSearch(compiled, deadline, strong=strong)
-    found = search.run()
+    search, found = _search(compiled, deadline, strong)
     details: dict[str, Any] = {"engine": ENGINE, "solution": solution, "atoms": len(task.atoms),
-                               "operators": len(task.operators), "search": found.stats.as_dict()}
+                               "operators": len(task.operators), "search": found.stats.as_dict(),
+                               "phase": "blind" if search.blind else "heuristic"}
     if not isinstance(found, Solution):
         details["reason"] = f"no {solution} policy exists: {found.reason}"
         return Result(Status.UNREALIZABLE, backend, seconds=time.perf_counter() - start, details=details,
