@@ -351,9 +351,13 @@ def format_result(r: Result) -> str:
 @click.option("--json", "as_json", is_flag=True, help="One JSON object per input, in order, one per line.")
 @click.option("--plan-file", "plan_file", is_flag=False, flag_value="sas_plan", default=None, metavar="FILE",
               help="Write each plan as an IPC plan file (default name sas_plan; FILE.1, FILE.2, ... for several inputs).")
+@click.option("--policy", "policy_file", default=None, metavar="FILE",
+              help="FOND PDDL (gr1): write the policy to FILE (JSON if it ends with .json, PRP-style text "
+                   "otherwise; FILE.1, FILE.2, ... for several inputs).")
 @define_option
 def solve_cmd(files: tuple[str, ...], backend_name: str | None, opts: tuple[str, ...], timeout: float | None,
-              memory: str, as_json: bool, plan_file: str | None, defines: tuple[str, ...]) -> None:
+              memory: str, as_json: bool, plan_file: str | None, defines: tuple[str, ...],
+              policy_file: str | None = None) -> None:
     """Solve FILES with one backend, each in its own worker process under the limits.
 
     Every input gets one answer, in order (with --json, one object per line): a file that is
@@ -397,6 +401,14 @@ def solve_cmd(files: tuple[str, ...], backend_name: str | None, opts: tuple[str,
             click.echo(format_result(result))
 
         groups = group_files(list(files))
+        if policy_file:
+            if backend_name not in (None, "gr1"):
+                raise PlannersError("--policy: only the gr1 backend writes FOND policies")
+            if "policy" in options:
+                raise PlannersError("--policy and --opt policy=... name the policy file twice")
+            if len(groups) > 1:
+                raise PlannersError("--policy: one input at a time (the policy names its problem)")
+            options["policy"] = str(Path(policy_file).resolve())
         labels = {f"solve:{i}": f"{g[-1]} ({backend_name or 'default backend'})" for i, g in enumerate(groups)}
         with Display(not as_json, labels) as display:
             solve_all(groups, backend, options, defs, limits, command_started(), display, show)

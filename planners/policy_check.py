@@ -108,7 +108,7 @@ def check_policy(model: Model, rules: Rules, solution: str = "strong-cyclic",
     if solution == "strong":
         loop = _on_cycle(edges)
         if loop is not None:
-            return bad("a cycle (a strong policy must be acyclic) through the state", loop)
+            return bad("a cycle (a strong policy must be acyclic)", loop)
     return PolicyVerdict(True, solution, len(edges), len(goals))
 
 
@@ -149,9 +149,14 @@ def _on_cycle(edges: Mapping[State, tuple[State, ...]]) -> State | None:
     if peeled == len(edges):
         return None
     left = {s for s, k in indegree.items() if k > 0}
+    back: dict[State, State] = {}
+    for s in left:                  # every state left has a predecessor left (its indegree is not 0)
+        for t in edges[s]:
+            if t in left:
+                back.setdefault(t, s)
     s = next(iter(left))
-    for _ in range(len(left) + 1):   # walk inside the remainder until a state repeats: it is on a cycle
-        s = next(t for t in edges[s] if t in left)
+    for _ in range(len(left) + 1):  # walking predecessors inside the remainder ends on a cycle
+        s = back[s]
     return s
 
 

@@ -21,7 +21,7 @@ from planners.backends import gr1
 
 # realizability is all these labels speak of (gr1's default variable order, action bits on top,
 # keeps the transition relations of these many-action models small)
-OPTIONS = {"realizability_only": True}
+OPTIONS = {"realizability_only": True, "fond": "game"}   # the BDD game, not the explicit FOND engine
 
 # (domain, problem), all labelled S in the README
 STRONG = [("triangle-tireworld/domain.pddl", "triangle-tireworld/p1.pddl"),

@@ -84,6 +84,9 @@ OPTIONS: dict[str, Option] = {
                        ("strong-cyclic", "strong")),
     "policy": Option("", str, "FOND PDDL: write the policy to this file (JSON when it ends with .json, "
                      "PRP-style text otherwise)"),
+    "fond": Option("explicit", _choice("fond", ("explicit", "game")), "FOND PDDL: explicit (the exact "
+                   "explicit-state search of gr1.fond) or game (the BDD game: strong solvability only)",
+                   ("explicit", "game")),
 }
 
 
@@ -229,7 +232,7 @@ class GR1Backend:
     def _solve(self, model: Model, options: Mapping[str, Any], deadline: Deadline) -> Result:
         """Translate the model (spec section 6) and synthesize; a FOND PDDL problem goes to ``fond``."""
         from .fond.solve import fond_route, solve_fond
-        if fond_route(model):
+        if options["fond"] == "explicit" and fond_route(model):
             return solve_fond(model, options, deadline, self.name)
         from adlne.translate_gr1 import to_gr1
         return self._run(to_gr1(model), options, deadline, model)

@@ -1,0 +1,8 @@
+; a retry loop (try), a way back (back) and a fall into a dead end (fall)
+(define (domain mini)
+  (:requirements :strips :non-deterministic :negative-preconditions)
+  (:predicates (a) (b) (g) (dead))
+  (:action go-b :parameters () :precondition (and (a) (not (dead))) :effect (and (b) (not (a))))
+  (:action fall :parameters () :precondition (a) :effect (and (dead) (not (a))))
+  (:action back :parameters () :precondition (b) :effect (and (a) (not (b))))
+  (:action try :parameters () :precondition (b) :effect (oneof (g) (b))))

@@ -1,0 +1,1 @@
+(define (problem mini-1) (:domain mini) (:init (a)) (:goal (g)))
