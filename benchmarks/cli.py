@@ -90,7 +90,8 @@ def bench_command(ctx: click.Context, quick: bool, scheduler: str | None, repeat
 @click.option("--check-seconds", type=click.FloatRange(0, min_open=True), default=None,
               help="budget of the independent policy check per instance [default: max(30, timeout)]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=RESULTS,
-              show_default=True, help="where fond.json and fond.md go")
+              show_default=True, help="where fond.json, fond.md and the journal fond.jsonl (a record per line "
+              "as each instance ends) go")
 @click.option("-q", "--quiet", is_flag=True, help="no progress lines")
 def fond_command(root: Path, timeout: float, jobs: int, memory: str, solution: str, domains: tuple[str, ...],
                  check_seconds: float | None, out_dir: Path, quiet: bool) -> None:
@@ -118,7 +119,11 @@ def fond_command(root: Path, timeout: float, jobs: int, memory: str, solution: s
 
     try:
         memory_mb = parse_memory(memory)
-        doc = fond_bench.run_campaign(root, timeout, jobs, memory_mb, solution, domains, check_seconds, progress)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        journal = out_dir / "fond.jsonl"
+        journal.write_text("", encoding="utf-8")
+        doc = fond_bench.run_campaign(root, timeout, jobs, memory_mb, solution, domains, check_seconds, progress,
+                                      journal)
     except ValueError as exc:
         raise click.UsageError(str(exc)) from None
     paths = fond_bench.write(doc, out_dir, command)

@@ -124,8 +124,13 @@ def run_instance(domain: str, problem: str, timeout: float, solution: str, check
 # --- the campaign -------------------------------------------------------------------------------------
 def run_campaign(root: Path, timeout: float, jobs: int, memory_mb: int | None, solution: str = "strong-cyclic",
                  domains: tuple[str, ...] = (), check_seconds: float | None = None,
-                 progress: Callable[[int, int, Instance, dict], None] | None = None) -> dict[str, Any]:
-    """Run every instance; the campaign's document (records and summary)."""
+                 progress: Callable[[int, int, Instance, dict], None] | None = None,
+                 journal: Path | None = None) -> dict[str, Any]:
+    """Run every instance; the campaign's document (records and summary).
+
+    ``journal``: each record is appended there (one JSON object per line) as it arrives, so an
+    interrupted campaign keeps what it has done.
+    """
     from planners.runner import Event, Task, run_tasks
 
     todo = instances(root, domains)
@@ -153,6 +158,9 @@ def run_campaign(root: Path, timeout: float, jobs: int, memory_mb: int | None, s
         rec.update(domain=inst.domain, instance=inst.number, problem=str(inst.problem_file),
                    known=inst.labels.get("known", ""))
         records[e.key] = rec
+        if journal is not None:
+            with journal.open("a", encoding="utf-8") as f:
+                f.write(json.dumps(rec) + "\n")
         done += 1
         if progress is not None:
             progress(done, len(tasks), inst, rec)

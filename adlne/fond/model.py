@@ -37,7 +37,8 @@ def fond_task(model: Model, adversarial: bool = False, fair_outcomes: bool = Fal
         ops.append(Operator(a.name, pre, tuple(outs), fair=fair and len(outs) > 1,
                             cost=a.cost.value if isinstance(a.cost, Const) else 1,
                             source_name=a.source_name))
-    goal = tuple(_literals(c, index, False, "the Goal") for c in _disjuncts(model.goals[0].formula))
+    goal = tuple(_literals(c, index, False, "the Goal") for c in _disjuncts(model.goals[0].formula)
+                 if not (isinstance(c, BoolConst) and not c.value))   # a Goal folded to false: no clause
     return FondTask(model.domain, tuple(v.name for v in model.variables), tuple(ops), init, goal, model.file)
 
 

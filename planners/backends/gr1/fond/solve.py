@@ -40,15 +40,23 @@ def is_fond_pddl(model: Model) -> bool:
     return model.file.endswith(".pddl") and any(len(a.outcomes) > 1 for a in model.actions)
 
 
-def fond_route(model: Model) -> bool:
-    """True when the FOND engine takes ``model``: a FOND PDDL problem that is a task of literals."""
+def fond_route(model: Model, solution: str = "strong-cyclic") -> bool:
+    """True when the FOND engine takes ``model`` (a FOND PDDL problem that is a task of literals).
+
+    A FOND PDDL problem that is not a task of literals (conditional effects, say) is left to the
+    BDD game only for strong policies, which the game decides exactly; for strong-cyclic ones it
+    is ``unsupported`` (the game would read every ``oneof`` adversarially).
+    """
     if not is_fond_pddl(model):
         return False
     try:
         fond_task(model)
     except UnsupportedError as exc:
-        log.info("%s: solved as a game, not by the FOND engine: %s", model.file, exc)
-        return False
+        if solution == "strong":
+            log.info("%s: solved as a game, not by the FOND engine: %s", model.file, exc)
+            return False
+        raise UnsupportedError(f"strong-cyclic FOND planning needs a FOND task of literals ({exc}); "
+                               "--opt solution=strong solves it as a game (strong policies)") from None
     return True
 
 
