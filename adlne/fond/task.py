@@ -2,10 +2,10 @@
 
 This is the input of the FOND engines (``planners.backends.gr1.fond``): a fully observable
 non-deterministic planning task in the STRIPS style of the FOND literature (Cimatti, Pistore,
-Roveri & Traverso 2003; Muise, McIlraith & Beck 2012). It is built from a PDDL pair
-(``adlne.fond.pddl``, without the ADLnE ``Model``) or from a ``Model`` whose conditions and
-effects are literals (``adlne.fond.model``); names are the ``Model``'s (``on_a_b`` for
-``(on a b)``), so a policy over a task reads back against the model of the same files.
+Roveri & Traverso 2003; Muise, McIlraith & Beck 2012). It is built from a ``Model`` whose
+conditions and effects are literals (``adlne.fond.model``; a PDDL pair read by ``adlne.pddl``);
+names are the ``Model``'s (``on_a_b`` for ``(on a b)``), so a policy over a task reads back
+against the model of the same files.
 
 An outcome is applied PDDL's way: its conditional effects are evaluated in the state before the
 step, every delete happens before every add (an atom both added and deleted is added). An

@@ -16,10 +16,20 @@ no policy exists (the expanded part is exact; a state whose goal is not even rel
 is a dead end). Inside it, the least fixpoint's ranks give a policy (each state takes an
 operator that leads, through some outcome, to a lower rank; for adversarial operators, through
 all of them). When the states reachable under that policy contain no frontier state, it is a
-solution; otherwise those frontier states are expanded (each followed by a greedy dive along
-the lowest heuristic successor, so a weak plan is found at once) and the fixpoint is computed
-again. States are identified up to their live atoms (``compiled``): a bisimulation, so the
-search is exact on the quotient.
+solution; otherwise the graph grows from those frontier states (``dive``: a lazy greedy
+best-first search with preferred operators until it joins the explored graph, as PRP finds a
+weak plan for each open state; with few open states, ``_extend`` closes them one after the
+other along a greedy policy before the next fixpoint) and the fixpoint is computed again.
+``explore`` (``blind``) is the same fixpoint on the whole reachable graph, for small tasks.
+
+States are identified up to their live atoms (``compiled``): those that some operator
+relaxed-reachable from the state reads, or the goal reads. Two states that agree on their live
+atoms have the same live atoms (relaxed reachability only depends on them), the same applicable
+operators (they are relaxed-reachable, so their preconditions read live atoms only) and
+successors that agree again on the successors' live atoms: the classes are a bisimulation, so
+the search is exact on the quotient. Once the first ``LIVENESS_TRIAL`` states forgot nothing,
+liveness is given up (every atom some operator or the goal reads counts) and states are
+evaluated only when expanded.
 """
 
 from __future__ import annotations
