@@ -92,7 +92,7 @@ def run_instance(domain: str, problem: str, timeout: float, solution: str, check
     deadline = Deadline(timeout)
     rec: dict[str, Any] = {"worker": f"{platform.node()}:{os.getpid()}"}
     try:
-        model = load_pddl(domain, problem)
+        model = load_pddl(domain, problem, deadline)
         deadline.check("loading")
     except LoadError as exc:
         return {**rec, "status": "error", "seconds": time.perf_counter() - start,
