@@ -17,6 +17,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from adlne.fond import Effect, FondTask, Literals, Operator
 from adlne.fond.model import fond_task
 from adlne.limits import Deadline
 from adlne.pddl import load_pddl
@@ -147,3 +148,56 @@ def test_strong_cyclic_agrees_with_the_reference(task):
 @given(tasks())
 def test_strong_agrees_with_the_reference(task):
     _check_every_policy(task, strong=True)
+
+
+# --- dual FOND: fair and adversarial operators in one task, built as a FondTask --------------------
+@st.composite
+def dual_tasks(draw):
+    n, actions, init, goal = draw(tasks(max_atoms=5))
+    fair = [draw(st.booleans()) for _ in actions]
+    return n, actions, init, goal, fair
+
+
+def _fond(task) -> FondTask:
+    n, actions, init, goal, fair = task
+
+    def lits(x: Lits) -> Literals:
+        return Literals(frozenset(a for a, v in x if v), frozenset(a for a, v in x if not v))
+
+    ops = tuple(Operator(f"a{k}", (lits(pre),),
+                         tuple(Effect(lits(o).pos, lits(o).neg) for o in outs), fair=fair[k] and len(outs) > 1)
+                for k, (pre, outs) in enumerate(actions))
+    return FondTask("dual", tuple(f"p{i}" for i in range(n)), ops, frozenset(init), (lits(goal),))
+
+
+def dual_reference(task) -> bool:
+    """``nu Z. mu Y. Goal | FairPre(Z, Y)``: a fair move all in Z, one in Y; an adversarial move all in Y."""
+    n, actions, init, goal, fair = task
+    states = [frozenset(i for i in range(n) if m >> i & 1) for m in range(1 << n)]
+    moves = {s: [(fair[k] and len(outs) > 1, frozenset(_apply(o, s) for o in outs))
+                 for k, (pre, outs) in enumerate(actions) if _holds(pre, s)] for s in states}
+    goals = {s for s in states if _holds(goal, s)}
+    z = set(states)
+    while True:
+        y = set(goals)
+        while True:
+            more = {s for s in z if s not in y and any(
+                succ <= z and bool(succ & y) if is_fair else succ <= y for is_fair, succ in moves[s])}
+            if not more:
+                break
+            y |= more
+        if y == z:
+            return init in y
+        z = y
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dual_tasks())
+def test_dual_fond_agrees_with_the_reference(task):
+    expected = dual_reference(task)
+    compiled = Compiled(_fond(task))
+    for liveness in ("on", "off"):
+        found = ExplicitSearch(compiled, Deadline(30), liveness=liveness, lazy=False).run()
+        assert isinstance(found, Solution) == expected, (task, liveness)
+    blind = ExplicitSearch(compiled, Deadline(30), blind=True).explore(10_000, Deadline(30))
+    assert isinstance(blind, Solution) == expected, task

@@ -193,7 +193,7 @@ class ExplicitSearch:
                 self.stats.dead_ends += 1
                 return
         acts: list[tuple[int, tuple[int, ...]]] = []
-        seen: set[tuple[int, ...]] = set()
+        seen: set[tuple[bool, tuple[int, ...]]] = set()
         h = max(0.0, g.h[i] - 1.0)
         for o in c.applicable(s):
             succ = {self.node(out.apply(s), h) for out in c.outcomes[o]}
@@ -203,11 +203,11 @@ class ExplicitSearch:
                 continue                 # an adversarial self-loop can repeat for ever
             if not succ or any(g.kind[t] == DEAD for t in succ):
                 continue
-            key = tuple(sorted(succ))
-            if key in seen:
+            succ_key = tuple(sorted(succ))
+            if (self.fair[o], succ_key) in seen:   # the same successors, the same fairness: the same move
                 continue
-            seen.add(key)
-            acts.append((o, key))
+            seen.add((self.fair[o], succ_key))
+            acts.append((o, succ_key))
         self.stats.expanded += 1
         g.acts[i] = acts
         if not acts:
