@@ -211,6 +211,8 @@ def _summary(name: str, rows: list[dict], labels: dict) -> dict:
             "unsolvable": sum(1 for r in rows if r["status"] == "unrealizable"),
             "timeout": sum(1 for r in rows if r["status"] in ("timeout", "memout")),
             "seconds": round(sum(r.get("seconds", 0.0) for r in rows if r["status"] in ("realizable", "unrealizable")), 1),
+            "by_phase": {p: sum(1 for r in rows if r["status"] in ("realizable", "unrealizable") and r.get("phase") == p)
+                         for p in ("blind", "heuristic")},
             "mean_policy": round(sum(sizes) / len(sizes), 1) if sizes else None, **peer}
 
 
@@ -218,13 +220,14 @@ def markdown(doc: dict[str, Any], command: str) -> str:
     """The campaign's table, its command and its errors."""
     peers = [label for _, label in PEERS]
     head = ["domain", "instances", "SC / not-SC", "solved here", "proven unsolvable here", "timeout/memout",
-            "time (s)", "mean policy size"] + [f"{p} (4 h)" for p in peers]
+            "time (s)", "mean policy size", "answered by: whole graph / heuristic"] + [f"{p} (4 h)" for p in peers]
     lines = [f"`{command}` ({doc['solution']}, {doc['timeout']:g} s per instance, {doc['jobs']} workers, "
              f"{doc['started']} to {doc['finished']})", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in doc["summary"]:
         cells = [s["domain"], s["instances"], f"{s['SC']} / {s['not_SC']}", s["solved"], s["unsolvable"],
-                 s["timeout"], s["seconds"], s["mean_policy"] if s["mean_policy"] is not None else "-"]
+                 s["timeout"], s["seconds"], s["mean_policy"] if s["mean_policy"] is not None else "-",
+                 f"{s['by_phase']['blind']} / {s['by_phase']['heuristic']}" if "by_phase" in s else "-"]
         cells += [s[p] for p in peers]
         if s["domain"] == "total":
             cells = [f"**{c}**" for c in cells]
@@ -244,3 +247,20 @@ def write(doc: dict[str, Any], out_dir: Path, command: str) -> dict[str, Path]:
     paths["table"].write_text(markdown(doc, command), encoding="utf-8")
     return paths
 
+
+
+def main() -> None:
+    """``python -m benchmarks.fond_bench FOND.json``: the table of a campaign's JSON again (the current columns)."""
+    import sys
+
+    path = Path(sys.argv[1])
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    rows = doc["records"]
+    root = Path(doc["root"])
+    doc["summary"] = summarise(rows, instances(root) if root.is_dir() else [])
+    doc["errors"] = errors(rows)
+    sys.stdout.write(markdown(doc, doc.get("command", "")))
+
+
+if __name__ == "__main__":
+    main()
