@@ -189,10 +189,15 @@ def test_solve_takes_the_pddl_fairness_option_on_the_command_line(tmp_path):
       (:action flip :precondition (not (heads)) :effect (oneof (heads) (and))))""")
     (tmp_path / "p.pddl").write_text("(define (problem p) (:domain coin) (:init) (:goal (heads)))")
     files = [str(tmp_path / "domain.pddl"), str(tmp_path / "p.pddl")]
-    strong = CliRunner().invoke(main, ["solve", *files, "--backend", "gr1"])
+    strong = CliRunner().invoke(main, ["solve", *files, "--backend", "gr1", "--opt", "solution=strong"])
     assert strong.exit_code == 11 and "gr1: unrealizable" in strong.output
-    cyclic = CliRunner().invoke(main, ["solve", *files, "--backend", "gr1", "--opt", "fairness=outcomes"])
+    cyclic = CliRunner().invoke(main, ["solve", *files, "--backend", "gr1"])   # strong-cyclic: the default
     assert cyclic.exit_code == 0 and "gr1: realizable" in cyclic.output
+    game = ["--backend", "gr1", "--opt", "fond=game"]   # the BDD game: the reader's fairness option decides
+    adversarial = CliRunner().invoke(main, ["solve", *files, *game])
+    assert adversarial.exit_code == 11 and "gr1: unrealizable" in adversarial.output
+    fair = CliRunner().invoke(main, ["solve", *files, *game, "--opt", "fairness=outcomes"])
+    assert fair.exit_code == 0 and "gr1: realizable" in fair.output
     bad = CliRunner().invoke(main, ["solve", *files, "--opt", "fairness=bogus"])
     assert bad.exit_code == 33
     assert "p.pddl: PDDL option fairness='bogus': expected one of none, outcomes, window" in bad.output

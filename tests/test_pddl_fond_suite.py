@@ -33,7 +33,9 @@ SAMPLE = {d.parent.name: (d, p) for d, p in reversed(PAIRS)}   # the first probl
 def _check(dom: Path, prob: Path) -> None:
     model = load_pddl(dom, prob)
     assert model.actions and model.goals
-    assert any(len(a.outcomes) > 1 for a in model.actions), "a FOND problem has non-deterministic actions"
+    # relevance analysis may leave only deterministic actions (first-responders p11: 4 relevant
+    # actions, none non-deterministic); the domain itself must have a oneof
+    assert "oneof" in dom.read_text().lower(), "a FOND domain has non-deterministic actions"
 
 
 def test_the_suite_has_340_instances():
