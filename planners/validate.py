@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import sys
+from typing import Callable, TypeVar
 
 import click
 
@@ -20,25 +21,24 @@ from adlne.errors import LoadError, PlannersError
 
 from .exitcodes import ExitCode
 
+T = TypeVar("T")
 
-@click.command("validate")
-@click.argument("files", nargs=-1, required=True)
-@click.option("--json", "as_json", is_flag=True, help="The verdict as one JSON object.")
-def validate_command(files: tuple[str, ...], as_json: bool) -> None:
-    """Validate a PLAN against a PDDL DOMAIN and PROBLEM (DOMAIN may be left out)."""
+
+def judge(files: tuple[str, ...], third: str, command: str, check: Callable[[str, str, str], T]) -> T:
+    """``check(DOMAIN, PROBLEM, THIRD)`` (the domain found beside the problem when left out); an
+    input that cannot be read is its message and exit 33, never a traceback."""
     from adlne.pddl.discover import find_domain
-    from adlne.pddl.validate import validate_files
 
     try:
         if len(files) == 2:
             domain = find_domain(files[0])
             if domain is None:
                 raise PlannersError(f"{files[0]}: no domain file found beside it "
-                                    "(name it: planners validate DOMAIN PROBLEM PLAN)")
+                                    f"(name it: planners {command} DOMAIN PROBLEM {third})")
             files = (str(domain),) + files
         if len(files) != 3:
-            raise PlannersError("expected DOMAIN PROBLEM PLAN (or PROBLEM PLAN)")
-        verdict = validate_files(*files)
+            raise PlannersError(f"expected DOMAIN PROBLEM {third} (or PROBLEM {third})")
+        return check(*files)
     except LoadError as exc:
         for d in exc.diagnostics:
             click.echo(d.format(), err=True)
@@ -46,6 +46,16 @@ def validate_command(files: tuple[str, ...], as_json: bool) -> None:
     except PlannersError as exc:
         click.echo(f"planners: {exc}", err=True)
         sys.exit(int(ExitCode.INPUT_ERROR))
+
+
+@click.command("validate")
+@click.argument("files", nargs=-1, required=True)
+@click.option("--json", "as_json", is_flag=True, help="The verdict as one JSON object.")
+def validate_command(files: tuple[str, ...], as_json: bool) -> None:
+    """Validate a PLAN against a PDDL DOMAIN and PROBLEM (DOMAIN may be left out)."""
+    from adlne.pddl.validate import validate_files
+
+    verdict = judge(files, "PLAN", "validate", lambda dom, prob, plan: validate_files(dom, prob, plan))
     if as_json:
         click.echo(json.dumps({"valid": verdict.valid, "steps": verdict.steps, "cost": verdict.cost,
                                "failed_step": verdict.failed_step, "reason": verdict.reason,

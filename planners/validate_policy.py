@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import json
 import sys
+from typing import Any
 
 import click
 
-from adlne.errors import LoadError, PlannersError
-
-from .exitcodes import ExitCode
+from .validate import judge
 
 
 @click.command("validate-policy")
@@ -30,29 +29,15 @@ from .exitcodes import ExitCode
 def validate_policy_command(files: tuple[str, ...], solution: str | None, as_json: bool) -> None:
     """Check that a POLICY solves a FOND PDDL DOMAIN and PROBLEM (DOMAIN may be left out)."""
     from adlne.pddl import load_pddl
-    from adlne.pddl.discover import find_domain
 
     from .policy_check import check_policy, read_policy_file
 
-    try:
-        if len(files) == 2:
-            domain = find_domain(files[0])
-            if domain is None:
-                raise PlannersError(f"{files[0]}: no domain file found beside it "
-                                    "(name it: planners validate-policy DOMAIN PROBLEM POLICY)")
-            files = (str(domain),) + files
-        if len(files) != 3:
-            raise PlannersError("expected DOMAIN PROBLEM POLICY (or PROBLEM POLICY)")
-        model = load_pddl(files[0], files[1])
-        rules, kind = read_policy_file(files[2], model)
-        verdict = check_policy(model, rules, solution or kind)
-    except LoadError as exc:
-        for d in exc.diagnostics:
-            click.echo(d.format(), err=True)
-        sys.exit(int(ExitCode.INPUT_ERROR))
-    except PlannersError as exc:
-        click.echo(f"planners: {exc}", err=True)
-        sys.exit(int(ExitCode.INPUT_ERROR))
+    def check(domain: str, problem: str, policy: str) -> Any:
+        model = load_pddl(domain, problem)
+        rules, kind = read_policy_file(policy, model)
+        return check_policy(model, rules, solution or kind)
+
+    verdict = judge(files, "POLICY", "validate-policy", check)
     if as_json:
         click.echo(json.dumps({"valid": verdict.valid, "solution": verdict.solution, "states": verdict.states,
                                "goal_states": verdict.goal_states, "reason": verdict.reason,
