@@ -201,3 +201,18 @@ def test_solve_takes_the_pddl_fairness_option_on_the_command_line(tmp_path):
     bad = CliRunner().invoke(main, ["solve", *files, "--opt", "fairness=bogus"])
     assert bad.exit_code == 33
     assert "p.pddl: PDDL option fairness='bogus': expected one of none, outcomes, window" in bad.output
+
+
+def test_fond_pddl_the_explicit_engine_cannot_take_goes_to_the_fair_game(tmp_path):
+    """Regression: a FOND PDDL problem with conditional effects was `unsupported` for strong-cyclic
+    policies; the BDD game decides it with fair outcomes (strong: adversarial, whatever the reader marked)."""
+    (tmp_path / "domain.pddl").write_text("""(define (domain coinc) (:predicates (heads) (lucky))
+      (:action flip :precondition (not (heads))
+        :effect (oneof (when (lucky) (heads)) (and (lucky)))))""")
+    (tmp_path / "q.pddl").write_text("(define (problem q) (:domain coinc) (:init) (:goal (heads)))")
+    files = [str(tmp_path / "domain.pddl"), str(tmp_path / "q.pddl"), "--backend", "gr1"]
+    cyclic = CliRunner().invoke(main, ["solve", *files])
+    assert cyclic.exit_code == 0 and "gr1: realizable" in cyclic.output
+    for extra in ([], ["--opt", "fairness=outcomes"]):
+        strong = CliRunner().invoke(main, ["solve", *files, "--opt", "solution=strong", *extra])
+        assert strong.exit_code == 11 and "gr1: unrealizable" in strong.output, extra

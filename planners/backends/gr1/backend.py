@@ -252,9 +252,11 @@ class GR1Backend:
 
     def _solve(self, model: Model, options: Mapping[str, Any], deadline: Deadline) -> Result:
         """Translate the model (spec section 6) and synthesize; a FOND PDDL problem goes to ``fond``."""
-        from .fond.solve import fond_route, solve_fond
-        if options["fond"] == "explicit" and fond_route(model, options["solution"]):
-            return solve_fond(model, options, deadline, self.name)
+        from .fond.solve import fond_route, game_reading, solve_fond
+        if options["fond"] == "explicit":              # with fond=game the reader's fairness option decides
+            if fond_route(model, options["solution"]):
+                return solve_fond(model, options, deadline, self.name)
+            model = game_reading(model, options["solution"])
         from adlne.translate_gr1 import to_gr1
         return self._run(to_gr1(model), options, deadline, model)
 

@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import replace
 from typing import Any, Mapping
 
 from adlne.errors import TimeLimitExceeded, TooLargeError, UnsupportedError
 from adlne.fond.model import fond_task
 from adlne.limits import Deadline
 from adlne.model import Model
+from adlne.pddl.fairness import with_outcome_fairness
 from planners.base import Result, Status
 
 from .compiled import Compiled
@@ -44,20 +46,27 @@ def fond_route(model: Model, solution: str = "strong-cyclic") -> bool:
     """True when the FOND engine takes ``model`` (a FOND PDDL problem that is a task of literals).
 
     A FOND PDDL problem that is not a task of literals (conditional effects, say) is left to the
-    BDD game only for strong policies, which the game decides exactly; for strong-cyclic ones it
-    is ``unsupported`` (the game would read every ``oneof`` adversarially).
+    BDD game, read by ``game_reading``: exact for strong policies (adversarial outcomes) and for
+    strong-cyclic ones (fair outcomes, the fair predecessor of ``planners.backends.gr1.fair``).
     """
     if not is_fond_pddl(model):
         return False
     try:
         fond_task(model)
     except UnsupportedError as exc:
-        if solution == "strong":
-            log.info("%s: solved as a game, not by the FOND engine: %s", model.file, exc)
-            return False
-        raise UnsupportedError(f"strong-cyclic FOND planning needs a FOND task of literals ({exc}); "
-                               "--opt solution=strong solves it as a game (strong policies)") from None
+        log.info("%s: solved as a game, not by the FOND engine: %s", model.file, exc)
+        return False
     return True
+
+
+def game_reading(model: Model, solution: str) -> Model:
+    """A FOND PDDL problem the engine left to the game: its ``oneof`` outcomes fair for
+    strong-cyclic policies, adversarial for strong ones (whatever the reader marked)."""
+    if not is_fond_pddl(model):
+        return model
+    if solution == "strong-cyclic":
+        return with_outcome_fairness(model)
+    return replace(model, actions=tuple(replace(a, fair=False) if a.fair else a for a in model.actions))
 
 
 def _search(compiled: Compiled, deadline: Deadline, strong: bool) -> tuple[ExplicitSearch, Solution | Refutation]:
