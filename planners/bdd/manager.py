@@ -189,8 +189,9 @@ class Manager:
     # --- substitution ----------------------------------------------------------------------
     def swap(self, u: Any, pairs: Mapping[str, str]) -> Any:
         """Exchange each variable with its partner (priming a current-state set and back)."""
-        if self.kind == "cudd":
-            return self._bdd._swap(u, dict(pairs))    # Cudd_bddSwapVariables: one permutation pass
+        swap = getattr(self._bdd, "_swap", None) if self.kind == "cudd" else None
+        if swap is not None:      # dd.cudd's Cudd_bddSwapVariables (not public API; ``let`` below if it goes)
+            return swap(u, dict(pairs))
         both = dict(pairs)
         both.update({v: k for k, v in pairs.items()})
         return self._bdd.let(both, u)
