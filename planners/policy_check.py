@@ -164,16 +164,13 @@ def _on_cycle(edges: Mapping[State, tuple[State, ...]]) -> State | None:
 def read_policy_file(path: str, model: Model) -> tuple[dict[tuple[int, ...], str | None], str]:
     """The rules of a policy file (``planners-policy`` JSON, or the PRP-style text) and its solution kind."""
     if path.endswith(".json"):
-        import json
+        from planners.runtime.fileformat import read_document
+        from planners.runtime.policy import POLICY_FORMAT, read_policy
 
-        from planners.runtime.policy import read_policy
-
-        _, table = read_policy(path, model)
+        document = read_document(path, (POLICY_FORMAT,))      # read once: the rules and the kind
+        _, table = read_policy(path, model, document)
         tag = model.sys_tags[0] if model.sys_tags else None
-        try:
-            kind = json.loads(Path(path).read_text(encoding="utf-8")).get("solution", "strong-cyclic")
-        except (OSError, ValueError):
-            kind = "strong-cyclic"
+        kind = document[0].get("solution", "strong-cyclic")
         return {k: (v.get(tag) if tag else None) for k, v in table.items()}, str(kind)
     return _read_text(path, model)
 

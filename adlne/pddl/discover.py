@@ -30,28 +30,26 @@ def domain_candidates(problem: str | Path) -> list[Path]:
     return out
 
 
-def is_domain_file(path: str | Path) -> bool:
-    """True when the file exists and starts ``(define (domain``."""
+def _kind_of(path: str | Path) -> str | None:
+    """``domain`` or ``problem`` when the file exists and starts ``(define (domain`` / ``(define (problem``."""
     p = Path(path)
     if not p.is_file():
-        return False
+        return None
     try:
         head = p.read_text(encoding="utf-8", errors="replace")[:20000]
     except OSError:
-        return False
-    return file_kind(head.lstrip("\ufeff")) == "domain"
+        return None
+    return file_kind(head.lstrip("\ufeff"))
+
+
+def is_domain_file(path: str | Path) -> bool:
+    """True when the file exists and starts ``(define (domain``."""
+    return _kind_of(path) == "domain"
 
 
 def is_problem_file(path: str | Path) -> bool:
     """True when the file exists and starts ``(define (problem``."""
-    p = Path(path)
-    if not p.is_file():
-        return False
-    try:
-        head = p.read_text(encoding="utf-8", errors="replace")[:20000]
-    except OSError:
-        return False
-    return file_kind(head.lstrip("\ufeff")) == "problem"
+    return _kind_of(path) == "problem"
 
 
 def find_domain(problem: str | Path) -> Path | None:

@@ -61,7 +61,7 @@ def _problem_block(model: Model, domain_file: str = "") -> dict[str, Any]:
     try:
         block["sha256"] = hashlib.sha256(Path(model.file).read_bytes()).hexdigest()
     except OSError:
-        pass
+        pass                    # an unreadable file gets no checksum; the name still identifies it
     return block
 
 
