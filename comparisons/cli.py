@@ -18,16 +18,20 @@ from planners.progress import Display
 from .simulation import DEFAULT_MAX_STEPS, ENVIRONMENTS
 
 
-def _guard(fn: Callable[[], int], as_json: bool = False, files: tuple[str, ...] = ()) -> None:
+def _guarded(fn: Callable[[], int], as_json: bool = False, files: tuple[str, ...] = ()) -> int:
     """Run ``fn``; our errors become messages (with ``--json``, one error record on stdout) and
     exit code 33 (an input error; 23 the time limit), never a traceback."""
     try:
-        code = fn()
+        return fn()
     except PlannersError as exc:
         if as_json:
             click.echo(json.dumps(_error_record(files, exc)))
-        sys.exit(error_code(exc))
-    sys.exit(code)
+        return error_code(exc)
+
+
+def _guard(fn: Callable[[], int], as_json: bool = False, files: tuple[str, ...] = ()) -> None:
+    """``_guarded``, then exit with its code."""
+    sys.exit(_guarded(fn, as_json, files))
 
 
 def _error_record(files: tuple[str, ...], exc: PlannersError) -> dict[str, Any]:
@@ -58,17 +62,22 @@ def parse_agents(items: tuple[str, ...], model: Model) -> tuple[Agent, ...]:
     return tuple(out)
 
 
-def _load(files: tuple[str, ...], defines: tuple[str, ...], deadline: Deadline | None = None) -> Model:
-    from planners.inputs import group_files, load_problem, parse_defines
+def _load(group: tuple[str, ...], defines: tuple[str, ...], deadline: Deadline | None = None) -> Model:
+    """The model of one problem (an .adl file, or a PDDL domain and problem)."""
+    from planners.inputs import load_problem, parse_defines
 
-    groups = group_files(list(files))
-    if len(groups) != 1:
-        raise PlannersError("compare takes one problem: an .adl file, or a PDDL domain and problem")
-    problem = load_problem(groups[0], parse_defines(defines), deadline=deadline)
+    problem = load_problem(list(group), parse_defines(defines), deadline=deadline)
     if problem.model is None:
         raise PlannersError(f"{problem.file}: a GR(1) specification has no classical reading to "
                             f"compare; compare an .adl or PDDL problem")
     return problem.model
+
+
+def _groups(files: tuple[str, ...]) -> list[tuple[str, ...]]:
+    """The problems named on the command line, in order (each compared on its own)."""
+    from planners.inputs import group_files
+
+    return [tuple(g) for g in group_files(list(files))]
 
 
 @click.command("compare")
@@ -106,7 +115,7 @@ def _load(files: tuple[str, ...], defines: tuple[str, ...], deadline: Deadline |
 @click.option("--agent", "agents", multiple=True, metavar="NAME=XVAR,YVAR",
               help="Declare (or override) which variables hold an agent's grid position, for "
                    "--plot and spatial steps; the file declares them as `agent NAME = (X, Y)`.")
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object per problem, one per line.")
 @click.option("--markdown", "as_markdown", is_flag=True, help="Print a Markdown report.")
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
               help="Write PNG pictures: sample runs on grid problems, bar charts of the simulation.")
@@ -119,7 +128,7 @@ def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: 
                     runs: int | None, seed: int, env: str, max_steps: int, agents: tuple[str, ...],
                     as_json: bool, as_markdown: bool, plot_dir: str | None,
                     controllers: tuple[str, ...] = ()) -> None:
-    """Run every backend on one problem: the verdict of Corollary 3.1.2 and, on problems with an
+    """Run every backend on each problem: the verdict of Corollary 3.1.2 and, on problems with an
     environment, the simulation of every controller against it.
 
     \b
@@ -143,7 +152,7 @@ def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: 
     backends disagree where they must agree); 33 the problem cannot be read (with --json, an
     error record with its file, line and column); 2 a usage error.
     """
-    def run() -> int:
+    def run(group: tuple[str, ...], plots: str | None) -> int:
         from .compare import Settings, compare
         from .equivalence import NOT_EQUIVALENT
         from .selection import parse_backend_options, select_backends
@@ -151,7 +160,7 @@ def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: 
         if as_json and as_markdown:
             raise OptionError("--json and --markdown cannot be combined")
         memory_mb = memory_limit(memory)
-        model = _load(files, defines, Deadline(timeout))
+        model = _load(group, defines, Deadline(timeout))
         refs = select_backends(backends)
         if not refs:
             raise PlannersError("no backend is installed (see `planners backends`)")
@@ -165,10 +174,10 @@ def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: 
         totals = {f"simulate:{r.name}": settings.runs_for(model) for r in refs}
         with Display(not (as_json or as_markdown), totals=totals) as bar:
             result = compare(model, settings, bar)
-        if plot_dir:
+        if plots:
             from .plots import write_plots
 
-            written = write_plots(result, Path(plot_dir))
+            written = write_plots(result, Path(plots))
             for p in written:
                 click.echo(f"wrote {p}", err=True)
         if as_json:
@@ -187,7 +196,12 @@ def compare_command(files: tuple[str, ...], defines: tuple[str, ...], backends: 
             render(result, Console(soft_wrap=True))
         return 1 if result.verdict.verdict == NOT_EQUIVALENT else 0
 
-    _guard(run, as_json, files)
+    groups = _groups(files)
+    codes = []
+    for group in groups:                     # one report (one JSON record) per problem, in order
+        plots = plot_dir if plot_dir is None or len(groups) == 1 else str(Path(plot_dir) / Path(group[-1]).stem)
+        codes.append(_guarded(lambda: run(group, plots), as_json, group))
+    sys.exit(max(codes))
 
 
 def _check_options(refs: list[Any], options: dict[str, dict[str, str]]) -> None:

@@ -239,3 +239,15 @@ def test_a_plugin_that_cannot_be_imported_is_contained_even_with_options():
     assert out["results"]["goap"]["status"] == "plan"
     assert out["results"]["bad"]["status"] == "error"
     assert "cannot be imported" in out["results"]["bad"]["details"]["reason"]
+
+
+def test_compare_answers_every_problem_named_one_record_each(tmp_path: Path):
+    """Regression: several problems were refused as a whole ("compare takes one problem")."""
+    bad = tmp_path / "bad.adl"
+    bad.write_text("var x: bool\nGoal({x &})\n")
+    result = CliRunner().invoke(compare_command, [str(VAULT), str(bad), str(tmp_path / "absent.adl"),
+                                                  str(VAULT), "--json", "--backends", "goap,sat"])
+    recs = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [r.get("verdict") or r["status"] for r in recs] == ["equivalent", "error", "error", "equivalent"]
+    assert [Path(r["file"]).name for r in recs] == ["vault.adl", "bad.adl", "absent.adl", "vault.adl"]
+    assert result.exit_code == 33                   # the largest code of the batch
