@@ -9,11 +9,11 @@ from typing import Any, Callable
 
 import click
 
-from adlne.errors import LoadError, OptionError, PlannersError, TimeLimitExceeded
+from adlne.errors import OptionError, PlannersError
 from adlne.limits import Deadline
 from adlne.model import Agent, Model
 
-from planners.cli import error_code, memory_limit, positive_seconds
+from planners.cli import error_code, error_record, memory_limit, positive_seconds
 from planners.progress import Display
 from .simulation import DEFAULT_MAX_STEPS, ENVIRONMENTS
 
@@ -25,26 +25,13 @@ def _guarded(fn: Callable[[], int], as_json: bool = False, files: tuple[str, ...
         return fn()
     except PlannersError as exc:
         if as_json:
-            click.echo(json.dumps(_error_record(files, exc)))
+            click.echo(json.dumps({**error_record(files, exc), "verdict": None}))
         return error_code(exc)
 
 
 def _guard(fn: Callable[[], int], as_json: bool = False, files: tuple[str, ...] = ()) -> None:
     """``_guarded``, then exit with its code."""
     sys.exit(_guarded(fn, as_json, files))
-
-
-def _error_record(files: tuple[str, ...], exc: PlannersError) -> dict[str, Any]:
-    """``compare --json`` for a problem that could not be read: status ``error`` (or ``timeout``), file, line, column."""
-    diagnostics = list(exc.diagnostics) if isinstance(exc, LoadError) else []
-    first = diagnostics[0] if diagnostics else None
-    return {"file": first.pos.file if first is not None else (files[-1] if files else ""),
-            "status": "timeout" if isinstance(exc, TimeLimitExceeded) else "error", "verdict": None,
-            "message": first.message if first is not None else str(exc),
-            "line": first.pos.line if first is not None else 0,
-            "column": first.pos.col if first is not None else 0,
-            "diagnostics": [{"message": d.message, "line": d.pos.line, "column": d.pos.col,
-                             "expected": d.expected} for d in diagnostics]}
 
 
 def parse_agents(items: tuple[str, ...], model: Model) -> tuple[Agent, ...]:

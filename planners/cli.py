@@ -61,6 +61,19 @@ def error_code(exc: PlannersError) -> int:
     return ExitCode.INPUT_ERROR
 
 
+def error_record(files: tuple[str, ...], exc: PlannersError) -> dict[str, Any]:
+    """The ``--json`` record (compare, explain) of a problem that could not be read: status ``error`` (or ``timeout``), file, line, column."""
+    diagnostics = list(exc.diagnostics) if isinstance(exc, LoadError) else []
+    first = diagnostics[0] if diagnostics else None
+    return {"file": first.pos.file if first is not None else (files[-1] if files else ""),
+            "status": "timeout" if isinstance(exc, TimeLimitExceeded) else "error",
+            "message": first.message if first is not None else str(exc),
+            "line": first.pos.line if first is not None else 0,
+            "column": first.pos.col if first is not None else 0,
+            "diagnostics": [{"message": d.message, "line": d.pos.line, "column": d.pos.col,
+                             "expected": d.expected} for d in diagnostics]}
+
+
 def _guard(fn: Callable[[], Any]) -> Any:
     """Run ``fn``; our errors become a message and an exit code (33: input), never a traceback."""
     try:

@@ -87,6 +87,18 @@ def test_errors_are_messages_with_their_exit_codes(tmp_path):
     assert code == 33 and "backend 'sat' does not explain" in err
 
 
+def test_json_gives_every_input_its_record_in_order(tmp_path):
+    """Regression: with --json an unreadable input printed no record (only its diagnostics)."""
+    bad = tmp_path / "bad.adl"
+    bad.write_text("domain d\nvar x: bool\nGoal({y})\n")
+    code, out, err = run("explain", "examples/vault.adl", str(bad), str(tmp_path / "absent.adl"), "--json")
+    recs = [json.loads(line) for line in out.splitlines()]
+    assert [(r["file"].split("/")[-1], r["status"]) for r in recs] == [
+        ("vault.adl", "plan"), ("bad.adl", "error"), ("absent.adl", "error")]
+    assert (recs[1]["line"], recs[1]["column"]) == (3, 7) and recs[2]["message"] == "no such file"
+    assert code == 33 and f"{bad}:3:7: error" in err
+
+
 def test_the_time_limit_holds_for_the_whole_command():
     code, out, _ = run("explain", "examples/tgrid.adl", "-D", "FAIR=0", "--timeout", "0", "--json")
     d = json.loads(out)

@@ -8,9 +8,10 @@ from typing import Mapping
 
 import click
 
-from adlne.errors import LoadError, PlannersError, TimeLimitExceeded
+from adlne.errors import PlannersError, TimeLimitExceeded
 from adlne.limits import Deadline
 from planners.base import Explanation, Status
+from planners.cli import error_code, error_record
 from planners.exitcodes import ExitCode, of_status
 
 
@@ -76,15 +77,12 @@ def _explain_input(group: tuple[str, ...], defines: Mapping[str, int], deadline:
 
     try:
         problem = load_problem(group, defines, deadline=deadline)
-    except LoadError as exc:
-        for d in exc.diagnostics:
-            click.echo(d.format(), err=True)
-        return ExitCode.INPUT_ERROR
     except TimeLimitExceeded as exc:
         result = Explanation(Status.TIMEOUT, group[-1], details={"reason": str(exc)})
-    except PlannersError as exc:
-        click.echo(f"planners: {exc}", err=True)
-        return ExitCode.INPUT_ERROR
+    except PlannersError as exc:          # unreadable: its diagnostics (with --json, also its record)
+        if as_json:
+            click.echo(json.dumps(error_record(group, exc)))
+        return ExitCode(error_code(exc))
     else:
         result = explain(problem, deadline, cores, backend, options, checks=checks)
     click.echo(json.dumps(result.to_json()) if as_json else render(result))
