@@ -513,13 +513,19 @@ def symbolic_explorer(strategy: Any) -> RuntimeExplorer:
     return RuntimeExplorer(first, after, lambda memory: f"goal {memory[0]}")
 
 
-def policy_explorer(model: Model, table: Mapping[tuple, Mapping[str, str | None]]) -> RuntimeExplorer:
-    """A FOND policy (state -> actions): memory is nothing; a goal state without a rule idles."""
-    names = tuple(v.name for v in model.variables)
+def policy_explorer(model: Model, table: Any) -> RuntimeExplorer:
+    """A FOND policy (a ``PolicyTable``, or full state -> actions): memory is nothing; a goal state without
+    a rule idles; a state whose winning rules disagree has no answer."""
+    from .policy import AmbiguousRules, PolicyTable
+
+    rules = table if isinstance(table, PolicyTable) else PolicyTable.of_states(model, table)
     idle = {t: None for t in model.sys_tags}
 
     def look(state: State) -> Any:
-        found = table.get(tuple(state[n] for n in names))
+        try:
+            found = rules.actions_at(state)
+        except AmbiguousRules:
+            return None
         if found is None and model.goals and holds(model.goals[0].formula, state):
             found = idle
         return None if found is None else (dict(found), None)
