@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping
+from typing import Hashable, Mapping, Union
 
 from adlne.errors import LoadError, PlannersError
 from adlne.expr import holds
@@ -29,8 +29,11 @@ from adlne.limits import Deadline
 from adlne.model import Model, Pos
 from adlne.semantics.classical import ClassicalStepper
 from adlne.semantics.state import State, classical_initial_state
+from planners.runtime.policy import AmbiguousRules, PolicyRule, PolicyTable
 
-Rules = Mapping[tuple[int, ...], str | None]
+from .policy_live import Relevance
+
+Rules = Union[PolicyTable, Mapping[tuple[int, ...], Union[str, None]]]
 
 
 @dataclass(frozen=True)
@@ -39,15 +42,18 @@ class PolicyVerdict:
 
     valid: bool
     solution: str
-    states: int = 0           # non-goal states reachable under the policy
+    states: int = 0           # non-goal states reachable under the policy (partial rules: up to dead atoms)
     goal_states: int = 0
     reason: str = ""
     failing_state: tuple[str, ...] | None = field(default=None)
+    partial: bool = False     # the rules name partial states: states were explored up to their dead atoms
+    rules: int = 0
 
     def text(self) -> str:
         """One line for the command."""
         if self.valid:
-            return (f"Policy valid ({self.solution}): {self.states} states reachable under it, closed and proper"
+            up_to = f" (full states up to their dead atoms; {self.rules} rules)" if self.partial else ""
+            return (f"Policy valid ({self.solution}): {self.states} states reachable under it{up_to}, closed and proper"
                     + (", acyclic" if self.solution == "strong" else "")
                     + f"; {self.goal_states} goal states reached")
         return f"Policy invalid ({self.solution}): {self.reason}"
@@ -57,38 +63,74 @@ def _atoms(model: Model, s: Mapping[str, int]) -> tuple[str, ...]:
     return tuple(v.name for v in model.variables if v.is_bool and s[v.name])
 
 
+def _as_table(model: Model, rules: Rules) -> PolicyTable:
+    if isinstance(rules, PolicyTable):
+        return rules
+    tag = model.sys_tags[0] if model.sys_tags else ""
+    return PolicyTable.of_states(model, {k: {tag: v} for k, v in rules.items()})
+
+
 def check_policy(model: Model, rules: Rules, solution: str = "strong-cyclic",
                  deadline: Deadline | None = None) -> PolicyVerdict:
-    """Check ``rules`` (full state in declaration order -> action name or None) on ``model``."""
+    """Check ``rules`` (a ``PolicyTable``, or full state in declaration order -> action name) on ``model``.
+
+    Full-state rules are checked on full states; partial ones on the states projected on their
+    live atoms (``planners.policy_live``), after every rule is checked to name live atoms only.
+    """
     deadline = deadline or Deadline.never()
+    table = _as_table(model, rules)
     names = tuple(v.name for v in model.variables)
+    relevance = None if table.full else Relevance(model)
+    if relevance is not None:
+        for k, rule in enumerate(table.rules):
+            if not k & 63:
+                deadline.check("checking the policy's rules")
+            dead = relevance.dead_in(dict(rule.named))
+            if dead:
+                return PolicyVerdict(False, solution, reason=(
+                    f"the rule at {rule.where or f'rule {k + 1}'} names {dead[0]}, which is dead in its own partial "
+                    f"state (no action relaxed-reachable from it reads it, nor the Goal): a rule names live atoms only"),
+                    partial=True, rules=len(table))
+
+    def key_of(s: State) -> tuple[Hashable, frozenset[str] | None]:
+        if relevance is None:
+            return s, None
+        live = relevance.live(s)
+        return (live, tuple(s[n] for n in names if n in live)), live
+
     goal = model.goals[0].formula if model.goals else None
+    tag = model.sys_tags[0] if model.sys_tags else None
     stepper = ClassicalStepper(model, "all-outcomes")
     outcomes: dict[str, list] = {}
     for ca in stepper.actions:
         outcomes.setdefault(ca.action.name, []).append(ca)
     init, _ = classical_initial_state(model)
-    edges: dict[State, tuple[State, ...]] = {}
-    goals: set[State] = set()
-    queue = deque([init])
-    seen = {init}
+    edges: dict[Hashable, tuple[Hashable, ...]] = {}
+    goals: set[Hashable] = set()
+    k0, within0 = key_of(init)
+    rep: dict[Hashable, tuple[State, frozenset[str] | None]] = {k0: (init, within0)}
+    queue = deque([k0])
 
     def bad(why: str, s: State) -> PolicyVerdict:
         atoms = _atoms(model, s)
         return PolicyVerdict(False, solution, len(edges), len(goals),
-                             f"{why} in the state {{{', '.join(atoms)}}}", atoms)
+                             f"{why} in the state {{{', '.join(atoms)}}}", atoms, relevance is not None, len(table))
 
     while queue:
-        s = queue.popleft()
+        key = queue.popleft()
+        s, within = rep[key]
         if goal is not None and holds(goal, s):
-            goals.add(s)
+            goals.add(key)
             continue
         if not (len(edges) + 1) & 255:
             deadline.check("checking the policy")
-        key = tuple(s[n] for n in names)
-        if key not in rules:
+        try:
+            actions = table.actions_at(s, within)
+        except AmbiguousRules as exc:
+            return bad(f"ambiguous: the rules {exc} match with different actions", s)
+        if actions is None:
             return bad("open state: no rule for a state reachable under the policy", s)
-        name = rules[key]
+        name = actions.get(tag) if tag else None
         if name is None or name not in outcomes:
             return bad("the policy idles (or names no action) outside the goal", s)
         succ = []
@@ -96,25 +138,25 @@ def check_policy(model: Model, rules: Rules, solution: str = "strong-cyclic",
             t = stepper.step(s, ca)
             if t is None:
                 return bad(f"the action {name} does not apply", s)
-            succ.append(t)
-        edges[s] = tuple(dict.fromkeys(succ))
-        for t in edges[s]:
-            if t not in seen:
-                seen.add(t)
-                queue.append(t)
+            kt, wt = key_of(t)
+            if kt not in rep:
+                rep[kt] = (t, wt)
+                queue.append(kt)
+            succ.append(kt)
+        edges[key] = tuple(dict.fromkeys(succ))
     dead = _dead_end(edges, goals)
     if dead is not None:
-        return bad("dead end: no goal state is reachable under the policy", dead)
+        return bad("dead end: no goal state is reachable under the policy", rep[dead][0])
     if solution == "strong":
         loop = _on_cycle(edges)
         if loop is not None:
-            return bad("a cycle (a strong policy must be acyclic)", loop)
-    return PolicyVerdict(True, solution, len(edges), len(goals))
+            return bad("a cycle (a strong policy must be acyclic)", rep[loop][0])
+    return PolicyVerdict(True, solution, len(edges), len(goals), partial=relevance is not None, rules=len(table))
 
 
-def _dead_end(edges: Mapping[State, tuple[State, ...]], goals: set[State]) -> State | None:
+def _dead_end(edges: Mapping[Hashable, tuple[Hashable, ...]], goals: set[Hashable]) -> Hashable | None:
     """A non-goal state from which no goal state is reachable along ``edges`` (None: there is none)."""
-    back: dict[State, list[State]] = {}
+    back: dict[Hashable, list[Hashable]] = {}
     for s, succ in edges.items():
         for t in succ:
             back.setdefault(t, []).append(s)
@@ -129,7 +171,7 @@ def _dead_end(edges: Mapping[State, tuple[State, ...]], goals: set[State]) -> St
     return next((s for s in edges if s not in good), None)
 
 
-def _on_cycle(edges: Mapping[State, tuple[State, ...]]) -> State | None:
+def _on_cycle(edges: Mapping[Hashable, tuple[Hashable, ...]]) -> Hashable | None:
     """A state on a cycle of ``edges`` (Kahn's algorithm: what cannot be peeled off lies on or before one)."""
     indegree = {s: 0 for s in edges}
     for succ in edges.values():
@@ -149,7 +191,7 @@ def _on_cycle(edges: Mapping[State, tuple[State, ...]]) -> State | None:
     if peeled == len(edges):
         return None
     left = {s for s, k in indegree.items() if k > 0}
-    back: dict[State, State] = {}
+    back: dict[Hashable, Hashable] = {}
     for s in left:                  # every state left has a predecessor left (its indegree is not 0)
         for t in edges[s]:
             if t in left:
@@ -161,7 +203,7 @@ def _on_cycle(edges: Mapping[State, tuple[State, ...]]) -> State | None:
 
 
 # --- reading policy files -------------------------------------------------------------------------
-def read_policy_file(path: str, model: Model) -> tuple[dict[tuple[int, ...], str | None], str]:
+def read_policy_file(path: str, model: Model) -> tuple[PolicyTable, str]:
     """The rules of a policy file (``planners-policy`` JSON, or the PRP-style text) and its solution kind."""
     if path.endswith(".json"):
         from planners.runtime.fileformat import read_document
@@ -169,13 +211,13 @@ def read_policy_file(path: str, model: Model) -> tuple[dict[tuple[int, ...], str
 
         document = read_document(path, (POLICY_FORMAT,))      # read once: the rules and the kind
         _, table = read_policy(path, model, document)
-        tag = model.sys_tags[0] if model.sys_tags else None
         kind = document[0].get("solution", "strong-cyclic")
-        return {k: (v.get(tag) if tag else None) for k, v in table.items()}, str(kind)
+        return table, str(kind)
     return _read_text(path, model)
 
 
-def _read_text(path: str, model: Model) -> tuple[dict[tuple[int, ...], str | None], str]:
+def _read_text(path: str, model: Model) -> tuple[PolicyTable, str]:
+    """``If holds: ATOMS`` [``If not: ATOMS``] ``Execute: ACTION``; without ``If not:`` the rule is a full state."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
@@ -184,36 +226,54 @@ def _read_text(path: str, model: Model) -> tuple[dict[tuple[int, ...], str | Non
     if any(not v.is_bool for v in model.variables):
         raise PlannersError(f"{path}: the text policy format is for Boolean models; use JSON")
     kind = "strong" if "(strong)" in text.split("\n", 1)[0] else "strong-cyclic"
-    rules: dict[tuple[int, ...], str | None] = {}
-    state: set[str] | None = None
+    tag = model.sys_tags[0] if model.sys_tags else ""
+    rules: list[PolicyRule] = []
+    seen: dict[tuple[tuple[str, int], ...], int] = {}
+    true: set[str] | None = None
+    false: set[str] | None = None
     for no, line in enumerate(text.splitlines(), start=1):
         body = line.split(";", 1)[0].strip()
         if not body:
             continue
-        if body.startswith("If holds:"):
-            if state is not None:
-                raise LoadError.at(Pos(path, no, 1), "a second 'If holds:' before 'Execute:'", "Execute: ACTION")
-            atoms = body[len("If holds:"):].split()
+        if body.startswith(("If holds:", "If not:")):
+            head = "If holds:" if body.startswith("If holds:") else "If not:"
+            if (true if head == "If holds:" else false) is not None:
+                raise LoadError.at(Pos(path, no, 1), f"a second {head!r} before 'Execute:'", "Execute: ACTION")
+            if head == "If not:" and true is None:
+                raise LoadError.at(Pos(path, no, 1), "'If not:' without 'If holds:' before it", "If holds: ATOMS")
+            atoms = body[len(head):].split()
             unknown = [a for a in atoms if a not in bools]
             if unknown:
-                raise LoadError.at(Pos(path, no, line.index(unknown[0]) + 1),
+                raise LoadError.at(Pos(path, no, line.index(unknown[0], len(head)) + 1),
                                    f"{unknown[0]!r} is not an atom of {model.file}")
-            state = set(atoms)
+            if head == "If holds:":
+                true = set(atoms)
+            else:
+                false = set(atoms)
+                both = sorted(true & false)  # type: ignore[operator]
+                if both:
+                    raise LoadError.at(Pos(path, no, line.index(both[0], len(head)) + 1),
+                                       f"{both[0]!r} is in both 'If holds:' and 'If not:'")
         elif body.startswith("Execute:"):
-            if state is None:
+            if true is None:
                 raise LoadError.at(Pos(path, no, 1), "'Execute:' without 'If holds:' before it", "If holds: ATOMS")
             action = body[len("Execute:"):].strip()
             if action not in model.action:
                 raise LoadError.at(Pos(path, no, line.index(action) + 1 if action else 1),
                                    f"{action!r} is not an action of {model.file}")
-            key = tuple(1 if v.name in state else 0 for v in model.variables)
-            if rules.get(key, action) != action:
+            named = tuple((v.name, 1 if v.name in true else 0) for v in model.variables
+                          if false is None or v.name in true or v.name in false)
+            rule = PolicyRule(named, ((tag, action),), f"line {no}")
+            j = seen.setdefault(named, len(rules))
+            if j < len(rules) and rules[j].actions != rule.actions:
                 raise LoadError.at(Pos(path, no, 1), "a second rule for the same state with another action",
                                    "one rule per state (a policy is a function)")
-            rules[key] = action
-            state = None
+            if j == len(rules):
+                rules.append(rule)
+            true = false = None
         else:
-            raise LoadError.at(Pos(path, no, 1), f"unexpected line {body[:40]!r}", "'If holds: ATOMS' or 'Execute: ACTION'")
-    if state is not None:
+            raise LoadError.at(Pos(path, no, 1), f"unexpected line {body[:40]!r}",
+                               "'If holds: ATOMS', 'If not: ATOMS' or 'Execute: ACTION'")
+    if true is not None:
         raise LoadError.at(Pos(path, len(text.splitlines()), 1), "the last 'If holds:' has no 'Execute:'")
-    return rules, kind
+    return PolicyTable(tuple(v.name for v in model.variables), rules), kind

@@ -23,7 +23,7 @@ from adlne.limits import Deadline
 from adlne.pddl import load_pddl
 from planners.backends.gr1.fond.compiled import Compiled
 from planners.backends.gr1.fond.explicit import ExplicitSearch, Solution
-from planners.backends.gr1.fond.policy import policy_states
+from planners.backends.gr1.fond.policy import full_policy_states, policy_states
 from planners.backends.gr1.fond.solve import fond_route
 from planners.base import Status, solve
 from planners.policy_check import check_policy, read_policy_file
@@ -127,7 +127,7 @@ def _check_every_policy(task, strong: bool) -> None:
             found = search.run()
             assert isinstance(found, Solution) == expected, (domain, problem)
             if isinstance(found, Solution):
-                states = policy_states(search, found, Deadline(60))
+                states = full_policy_states(search, found, Deadline(60))
                 names = [v.name for v in model.variables]
                 table = {tuple(1 if t.atoms.index(x) in _bits(s) else 0 for x in names): t.operators[o].name
                          for s, o in states}

@@ -103,7 +103,7 @@ class PolicyTable:
             return None
         acts = {self.rules[i].actions for i in found}
         if len(acts) > 1:
-            raise AmbiguousRules(", ".join(self.rules[i].where or f"rule {i + 1}" for i in found))
+            raise AmbiguousRules(" and ".join(self.rules[i].where or f"rule {i + 1}" for i in found))
         return self.rules[found[0]].action_map()
 
     @classmethod
@@ -230,7 +230,7 @@ class PolicyController(StateController):
         try:
             actions = self.table.actions_at(x)
         except AmbiguousRules as exc:
-            raise self.Error(f"the policy is ambiguous in the state {x}: {exc} match it with different actions") from None
+            raise self.Error(f"the policy is ambiguous in the state {x}: the rules {exc} match it with different actions") from None
         if actions is None:
             if self.model.goals and holds(self.model.goals[0].formula, x):
                 actions = {t: None for t in self.tags}
