@@ -231,6 +231,7 @@ def _read_text(path: str, model: Model) -> tuple[PolicyTable, str]:
     seen: dict[tuple[tuple[str, int], ...], int] = {}
     true: set[str] | None = None
     false: set[str] | None = None
+    start = 0
     for no, line in enumerate(text.splitlines(), start=1):
         body = line.split(";", 1)[0].strip()
         if not body:
@@ -247,7 +248,7 @@ def _read_text(path: str, model: Model) -> tuple[PolicyTable, str]:
                 raise LoadError.at(Pos(path, no, line.index(unknown[0], len(head)) + 1),
                                    f"{unknown[0]!r} is not an atom of {model.file}")
             if head == "If holds:":
-                true = set(atoms)
+                true, start = set(atoms), no
             else:
                 false = set(atoms)
                 both = sorted(true & false)  # type: ignore[operator]
@@ -263,7 +264,7 @@ def _read_text(path: str, model: Model) -> tuple[PolicyTable, str]:
                                    f"{action!r} is not an action of {model.file}")
             named = tuple((v.name, 1 if v.name in true else 0) for v in model.variables
                           if false is None or v.name in true or v.name in false)
-            rule = PolicyRule(named, ((tag, action),), f"line {no}")
+            rule = PolicyRule(named, ((tag, action),), f"line {start}")
             j = seen.setdefault(named, len(rules))
             if j < len(rules) and rules[j].actions != rule.actions:
                 raise LoadError.at(Pos(path, no, 1), "a second rule for the same state with another action",

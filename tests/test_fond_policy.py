@@ -114,8 +114,8 @@ def test_the_json_policy_is_the_runtime_format(tmp_path, model):
     r = solve(get("gr1"), model, {"policy": str(path)}, deadline=30)
     assert r.status is Status.REALIZABLE
     _, table = read_policy(path, model)
-    names = [v.name for v in model.variables]
-    states = {tuple(n for n, x in zip(names, key) if x): actions for key, actions in table.items()}
+    assert table.full                 # no atom of the mini problem is ever dead: its rules are full states
+    states = {tuple(n for n, x in r.named if x): r.action_map() for r in table.rules}
     tag = model.sys_tags[0]
     assert states == {("a",): {tag: "go_b"}, ("b",): {tag: "try"}}
     assert json.loads(path.read_text())["solution"] == "strong-cyclic"
