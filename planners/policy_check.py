@@ -1,19 +1,32 @@
 """An independent judge of FOND policies on the reference semantics (``adlne.semantics``).
 
-A policy maps states (full valuations) to actions. It is checked on the model's all-outcomes
-reading (``ClassicalStepper``: each outcome of an action is a step of its own, taken where
-``PRE*`` holds), never on a solver's data structures:
+A policy maps states to actions: full states (a rule names every atom), or partial ones (a rule
+names some atoms; a state takes the action of the matching rules that name the most atoms,
+``planners.runtime.policy``). It is checked on the model's all-outcomes reading
+(``ClassicalStepper``: each outcome of an action is a step of its own, taken where ``PRE*``
+holds), never on a solver's data structures:
 
 - *closed*: every state reachable from the initial state under the policy is a goal state or
-  has a rule whose action applies there (every outcome has a next state);
+  has a rule whose action applies there (every outcome has a next state), and no two winning
+  rules there disagree;
 - *proper*: from every such state a goal state is reachable under the policy (strong-cyclic,
   Cimatti, Pistore, Roveri & Traverso 2003: with fair outcomes, the goal is then reached with
   probability 1);
 - *acyclic*, for a strong policy: no state reachable under it comes back to itself, so every run
   reaches the goal within as many steps as there are states.
 
-The first failure is reported with the state's true atoms (an open state, an action that does not
-apply, a dead end, a cycle).
+Full-state rules are checked on full states. Partial ones are checked without enumerating full
+states: the judge explores states projected on their *live* atoms (its own relevance analysis,
+``planners.policy_live``, whose docstring argues why this is exact: the projection is a
+bisimulation that the policy respects once every rule names live atoms only, which is checked
+first), one representative full state per projection. Closed, proper and acyclic carry over
+both ways: a path of projections lifts to a path of full states from any state of the first
+projection, and the reachable full states are finite, so an infinite run of projections is a
+cycle of full states.
+
+The first failure is reported with the true atoms of a full state reachable under the policy
+(an open state, an action that does not apply, an ambiguous state, a dead end, a cycle), or with
+the rule that names a dead atom.
 """
 
 from __future__ import annotations
