@@ -105,26 +105,26 @@ def check_policy(model: Model, rules: Rules, solution: str = "strong-cyclic",
                     f"state (no action relaxed-reachable from it reads it, nor the Goal): a rule names live atoms only"),
                     partial=True, rules=len(table))
 
-    def key_of(s: State) -> tuple[Hashable, frozenset[str] | None]:
+    def key_of(s: Mapping[str, int]) -> tuple[Hashable, frozenset[str] | None]:
         if relevance is None:
-            return s, None
+            return tuple(map(s.__getitem__, names)), None
         live = relevance.live(s)
         return (live, tuple(s[n] for n in names if n in live)), live
 
     goal = model.goals[0].formula if model.goals else None
     tag = model.sys_tags[0] if model.sys_tags else None
-    stepper = ClassicalStepper(model, "all-outcomes")
+    stepper = _Steps(model)
     outcomes: dict[str, list] = {}
     for ca in stepper.actions:
         outcomes.setdefault(ca.action.name, []).append(ca)
-    init, _ = classical_initial_state(model)
+    init = dict(classical_initial_state(model)[0])
     edges: dict[Hashable, tuple[Hashable, ...]] = {}
     goals: set[Hashable] = set()
     k0, within0 = key_of(init)
-    rep: dict[Hashable, tuple[State, frozenset[str] | None]] = {k0: (init, within0)}
+    rep: dict[Hashable, tuple[dict[str, int], frozenset[str] | None]] = {k0: (init, within0)}
     queue = deque([k0])
 
-    def bad(why: str, s: State) -> PolicyVerdict:
+    def bad(why: str, s: Mapping[str, int]) -> PolicyVerdict:
         atoms = _atoms(model, s)
         return PolicyVerdict(False, solution, len(edges), len(goals),
                              f"{why} in the state {{{', '.join(atoms)}}}", atoms, relevance is not None, len(table))
@@ -165,6 +165,54 @@ def check_policy(model: Model, rules: Rules, solution: str = "strong-cyclic",
         if loop is not None:
             return bad("a cycle (a strong policy must be acyclic)", rep[loop][0])
     return PolicyVerdict(True, solution, len(edges), len(goals), partial=relevance is not None, rules=len(table))
+
+
+class _Steps:
+    """The all-outcomes steps of ``ClassicalStepper``, with the literal outcomes (``x'``, ``!x'``) of a
+    model without ``Guarantee`` applied directly: ``PRE*`` holds, the written atoms take their
+    values, every other variable keeps its value (the same next state, without the general
+    next-value search and the copies of ``State``); any other outcome goes to the stepper."""
+
+    def __init__(self, model: Model):
+        self.stepper = ClassicalStepper(model, "all-outcomes")
+        self.actions = self.stepper.actions
+        self.literal: dict[str, dict[str, int] | None] = {}
+        for ca in self.actions:
+            values = _literal_outcome(ca.outcome.formula) if not model.guarantees else None
+            self.literal[ca.name] = values if values is not None and set(values) == set(ca.outcome.writes) else None
+
+    def step(self, s: dict[str, int], ca) -> dict[str, int] | None:
+        """The next state of ``s`` by ``ca`` (None where it does not apply)."""
+        values = self.literal[ca.name]
+        if values is None:
+            t = self.stepper.step(State(s), ca)
+            return None if t is None else dict(t)
+        if not holds(ca.action.pre_star, s):
+            return None
+        t = dict(s)
+        t.update(values)
+        return t
+
+
+def _literal_outcome(f) -> dict[str, int] | None:
+    """``x' & !y' & ...``: the values it writes (None for any other formula)."""
+    from adlne.expr import And, BoolConst, Not, Var
+
+    parts = list(f.args) if isinstance(f, And) else [f]
+    out: dict[str, int] = {}
+    for p in parts:
+        if isinstance(p, BoolConst) and p.value:
+            continue
+        if isinstance(p, Var) and p.primed:
+            name, value = p.name, 1
+        elif isinstance(p, Not) and isinstance(p.arg, Var) and p.arg.primed:
+            name, value = p.arg.name, 0
+        else:
+            return None
+        if out.setdefault(name, value) != value:
+            return None
+        out[name] = value
+    return out
 
 
 def _dead_end(edges: Mapping[Hashable, tuple[Hashable, ...]], goals: set[Hashable]) -> Hashable | None:

@@ -90,7 +90,7 @@ class PolicyTable:
                 break
             if within is not None and (len(pattern) > len(within) or not names <= within):
                 continue
-            hit = self._groups[pattern].get(tuple(state[n] for n in pattern))
+            hit = self._groups[pattern].get(tuple(map(state.__getitem__, pattern)))
             if hit:
                 best.extend(hit)
                 size = len(pattern)
