@@ -16,6 +16,11 @@ import pytest
 from click.testing import CliRunner
 
 from adlne.pddl import load_pddl
+from adlne.fond.model import fond_task
+from adlne.limits import Deadline
+from planners.backends.gr1.fond.compiled import Compiled
+from planners.backends.gr1.fond.explicit import ExplicitSearch, Solution
+from planners.backends.gr1.fond.policy import MAX_POLICY_STATES, policy_states, write_policy
 from planners.base import Status, solve
 from planners.cli import main
 from planners.policy_check import check_policy, read_policy_file
@@ -67,11 +72,22 @@ def test_the_relevance_analysis_of_spare(spare):
     assert rel.dead_in({"at1": 1, "hasspare": 1, "flat": 0, "at2": 0}) == ["hasspare"]
 
 
+def _engine_rules(model, blind: bool, limit: int = MAX_POLICY_STATES):
+    compiled = Compiled(fond_task(model, fair_outcomes=True))
+    search = ExplicitSearch(compiled, Deadline(30), blind=blind)
+    found = search.explore(1000, Deadline(30)) if blind else search.run()
+    assert isinstance(found, Solution)
+    return compiled, policy_states(search, found, Deadline(30), limit)
+
+
 @pytest.mark.parametrize("suffix", [".txt", ".json"])
-def test_the_engine_writes_one_rule_per_live_class(tmp_path, spare, suffix):
+@pytest.mark.parametrize("blind", [False, True])
+def test_the_engine_writes_one_rule_per_live_class(tmp_path, spare, suffix, blind):
+    # the heuristic search keeps liveness (its nodes are the classes); the blind one gives it up, and
+    # its 5 full states are written over classes when they may not be (limit 4): the same 4 rules
+    compiled, rules = _engine_rules(spare, blind, limit=4 if blind else MAX_POLICY_STATES)
     path = tmp_path / f"policy{suffix}"
-    r = solve(get("gr1"), spare, {"policy": str(path)}, deadline=30)
-    assert r.status is Status.REALIZABLE and r.details["policy_size"] == 4
+    write_policy(str(path), compiled, rules, spare, "strong-cyclic")
     table, kind = read_policy_file(str(path), spare)
     assert not table.full and kind == "strong-cyclic"
     got = {(" ".join(n for n, x in rule.named if x), " ".join(n for n, x in rule.named if not x),
@@ -87,6 +103,14 @@ def test_the_engine_writes_one_rule_per_live_class(tmp_path, spare, suffix):
     if suffix == ".json":
         doc = json.loads(path.read_text())
         assert doc["states"] == "partial" and set(doc["rules"][0]) == {"holds", "not", "action"}
+
+
+def test_solve_writes_full_states_where_the_search_gave_liveness_up(tmp_path, spare):
+    path = tmp_path / "policy.json"
+    r = solve(get("gr1"), spare, {"policy": str(path)}, deadline=30)
+    assert r.status is Status.REALIZABLE and r.details["phase"] == "blind" and r.details["policy_size"] == 5
+    table, _ = read_policy_file(str(path), spare)
+    assert table.full and check_policy(spare, table).states == 5
 
 
 def test_a_partial_rule_covers_states_with_different_dead_atoms(tmp_path, spare):

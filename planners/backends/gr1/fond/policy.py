@@ -10,10 +10,13 @@ JSON, ``policy_text`` a readable text in the spirit of PRP's ``policy.out`` (``I
 true atoms, ``If not:`` the false ones, ``Execute:`` the action).
 
 The rules are the classes of ``(live atoms, their values)`` reached from the initial state under
-the policy. When the search kept liveness on, those are its own nodes; when it gave liveness up
-(every readable atom counts), a node's class is found by the relaxed analysis of its state, and
-two nodes of one class that take different operators would make the class's rule a choice the
-search did not check: the policy is then written over full states (``full_policy_states``).
+the policy. When the search kept liveness on, those are its own nodes. When it gave liveness up
+(every readable atom counts: it found nothing dead), the rules are the full states reachable
+under the policy (``full_policy_states``) unless they outnumber the nodes ``FULL_PER_NODE``
+times; then a node's class is found by the relaxed analysis of its state (a millisecond-scale
+cost per node, which is why it is not the default there), and two nodes of one class that take
+different operators would make the class's rule a choice the search did not check: the policy
+is then written over full states after all.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from .explicit import ExplicitSearch, Solution
 log = logging.getLogger(__name__)
 
 MAX_POLICY_STATES = 200_000
+FULL_PER_NODE = 4         # liveness off: full states are written while they are at most this many per node
 TEXT_HEADER = "; planners FOND policy"
 
 
@@ -61,6 +65,13 @@ def policy_states(search: ExplicitSearch, sol: Solution, deadline: Deadline,
         return found
 
     exact_nodes = search.stats.liveness and not search.blind
+    if not exact_nodes:                   # liveness given up: the full states, unless they multiply
+        try:
+            full = full_policy_states(search, sol, deadline, min(limit, FULL_PER_NODE * len(sol.policy) + 1000))
+        except TooLargeError:
+            log.info("the full states multiply: the policy is written over the live classes of its nodes")
+        else:
+            return [Rule(c.full, t, o) for t, o in full]
     rules: dict[tuple[int, int], int] = {}
     seen = {c.init}
     queue = deque([c.init])
