@@ -203,3 +203,14 @@ def test_text_partial_rules_name_the_line(tmp_path, spare):
     path.write_text("If not: at0\nExecute: load\n", encoding="utf-8")
     out = CliRunner().invoke(main, ["validate-policy", str(SPARE[0]), str(SPARE[1]), str(path)])
     assert out.exit_code == 33 and f"{path}:1:1: error: 'If not:' without 'If holds:' before it" in out.output
+
+
+def test_verify_and_the_runtime_read_partial_policies(tmp_path, spare):
+    path = _json(tmp_path, spare, SPARE_RULES)
+    out = CliRunner().invoke(main, ["verify", str(SPARE[0]), str(SPARE[1]), path])
+    assert out.exit_code == 0 and "verified: 7 reachable states of the controller" in out.output, out.output
+    ctl = PolicyController.from_file(path, spare)
+    state = {"at0": 1, "spare0": 1, "at1": 0, "at2": 0, "hasspare": 0, "flat": 0}
+    assert [ctl.step(s).actions["SYS"] for s in (state, {**state, "spare0": 0, "hasspare": 1},
+                                                  {**state, "at0": 0, "spare0": 0, "at1": 1, "hasspare": 1})] == \
+        ["load", "drive01", "drive12"]
