@@ -4,7 +4,7 @@
     planners validate-policy p01.pddl policy.json --solution strong
 
 The policy is a file ``planners solve --policy`` writes (PRP-style text, or ``planners-policy``
-JSON by its ``.json`` extension); the kind (strong-cyclic or strong) is the one the file states
+JSON by its ``.json`` extension; rules over partial or full states); the kind (strong-cyclic or strong) is the one the file states
 unless ``--solution`` says otherwise. Prints ``Policy valid (...)`` and exits 0, or ``Policy
 invalid (...): why, in the state {atoms}`` and exits 1; an input that cannot be read exits 33.
 The judge is ``planners.policy_check``, on the reference semantics, not on any solver's code.
