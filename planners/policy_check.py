@@ -88,83 +88,114 @@ def check_policy(model: Model, rules: Rules, solution: str = "strong-cyclic",
     """Check ``rules`` (a ``PolicyTable``, or full state in declaration order -> action name) on ``model``.
 
     Full-state rules are checked on full states; partial ones on the states projected on their
-    live atoms (``planners.policy_live``), after every rule is checked to name live atoms only.
+    live atoms (``planners.policy_live``), once every rule is known to name live atoms only.
     """
-    deadline = deadline or Deadline.never()
-    table = _as_table(model, rules)
-    names = tuple(v.name for v in model.variables)
-    relevance = None if table.full else Relevance(model)
-    if relevance is not None:
-        for k, rule in enumerate(table.rules):
+    judge = _Judge(model, _as_table(model, rules), solution, deadline or Deadline.never())
+    failure = judge.explore()
+    dishonest = judge.dishonest()                 # a rule naming a dead atom voids the exploration
+    return dishonest or failure or judge.verdict()
+
+
+class _Judge:
+    """One check: the exploration of the projected states reachable under the policy, and its verdict."""
+
+    def __init__(self, model: Model, table: PolicyTable, solution: str, deadline: Deadline):
+        self.model, self.table, self.solution, self.deadline = model, table, solution, deadline
+        self.names = tuple(v.name for v in model.variables)
+        self.relevance = None if table.full else Relevance(model)
+        self.proven: set[tuple[tuple[str, int], ...]] = set()  # projections of explored states
+        self.edges: dict[Hashable, tuple[Hashable, ...]] = {}
+        self.goals: set[Hashable] = set()
+        self.rep: dict[Hashable, tuple[dict[str, int], frozenset[str] | None]] = {}
+
+    def key_of(self, s: Mapping[str, int]) -> tuple[Hashable, frozenset[str] | None]:
+        """The state projected on its live atoms (every atom for full-state rules), and the live atoms."""
+        if self.relevance is None:
+            return tuple(map(s.__getitem__, self.names)), None
+        live = self.relevance.live(s)
+        named = tuple((n, s[n]) for n in self.names if n in live)
+        self.proven.add(named)   # its own live set, by the exploration's monotonicity (policy_live, 1)
+        return (live, named), live
+
+    def bad(self, why: str, s: Mapping[str, int]) -> PolicyVerdict:
+        atoms = _atoms(self.model, s)
+        return PolicyVerdict(False, self.solution, len(self.edges), len(self.goals),
+                             f"{why} in the state {{{', '.join(atoms)}}}", atoms, self.relevance is not None,
+                             len(self.table))
+
+    def explore(self) -> PolicyVerdict | None:
+        """Breadth first from the initial state under the policy; the first failure (None: closed)."""
+        model, table = self.model, self.table
+        goal = model.goals[0].formula if model.goals else None
+        tag = model.sys_tags[0] if model.sys_tags else None
+        stepper = _Steps(model)
+        outcomes: dict[str, list] = {}
+        for ca in stepper.actions:
+            outcomes.setdefault(ca.action.name, []).append(ca)
+        init = dict(classical_initial_state(model)[0])
+        k0, within0 = self.key_of(init)
+        rep, edges = self.rep, self.edges
+        rep[k0] = (init, within0)
+        queue = deque([k0])
+        while queue:
+            key = queue.popleft()
+            s, within = rep[key]
+            if goal is not None and holds(goal, s):
+                self.goals.add(key)
+                continue
+            if not (len(edges) + 1) & 255:
+                self.deadline.check("checking the policy")
+            try:
+                actions = table.actions_at(s, within)
+            except AmbiguousRules as exc:
+                return self.bad(f"ambiguous: the rules {exc} match with different actions", s)
+            if actions is None:
+                return self.bad("open state: no rule for a state reachable under the policy", s)
+            name = actions.get(tag) if tag else None
+            if name is None or name not in outcomes:
+                return self.bad("the policy idles (or names no action) outside the goal", s)
+            succ = []
+            for ca in outcomes[name]:
+                t = stepper.step(s, ca)
+                if t is None:
+                    return self.bad(f"the action {name} does not apply", s)
+                kt, wt = self.key_of(t)
+                if kt not in rep:
+                    rep[kt] = (t, wt)
+                    queue.append(kt)
+                succ.append(kt)
+            edges[key] = tuple(dict.fromkeys(succ))
+        return None
+
+    def dishonest(self) -> PolicyVerdict | None:
+        """The first rule that names an atom dead in its own partial state (a rule that is the projection
+        of an explored state names its live atoms: it is not explored again)."""
+        if self.relevance is None:
+            return None
+        for k, rule in enumerate(self.table.rules):
+            if rule.named in self.proven:
+                continue
             if not k & 63:
-                deadline.check("checking the policy's rules")
-            dead = relevance.dead_in(dict(rule.named))
+                self.deadline.check("checking the policy's rules")
+            dead = self.relevance.dead_in(dict(rule.named))
             if dead:
-                return PolicyVerdict(False, solution, reason=(
+                return PolicyVerdict(False, self.solution, reason=(
                     f"the rule at {rule.where or f'rule {k + 1}'} names {dead[0]}, which is dead in its own partial "
                     f"state (no action relaxed-reachable from it reads it, nor the Goal): a rule names live atoms only"),
-                    partial=True, rules=len(table))
+                    partial=True, rules=len(self.table))
+        return None
 
-    def key_of(s: Mapping[str, int]) -> tuple[Hashable, frozenset[str] | None]:
-        if relevance is None:
-            return tuple(map(s.__getitem__, names)), None
-        live = relevance.live(s)
-        return (live, tuple(s[n] for n in names if n in live)), live
-
-    goal = model.goals[0].formula if model.goals else None
-    tag = model.sys_tags[0] if model.sys_tags else None
-    stepper = _Steps(model)
-    outcomes: dict[str, list] = {}
-    for ca in stepper.actions:
-        outcomes.setdefault(ca.action.name, []).append(ca)
-    init = dict(classical_initial_state(model)[0])
-    edges: dict[Hashable, tuple[Hashable, ...]] = {}
-    goals: set[Hashable] = set()
-    k0, within0 = key_of(init)
-    rep: dict[Hashable, tuple[dict[str, int], frozenset[str] | None]] = {k0: (init, within0)}
-    queue = deque([k0])
-
-    def bad(why: str, s: Mapping[str, int]) -> PolicyVerdict:
-        atoms = _atoms(model, s)
-        return PolicyVerdict(False, solution, len(edges), len(goals),
-                             f"{why} in the state {{{', '.join(atoms)}}}", atoms, relevance is not None, len(table))
-
-    while queue:
-        key = queue.popleft()
-        s, within = rep[key]
-        if goal is not None and holds(goal, s):
-            goals.add(key)
-            continue
-        if not (len(edges) + 1) & 255:
-            deadline.check("checking the policy")
-        try:
-            actions = table.actions_at(s, within)
-        except AmbiguousRules as exc:
-            return bad(f"ambiguous: the rules {exc} match with different actions", s)
-        if actions is None:
-            return bad("open state: no rule for a state reachable under the policy", s)
-        name = actions.get(tag) if tag else None
-        if name is None or name not in outcomes:
-            return bad("the policy idles (or names no action) outside the goal", s)
-        succ = []
-        for ca in outcomes[name]:
-            t = stepper.step(s, ca)
-            if t is None:
-                return bad(f"the action {name} does not apply", s)
-            kt, wt = key_of(t)
-            if kt not in rep:
-                rep[kt] = (t, wt)
-                queue.append(kt)
-            succ.append(kt)
-        edges[key] = tuple(dict.fromkeys(succ))
-    dead = _dead_end(edges, goals)
-    if dead is not None:
-        return bad("dead end: no goal state is reachable under the policy", rep[dead][0])
-    if solution == "strong":
-        loop = _on_cycle(edges)
-        if loop is not None:
-            return bad("a cycle (a strong policy must be acyclic)", rep[loop][0])
-    return PolicyVerdict(True, solution, len(edges), len(goals), partial=relevance is not None, rules=len(table))
+    def verdict(self) -> PolicyVerdict:
+        """Proper (and acyclic for strong) on the explored graph."""
+        dead = _dead_end(self.edges, self.goals)
+        if dead is not None:
+            return self.bad("dead end: no goal state is reachable under the policy", self.rep[dead][0])
+        if self.solution == "strong":
+            loop = _on_cycle(self.edges)
+            if loop is not None:
+                return self.bad("a cycle (a strong policy must be acyclic)", self.rep[loop][0])
+        return PolicyVerdict(True, self.solution, len(self.edges), len(self.goals),
+                             partial=self.relevance is not None, rules=len(self.table))
 
 
 class _Steps:
