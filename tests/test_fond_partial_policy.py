@@ -28,6 +28,7 @@ from planners.policy_live import Relevance
 from planners.registry import get
 from planners.runtime import ControllerError, PolicyController
 from planners.runtime.policy import read_policy
+from tests.helpers import SHARED, requires_shared
 
 DATA = Path(__file__).resolve().parent / "fond_data"
 SPARE = DATA / "spare-domain.pddl", DATA / "spare-p01.pddl"
@@ -214,3 +215,20 @@ def test_verify_and_the_runtime_read_partial_policies(tmp_path, spare):
     assert [ctl.step(s).actions["SYS"] for s in (state, {**state, "spare0": 0, "hasspare": 1},
                                                   {**state, "at0": 0, "spare0": 0, "at1": 1, "hasspare": 1})] == \
         ["load", "drive01", "drive12"]
+
+
+@requires_shared
+@pytest.mark.parametrize("instance", ["p05", "p08"])
+def test_triangle_tireworld_policies_are_partial_and_checked(tmp_path, instance):
+    # the full states reachable under these policies number more than 200,000 (p05), and the
+    # dead spares multiply them further on; the rules are the live classes, checked as such
+    root = SHARED / "benchmarks" / "external" / "fond-suite" / "triangle-tireworld"
+    model = load_pddl(root / "domain.pddl", root / f"{instance}.pddl")
+    path = tmp_path / "policy.txt"
+    r = solve(get("gr1"), model, {"policy": str(path)}, deadline=120)
+    assert r.status is Status.REALIZABLE
+    assert r.details["policy_size"] == r.details["policy_nodes"] < 1000
+    table, kind = read_policy_file(str(path), model)
+    assert not table.full and len(table) == r.details["policy_size"]
+    v = check_policy(model, table, kind)
+    assert v.valid and v.partial and v.states == len(table)
