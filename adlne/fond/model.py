@@ -11,6 +11,7 @@ what breaks the form; the gr1 backend then solves the game itself (``planners.ba
 from __future__ import annotations
 
 from ..errors import UnsupportedError
+from ..grounding.collector import paused_collection
 from ..expr import And, BoolConst, Cmp, Const, Formula, Not, Or, Var
 from ..model import Model, VarKind
 from .task import Effect, FondTask, Literals, Operator
@@ -23,6 +24,11 @@ def fond_task(model: Model, adversarial: bool = False, fair_outcomes: bool = Fal
     outcomes are adversarial, spec section 4) or when ``fair_outcomes`` says so (FOND PDDL, whose
     ``oneof`` is read as fair: the strong-cyclic reading of Cimatti et al. 2003).
     """
+    with paused_collection():
+        return _fond_task(model, adversarial, fair_outcomes)
+
+
+def _fond_task(model: Model, adversarial: bool, fair_outcomes: bool) -> FondTask:
     _check_shape(model)
     index = {v.name: i for i, v in enumerate(model.variables)}
     init = _initial(model, index)

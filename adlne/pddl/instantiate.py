@@ -27,6 +27,7 @@ from itertools import product
 from typing import Callable, Iterator
 
 from ..errors import LoadError
+from ..grounding.collector import paused_collection
 from ..grounding.reachability import MAX_JOIN, FactIndex, join
 from ..limits import Deadline
 from ..model import NOWHERE, Pos
@@ -60,6 +61,8 @@ class GEffect:
 
     def atoms(self) -> frozenset[GAtom]:
         """Every atom this outcome may change."""
+        if not self.conditional:
+            return self.add | self.delete
         out = set(self.add | self.delete)
         for c in self.conditional:
             out |= c.add | c.delete
@@ -109,6 +112,11 @@ class _Context:
 
 def instantiate(t: Tables, deadline: Deadline | None = None) -> GroundProblem:
     """Ground every action schema, prune by static literals and relaxed reachability."""
+    with paused_collection():
+        return _instantiate(t, deadline)
+
+
+def _instantiate(t: Tables, deadline: Deadline | None) -> GroundProblem:
     deadline = deadline or Deadline.never()
     dom, prob = t.domain, t.problem
     written = {a.pred for act in dom.actions if act.effect is not None for a in effect_atoms(act.effect)}
@@ -467,6 +475,8 @@ def _product(parts: list[list[GEffect]]) -> list[GEffect]:
 
 def _normalise(o: GEffect) -> GEffect:
     """Unconditional conditional effects merged in; an atom added and deleted is added."""
+    if not o.conditional and o.add.isdisjoint(o.delete):
+        return o   # already normal (the common case: no `when`)
     add, delete = set(o.add), set(o.delete)
     conditional = []
     for ce in o.conditional:

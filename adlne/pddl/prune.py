@@ -33,6 +33,8 @@ def _fold_clause(c: Clause, true_atoms: set[GAtom], const_true: frozenset[GAtom]
     """The clause without its constant literals; None when one is constantly false."""
     if any((v and a not in true_atoms) or (not v and a in const_true) for a, v in c):
         return None
+    if not any((v and a in const_true) or (not v and a not in true_atoms) for a, v in c):
+        return c   # nothing constant: the same clause (so an unchanged action stays the same object)
     return tuple((a, v) for a, v in c if not ((v and a in const_true) or (not v and a not in true_atoms)))
 
 
@@ -40,6 +42,9 @@ def _fold_action(g: GroundAction, true_atoms: set[GAtom], const_true: frozenset[
     clauses = [k for c in g.clauses if (k := _fold_clause(c, true_atoms, const_true)) is not None]
     if not clauses:
         return None
+    if (len(clauses) == len(g.clauses) and all(k is c for k, c in zip(clauses, g.clauses))
+            and all(_unchanged(o, true_atoms, const_true) for o in g.outcomes)):
+        return g   # nothing to fold (the same object, so that ``prune`` sees the fixpoint at once)
     outs = []
     for o in g.outcomes:
         conditional = []
@@ -53,6 +58,11 @@ def _fold_action(g: GroundAction, true_atoms: set[GAtom], const_true: frozenset[
                                        tuple(ce for ce in conditional if ce.add or ce.delete))))
     return GroundAction(g.schema, g.args, tuple(_dedupe_clauses(clauses)), tuple(_dedupe_outcomes(outs)),
                         g.pos, g.cost)
+
+
+def _unchanged(o: GEffect, true_atoms: set[GAtom], const_true: frozenset[GAtom]) -> bool:
+    """Folding leaves outcome ``o`` as it is: no conditional effect, no constant add, no vain delete."""
+    return (not o.conditional and o.add.isdisjoint(const_true) and all(a in true_atoms for a in o.delete))
 
 
 def _dedupe_clauses(clauses: list[Clause]) -> list[Clause]:

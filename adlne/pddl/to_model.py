@@ -18,6 +18,7 @@ plan files. ``Init`` is the closed world: every variable is fixed, true exactly 
 from __future__ import annotations
 
 from ..expr import TRUE, Const, Formula, Iff, Not, Var, conj, disj
+from ..grounding.collector import paused_collection
 from ..model import Action, Clause, Condition, Model, Outcome, Variable
 from .instantiate import GAtom, GEffect, GroundProblem, Lit
 from .names import Namer, ground_name, identifier
@@ -25,6 +26,11 @@ from .names import Namer, ground_name, identifier
 
 def to_model(gp: GroundProblem) -> Model:
     """Build the ``Model`` of a ground PDDL task."""
+    with paused_collection():
+        return _to_model(gp)
+
+
+def _to_model(gp: GroundProblem) -> Model:
     t = gp.tables
     namer = Namer()
     var_name: dict[GAtom, str] = {a: namer.unique(ground_name(a[0], a[1])) for a in gp.atoms}

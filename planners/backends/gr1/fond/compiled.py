@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Iterator
 
 from adlne.fond import FondTask
+from adlne.grounding.collector import paused_collection
 
 INF = float("inf")
 
@@ -69,6 +70,10 @@ class Compiled:
     """Masks, the trigger index and the relaxed-exploration tables of one task."""
 
     def __init__(self, task: FondTask):
+        with paused_collection():
+            self._compile(task)
+
+    def _compile(self, task: FondTask) -> None:
         self.task = task
         n = self.n = len(task.atoms)
         self.init = mask(task.init)

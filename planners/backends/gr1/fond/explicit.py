@@ -277,54 +277,66 @@ class ExplicitSearch:
             in_z = [in_z[i] and y[i] for i in range(n)]
 
     def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
-        """The least fixpoint inside ``in_z`` as ranks (Dijkstra; frontier nodes enter at their heuristic)."""
+        """The least fixpoint inside ``in_z`` as ranks (Dijkstra; frontier nodes enter at their heuristic).
+
+        Ranks are whole numbers (FF's values and steps of 1), so the queue is a bucket queue:
+        a node of rank ``r`` only ever makes its predecessors ``r + 1``, so bucket ``r`` is
+        complete when it is taken, and it is taken in node order (the order of a binary heap
+        of ``(rank, node)``, so the policy does not depend on the queue).
+        """
         g = self.g
         n = len(g.raw)
+        kind, h, preds, acts = g.kind, g.h, g.preds, g.acts
         rank = [INF] * n
         best = [-1] * n
         done = [False] * n
-        heap: list[tuple[float, int]] = []
-        remaining: dict[tuple[int, int], int] = {}
-        valid: dict[tuple[int, int], bool] = {}
+        buckets: dict[float, list[int]] = {}
         for i in range(n):
-            k = g.kind[i]
+            k = kind[i]
             if k == GOAL:
                 rank[i] = 0.0
-                heap.append((0.0, i))
-            elif k == FRONTIER and in_z[i]:
-                rank[i] = g.h[i]
-                heap.append((g.h[i], i))
-        heapq.heapify(heap)
+                buckets.setdefault(0.0, []).append(i)
+            elif k == FRONTIER and in_z[i] and h[i] < INF:
+                rank[i] = h[i]
+                buckets.setdefault(h[i], []).append(i)
         fair = self.fair
+        remaining: dict[tuple[int, int], int] = {}
+        valid: dict[tuple[int, int], bool] = {}
+        keys = list(buckets)
+        heapq.heapify(keys)
         pops = 0
-        while heap:
-            r, m = heapq.heappop(heap)
-            if done[m] or r > rank[m]:
-                continue
-            done[m] = True
-            pops += 1
-            if not pops & 8191:
-                self.deadline.check("FOND search (fixpoint)")
-            for i, k in g.preds[m]:
-                if not in_z[i] or done[i]:
+        while keys:
+            r = heapq.heappop(keys)
+            cand = r + 1.0
+            for m in sorted(set(buckets.pop(r))):
+                if done[m] or r > rank[m]:
                     continue
-                key = (i, k)
-                o, succ = g.acts[i][k]
-                ok = valid.get(key)
-                if ok is None:
-                    ok = valid[key] = all(in_z[t] for t in succ)
-                if not ok:
-                    continue
-                if not fair[o]:
-                    left = remaining.get(key, len(succ)) - 1
-                    remaining[key] = left
-                    if left:
+                done[m] = True
+                pops += 1
+                if not pops & 8191:
+                    self.deadline.check("FOND search (fixpoint)")
+                for i, k in preds[m]:
+                    if done[i] or not in_z[i]:
                         continue
-                cand = r + 1.0
-                if cand < rank[i]:
-                    rank[i] = cand
-                    best[i] = k
-                    heapq.heappush(heap, (cand, i))
+                    key = (i, k)
+                    o, succ = acts[i][k]
+                    ok = valid.get(key)
+                    if ok is None:
+                        ok = valid[key] = all(in_z[t] for t in succ)
+                    if not ok:
+                        continue
+                    if not fair[o] and len(succ) > 1:
+                        left = remaining.get(key, len(succ)) - 1
+                        remaining[key] = left
+                        if left:
+                            continue
+                    if cand < rank[i]:
+                        if cand not in buckets:
+                            buckets[cand] = []
+                            heapq.heappush(keys, cand)
+                        rank[i] = cand
+                        best[i] = k
+                        buckets[cand].append(i)
         return rank, best
 
     # --- the loop -----------------------------------------------------------------------------------
