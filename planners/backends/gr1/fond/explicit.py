@@ -120,6 +120,7 @@ class ExplicitSearch:
         self.by_raw: dict[int, int] = {}
         self.by_key: dict[int, int] = {}
         self.forgot = False
+        self.broken: set[tuple[int, int]] = set()   # moves ``(node, k)`` with a dead successor
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
 
@@ -189,8 +190,7 @@ class ExplicitSearch:
             g.analysed[i] = True
             g.h[i], g.helpful[i] = a.h, a.helpful
             if a.h == INF:
-                g.kind[i] = DEAD
-                self.stats.dead_ends += 1
+                self._dead(i)
                 return
         acts: list[tuple[int, tuple[int, ...]]] = []
         seen: set[tuple[bool, tuple[int, ...]]] = set()
@@ -211,13 +211,18 @@ class ExplicitSearch:
         self.stats.expanded += 1
         g.acts[i] = acts
         if not acts:
-            g.kind[i] = DEAD
-            self.stats.dead_ends += 1
+            self._dead(i)
             return
         g.kind[i] = EXPANDED
         for k, (_, succ) in enumerate(acts):
             for t in succ:
                 g.preds[t].append((i, k))
+
+    def _dead(self, i: int) -> None:
+        """Frontier node ``i`` is a dead end: every move into it is broken for good."""
+        self.g.kind[i] = DEAD
+        self.stats.dead_ends += 1
+        self.broken.update(self.g.preds[i])
 
     def dive(self, start: int) -> None:
         """A weak plan from frontier node ``start``: greedy best-first search until the explored graph.
@@ -267,22 +272,25 @@ class ExplicitSearch:
         n = len(g.raw)
         self.stats.fixpoints += 1
         in_z = [k != DEAD for k in g.kind]
+        first = True
         while True:
             self.stats.z_rounds += 1
             self.deadline.check("FOND search (fixpoint)")
-            rank, best = self._ranks(in_z)
+            rank, best = self._ranks(in_z, first)
+            first = False
             y = [r < INF for r in rank]
             if self.strong or all(y[i] or not in_z[i] for i in range(n)):
                 return [in_z[i] and y[i] for i in range(n)], rank, best
             in_z = [in_z[i] and y[i] for i in range(n)]
 
-    def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
+    def _ranks(self, in_z: list[bool], first: bool = False) -> tuple[list[float], list[int]]:
         """The least fixpoint inside ``in_z`` as ranks (Dijkstra; frontier nodes enter at their heuristic).
 
         Ranks are whole numbers (FF's values and steps of 1), so the queue is a bucket queue:
         a node of rank ``r`` only ever makes its predecessors ``r + 1``, so bucket ``r`` is
         complete when it is taken, and it is taken in node order (the order of a binary heap
-        of ``(rank, node)``, so the policy does not depend on the queue).
+        of ``(rank, node)``, so the policy does not depend on the queue). In the ``first``
+        round ``in_z`` is every node but the dead ends, so a move is valid unless it is broken.
         """
         g = self.g
         n = len(g.raw)
@@ -301,6 +309,7 @@ class ExplicitSearch:
                 buckets.setdefault(h[i], []).append(i)
         fair = self.fair
         remaining: dict[tuple[int, int], int] = {}
+        broken = self.broken
         valid: dict[tuple[int, int], bool] = {}
         keys = list(buckets)
         heapq.heapify(keys)
@@ -320,11 +329,15 @@ class ExplicitSearch:
                         continue
                     key = (i, k)
                     o, succ = acts[i][k]
-                    ok = valid.get(key)
-                    if ok is None:
-                        ok = valid[key] = all(in_z[t] for t in succ)
-                    if not ok:
-                        continue
+                    if first:
+                        if key in broken:
+                            continue
+                    else:
+                        ok = valid.get(key)
+                        if ok is None:
+                            ok = valid[key] = all(in_z[t] for t in succ)
+                        if not ok:
+                            continue
                     if not fair[o] and len(succ) > 1:
                         left = remaining.get(key, len(succ)) - 1
                         remaining[key] = left
