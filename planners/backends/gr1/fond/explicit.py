@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from adlne.limits import Deadline
 
 from .compiled import INF, Compiled
+from .ranks import Moves, least_ranks
 
 log = logging.getLogger(__name__)
 
@@ -120,7 +121,7 @@ class ExplicitSearch:
         self.by_raw: dict[int, int] = {}
         self.by_key: dict[int, int] = {}
         self.forgot = False
-        self.broken: set[tuple[int, int]] = set()   # moves ``(node, k)`` with a dead successor
+        self.moves = Moves()                  # every move as numbered arrays, for the fixpoint (``ranks``)
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
 
@@ -214,15 +215,15 @@ class ExplicitSearch:
             self._dead(i)
             return
         g.kind[i] = EXPANDED
-        for k, (_, succ) in enumerate(acts):
+        for k, (o, succ) in enumerate(acts):
+            self.moves.add(i, k, self.fair[o], succ)
             for t in succ:
                 g.preds[t].append((i, k))
 
     def _dead(self, i: int) -> None:
-        """Frontier node ``i`` is a dead end: every move into it is broken for good."""
+        """Frontier node ``i`` is a dead end."""
         self.g.kind[i] = DEAD
         self.stats.dead_ends += 1
-        self.broken.update(self.g.preds[i])
 
     def dive(self, start: int) -> None:
         """A weak plan from frontier node ``start``: greedy best-first search until the explored graph.
@@ -272,85 +273,21 @@ class ExplicitSearch:
         n = len(g.raw)
         self.stats.fixpoints += 1
         in_z = [k != DEAD for k in g.kind]
-        first = True
         while True:
             self.stats.z_rounds += 1
             self.deadline.check("FOND search (fixpoint)")
-            rank, best = self._ranks(in_z, first)
-            first = False
+            rank, best = self._ranks(in_z)
             y = [r < INF for r in rank]
             if self.strong or all(y[i] or not in_z[i] for i in range(n)):
                 return [in_z[i] and y[i] for i in range(n)], rank, best
             in_z = [in_z[i] and y[i] for i in range(n)]
 
-    def _ranks(self, in_z: list[bool], first: bool = False) -> tuple[list[float], list[int]]:
-        """The least fixpoint inside ``in_z`` as ranks (Dijkstra; frontier nodes enter at their heuristic).
-
-        Ranks are whole numbers (FF's values and steps of 1), so the queue is a bucket queue:
-        a node of rank ``r`` only ever makes its predecessors ``r + 1``, so bucket ``r`` is
-        complete when it is taken, and it is taken in node order (the order of a binary heap
-        of ``(rank, node)``, so the policy does not depend on the queue). In the ``first``
-        round ``in_z`` is every node but the dead ends, so a move is valid unless it is broken.
-        """
+    def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
+        """The least fixpoint inside ``in_z`` as ranks (``ranks``: frontier nodes enter at their heuristic)."""
         g = self.g
-        n = len(g.raw)
-        kind, h, preds, acts = g.kind, g.h, g.preds, g.acts
-        rank = [INF] * n
-        best = [-1] * n
-        done = [False] * n
-        buckets: dict[float, list[int]] = {}
-        for i in range(n):
-            k = kind[i]
-            if k == GOAL:
-                rank[i] = 0.0
-                buckets.setdefault(0.0, []).append(i)
-            elif k == FRONTIER and in_z[i] and h[i] < INF:
-                rank[i] = h[i]
-                buckets.setdefault(h[i], []).append(i)
-        fair = self.fair
-        remaining: dict[tuple[int, int], int] = {}
-        broken = self.broken
-        valid: dict[tuple[int, int], bool] = {}
-        keys = list(buckets)
-        heapq.heapify(keys)
-        pops = 0
-        while keys:
-            r = heapq.heappop(keys)
-            cand = r + 1.0
-            for m in sorted(set(buckets.pop(r))):
-                if done[m] or r > rank[m]:
-                    continue
-                done[m] = True
-                pops += 1
-                if not pops & 8191:
-                    self.deadline.check("FOND search (fixpoint)")
-                for i, k in preds[m]:
-                    if done[i] or not in_z[i]:
-                        continue
-                    key = (i, k)
-                    o, succ = acts[i][k]
-                    if first:
-                        if key in broken:
-                            continue
-                    else:
-                        ok = valid.get(key)
-                        if ok is None:
-                            ok = valid[key] = all(in_z[t] for t in succ)
-                        if not ok:
-                            continue
-                    if not fair[o] and len(succ) > 1:
-                        left = remaining.get(key, len(succ)) - 1
-                        remaining[key] = left
-                        if left:
-                            continue
-                    if cand < rank[i]:
-                        if cand not in buckets:
-                            buckets[cand] = []
-                            heapq.heappush(keys, cand)
-                        rank[i] = cand
-                        best[i] = k
-                        buckets[cand].append(i)
-        return rank, best
+        sources = [0.0 if k == GOAL else (h if k == FRONTIER and z else INF)
+                   for k, h, z in zip(g.kind, g.h, in_z)]
+        return least_ranks(self.moves, sources, in_z, lambda: self.deadline.check("FOND search (fixpoint)"))
 
     # --- the loop -----------------------------------------------------------------------------------
     def explore(self, limit: int, deadline: Deadline) -> Solution | Refutation | None:
