@@ -87,6 +87,8 @@ def bench_command(ctx: click.Context, quick: bool, scheduler: str | None, repeat
 @click.option("--solution", type=click.Choice(["strong-cyclic", "strong"]), default="strong-cyclic",
               show_default=True, help="the kind of policy")
 @click.option("--domain", "domains", multiple=True, metavar="NAME", help="only this domain (repeatable)")
+@click.option("--every", type=click.IntRange(1), default=1, show_default=True, metavar="K",
+              help="only every K-th instance of each domain (the first, the K+1-th, ...): a quick round")
 @click.option("--check-seconds", type=click.FloatRange(0, min_open=True), default=None,
               help="budget of the independent policy check per instance [default: max(30, timeout)]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=RESULTS,
@@ -94,7 +96,7 @@ def bench_command(ctx: click.Context, quick: bool, scheduler: str | None, repeat
               "as each instance ends) go")
 @click.option("-q", "--quiet", is_flag=True, help="no progress lines")
 def fond_command(root: Path, timeout: float, jobs: int, memory: str, solution: str, domains: tuple[str, ...],
-                 check_seconds: float | None, out_dir: Path, quiet: bool) -> None:
+                 every: int, check_seconds: float | None, out_dir: Path, quiet: bool) -> None:
     """The FOND suite in DIR (domain folders and labels.csv): coverage beside PRP, Paladinus, FOND-SAT, CFOND-ASP."""
     from planners.runner import parse_memory
 
@@ -123,7 +125,7 @@ def fond_command(root: Path, timeout: float, jobs: int, memory: str, solution: s
         journal = out_dir / "fond.jsonl"
         journal.write_text("", encoding="utf-8")
         doc = fond_bench.run_campaign(root, timeout, jobs, memory_mb, solution, domains, check_seconds, progress,
-                                      journal)
+                                      journal, every)
     except ValueError as exc:
         raise click.UsageError(str(exc)) from None
     paths = fond_bench.write(doc, out_dir, command)

@@ -51,8 +51,15 @@ def _number(text: str) -> int | None:
     return int(digits) if digits else None
 
 
-def instances(root: Path, domains: tuple[str, ...] = ()) -> list[Instance]:
-    """Every instance of ``root`` that ``labels.csv`` lists, in its order (``ValueError`` on a bad layout)."""
+def instances(root: Path, domains: tuple[str, ...] = (), every: int = 1) -> list[Instance]:
+    """Every instance of ``root`` that ``labels.csv`` lists, in its order (``ValueError`` on a bad layout).
+
+    ``every``: only the first, the ``every + 1``-th, ... instance of each domain (a quick round
+    over a sample of every domain).
+    """
+    if every < 1:
+        raise ValueError(f"every={every}: expected a positive number of instances")
+    seen: dict[str, int] = {}
     labels = root / "labels.csv"
     if not labels.is_file():
         raise ValueError(f"{root}: no labels.csv (expected the layout of the FOND suite)")
@@ -61,6 +68,9 @@ def instances(root: Path, domains: tuple[str, ...] = ()) -> list[Instance]:
         for row in csv.DictReader(f):
             dom = row["domain"]
             if domains and dom not in domains:
+                continue
+            seen[dom] = seen.get(dom, -1) + 1
+            if seen[dom] % every:
                 continue
             folder = root / dom
             want = _number(row["instance"])
@@ -125,15 +135,15 @@ def run_instance(domain: str, problem: str, timeout: float, solution: str, check
 def run_campaign(root: Path, timeout: float, jobs: int, memory_mb: int | None, solution: str = "strong-cyclic",
                  domains: tuple[str, ...] = (), check_seconds: float | None = None,
                  progress: Callable[[int, int, Instance, dict], None] | None = None,
-                 journal: Path | None = None) -> dict[str, Any]:
-    """Run every instance; the campaign's document (records and summary).
+                 journal: Path | None = None, every: int = 1) -> dict[str, Any]:
+    """Run every instance (``every``: one in so many per domain); the campaign's document (records and summary).
 
     ``journal``: each record is appended there (one JSON object per line) as it arrives, so an
     interrupted campaign keeps what it has done.
     """
     from planners.runner import Event, Task, run_tasks
 
-    todo = instances(root, domains)
+    todo = instances(root, domains, every)
     check = check_seconds if check_seconds is not None else max(30.0, timeout)
     by_key = {f"fond:{i}": inst for i, inst in enumerate(todo)}
     tasks = [Task(key, run_instance, (str(inst.domain_file), str(inst.problem_file), timeout, solution, check),
@@ -168,6 +178,7 @@ def run_campaign(root: Path, timeout: float, jobs: int, memory_mb: int | None, s
     run_tasks(tasks, jobs, on_event)
     rows = [records[k] for k in by_key]
     return {"campaign": "fond", "root": str(root), "solution": solution, "timeout": timeout, "jobs": jobs,
+            "every": every,
             "memory_mb": memory_mb, "started": started.isoformat(timespec="seconds"),
             "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "machine": {"node": platform.node(), "cpus": os.cpu_count(), "python": platform.python_version()},

@@ -74,3 +74,12 @@ def test_instances_pair_dNN_domains_and_unpadded_numbers(tmp_path):
     (root / "f" / "d7.pddl").write_text("")
     (inst,) = fond_bench.instances(root)
     assert (inst.domain_file.name, inst.problem_file.name) == ("d7.pddl", "p7.pddl")
+
+
+def test_every_kth_instance_of_each_domain(tmp_path):
+    root = suite(tmp_path)
+    assert [i.number for i in fond_bench.instances(root)] == ["01", "02", "03"]
+    assert [i.number for i in fond_bench.instances(root, every=2)] == ["01", "03"]
+    assert [i.number for i in fond_bench.instances(root, ("mini",), every=5)] == ["01"]
+    result = CliRunner().invoke(main, ["bench", "fond", str(root), "--every", "0", "-q"])
+    assert result.exit_code == 2 and "--every" in result.output
