@@ -10,6 +10,9 @@ the exact fixpoints of the FOND literature on the explored graph:
   two: "dual FOND");
 - strong: ``mu Y. Goal | StrongPre(Y)`` (every outcome in ``Y``), an acyclic policy.
 
+The least fixpoint (``mu Y``, as ranks) is computed level by level on arrays of the moves
+(``ranks``); the greatest one (``nu Z``) iterates it.
+
 States not yet expanded (the frontier) count as winning, at their heuristic distance (FF), so
 the fixpoint over-approximates the winning region: an initial state outside it is a proof that
 no policy exists (the expanded part is exact; a state whose goal is not even relaxed-reachable
@@ -98,7 +101,6 @@ class _Graph:
     h: list[float] = field(default_factory=list)
     kind: list[int] = field(default_factory=list)
     acts: list[list[tuple[int, tuple[int, ...]]]] = field(default_factory=list)
-    preds: list[list[tuple[int, int]]] = field(default_factory=list)
     helpful: list[frozenset[int]] = field(default_factory=list)
     analysed: list[bool] = field(default_factory=list)
 
@@ -133,7 +135,6 @@ class ExplicitSearch:
         g.h.append(h)
         g.kind.append(kind)
         g.acts.append([])
-        g.preds.append([])
         g.helpful.append(frozenset())
         g.analysed.append(True)
         return len(g.raw) - 1
@@ -217,8 +218,6 @@ class ExplicitSearch:
         g.kind[i] = EXPANDED
         for k, (o, succ) in enumerate(acts):
             self.moves.add(i, k, self.fair[o], succ)
-            for t in succ:
-                g.preds[t].append((i, k))
 
     def _dead(self, i: int) -> None:
         """Frontier node ``i`` is a dead end."""
