@@ -10,6 +10,9 @@ the exact fixpoints of the FOND literature on the explored graph:
   two: "dual FOND");
 - strong: ``mu Y. Goal | StrongPre(Y)`` (every outcome in ``Y``), an acyclic policy.
 
+The least fixpoint (``mu Y``, as ranks) is computed level by level on arrays of the moves
+(``ranks``); the greatest one (``nu Z``) iterates it.
+
 States not yet expanded (the frontier) count as winning, at their heuristic distance (FF), so
 the fixpoint over-approximates the winning region: an initial state outside it is a proof that
 no policy exists (the expanded part is exact; a state whose goal is not even relaxed-reachable
@@ -42,6 +45,7 @@ from dataclasses import dataclass, field
 from adlne.limits import Deadline
 
 from .compiled import INF, Compiled
+from .ranks import Moves, least_ranks
 
 log = logging.getLogger(__name__)
 
@@ -97,7 +101,6 @@ class _Graph:
     h: list[float] = field(default_factory=list)
     kind: list[int] = field(default_factory=list)
     acts: list[list[tuple[int, tuple[int, ...]]]] = field(default_factory=list)
-    preds: list[list[tuple[int, int]]] = field(default_factory=list)
     helpful: list[frozenset[int]] = field(default_factory=list)
     analysed: list[bool] = field(default_factory=list)
 
@@ -120,6 +123,7 @@ class ExplicitSearch:
         self.by_raw: dict[int, int] = {}
         self.by_key: dict[int, int] = {}
         self.forgot = False
+        self.moves = Moves()                  # every move as numbered arrays, for the fixpoint (``ranks``)
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
 
@@ -131,7 +135,6 @@ class ExplicitSearch:
         g.h.append(h)
         g.kind.append(kind)
         g.acts.append([])
-        g.preds.append([])
         g.helpful.append(frozenset())
         g.analysed.append(True)
         return len(g.raw) - 1
@@ -189,8 +192,7 @@ class ExplicitSearch:
             g.analysed[i] = True
             g.h[i], g.helpful[i] = a.h, a.helpful
             if a.h == INF:
-                g.kind[i] = DEAD
-                self.stats.dead_ends += 1
+                self._dead(i)
                 return
         acts: list[tuple[int, tuple[int, ...]]] = []
         seen: set[tuple[bool, tuple[int, ...]]] = set()
@@ -211,13 +213,16 @@ class ExplicitSearch:
         self.stats.expanded += 1
         g.acts[i] = acts
         if not acts:
-            g.kind[i] = DEAD
-            self.stats.dead_ends += 1
+            self._dead(i)
             return
         g.kind[i] = EXPANDED
-        for k, (_, succ) in enumerate(acts):
-            for t in succ:
-                g.preds[t].append((i, k))
+        for k, (o, succ) in enumerate(acts):
+            self.moves.add(i, k, self.fair[o], succ)
+
+    def _dead(self, i: int) -> None:
+        """Frontier node ``i`` is a dead end."""
+        self.g.kind[i] = DEAD
+        self.stats.dead_ends += 1
 
     def dive(self, start: int) -> None:
         """A weak plan from frontier node ``start``: greedy best-first search until the explored graph.
@@ -277,55 +282,11 @@ class ExplicitSearch:
             in_z = [in_z[i] and y[i] for i in range(n)]
 
     def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
-        """The least fixpoint inside ``in_z`` as ranks (Dijkstra; frontier nodes enter at their heuristic)."""
+        """The least fixpoint inside ``in_z`` as ranks (``ranks``: frontier nodes enter at their heuristic)."""
         g = self.g
-        n = len(g.raw)
-        rank = [INF] * n
-        best = [-1] * n
-        done = [False] * n
-        heap: list[tuple[float, int]] = []
-        remaining: dict[tuple[int, int], int] = {}
-        valid: dict[tuple[int, int], bool] = {}
-        for i in range(n):
-            k = g.kind[i]
-            if k == GOAL:
-                rank[i] = 0.0
-                heap.append((0.0, i))
-            elif k == FRONTIER and in_z[i]:
-                rank[i] = g.h[i]
-                heap.append((g.h[i], i))
-        heapq.heapify(heap)
-        fair = self.fair
-        pops = 0
-        while heap:
-            r, m = heapq.heappop(heap)
-            if done[m] or r > rank[m]:
-                continue
-            done[m] = True
-            pops += 1
-            if not pops & 8191:
-                self.deadline.check("FOND search (fixpoint)")
-            for i, k in g.preds[m]:
-                if not in_z[i] or done[i]:
-                    continue
-                key = (i, k)
-                o, succ = g.acts[i][k]
-                ok = valid.get(key)
-                if ok is None:
-                    ok = valid[key] = all(in_z[t] for t in succ)
-                if not ok:
-                    continue
-                if not fair[o]:
-                    left = remaining.get(key, len(succ)) - 1
-                    remaining[key] = left
-                    if left:
-                        continue
-                cand = r + 1.0
-                if cand < rank[i]:
-                    rank[i] = cand
-                    best[i] = k
-                    heapq.heappush(heap, (cand, i))
-        return rank, best
+        sources = [0.0 if k == GOAL else (h if k == FRONTIER and z else INF)
+                   for k, h, z in zip(g.kind, g.h, in_z)]
+        return least_ranks(self.moves, sources, in_z, lambda: self.deadline.check("FOND search (fixpoint)"))
 
     # --- the loop -----------------------------------------------------------------------------------
     def explore(self, limit: int, deadline: Deadline) -> Solution | Refutation | None:
