@@ -46,7 +46,8 @@ def recorded() -> dict[str, int]:
 def test_initial_lmcut_value_against_fast_downward(name, domain, problem):
     fd = recorded()[name]
     bt = BitTask.of(ground(load_pddl(domain, problem), relevance=True))
-    ours = H.LMCut(bt)(bt.initial)
+    ours = H.LMCut(bt, kernel="python")(bt.initial)
+    assert H.LMCut(bt, kernel="numba")(bt.initial) == ours
     if name in DIFFERENT:
         assert (ours, fd) == DIFFERENT[name]
     else:

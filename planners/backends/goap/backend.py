@@ -87,6 +87,9 @@ class GOAPBackend:
                          SEARCHES),
         "heuristic": Option("lmcut", str, "blind, goalcount, hmax, lmcut (admissible: blind, "
                             "hmax, lmcut), hadd or hff", heuristics.NAMES),
+        "kernel": Option("auto", str, "how h_max and LM-cut are evaluated: auto (Python until it "
+                         "has spent 0.4 s, then the numba kernels, same values), numba or python",
+                         heuristics.KERNELS),
         "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
         "determinisation": Option("first", _determinisation, "first (the first outcome of each "
                                   "action) or all-outcomes (one operator per outcome)",
@@ -140,7 +143,7 @@ class GOAPBackend:
     def _prepare(model: Model, task: GroundTask, options: Mapping[str, Any], prepared: dict):
         """The task in search order, its ``BitTask``, successor generator and heuristic."""
         mode = options["mode"]
-        key = (mode, options["heuristic"])
+        key = (mode, options["heuristic"], options["kernel"])
         if key in prepared:
             return prepared[key]
         if mode == "task_planning":
@@ -149,7 +152,7 @@ class GOAPBackend:
             h = None
         else:
             bt = BitTask.of(task)
-            h = heuristics.make(options["heuristic"], bt)
+            h = heuristics.make(options["heuristic"], bt, options["kernel"])
         prepared[key] = (task, bt, SuccessorGenerator(bt), h)
         return prepared[key]
 

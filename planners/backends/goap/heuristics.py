@@ -28,6 +28,7 @@ Every heuristic is a callable from a state to an int, or ``INF`` for a proven de
 
 from __future__ import annotations
 
+import time
 from heapq import heappop, heappush
 from typing import Callable
 
@@ -43,6 +44,16 @@ Landmarks = tuple[tuple[int, frozenset[int]], ...]
 MEMO_LIMIT = 256
 
 ADMISSIBLE = frozenset({"blind", "hmax", "lmcut"})
+
+#: how h_max and LM-cut are evaluated: ``auto`` (this module's Python formulation until it has
+#: spent ``COMPILE_AFTER`` seconds, then the numba kernels of ``kernels``, which give the same
+#: values), ``numba`` (the kernels from the first state) or ``python``
+KERNELS = ("auto", "numba", "python")
+
+#: Python evaluation seconds after which ``auto`` moves to the compiled kernels: a fresh process
+#: pays about 0.8 s CPU to import numba and load the cached kernels (``benchmarks.goap_kernels``),
+#: which a search that ends sooner would not win back
+COMPILE_AFTER = 0.4
 
 
 def effective_name(name: str, bt: BitTask) -> str:
@@ -132,7 +143,6 @@ class RelaxedTask:
         self.fact_i, self.fact_g = 2 * n, 2 * n + 1
         self.n_facts = 2 * n + 2
         merged: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
-        units_of: dict[int, tuple[tuple[int, ...], tuple[int, ...]]] = {}
         for i in ops:
             # the operator's unconditional effects, then one unit per conditional effect
             units = [(bt.pre_pos[i], bt.pre_neg[i], bt.add[i], bt.delete[i])]
@@ -146,11 +156,6 @@ class RelaxedTask:
                 key = (p or (self.fact_i,), a)
                 if key not in merged or bt.cost[i] < merged[key]:
                     merged[key] = bt.cost[i]
-                if not conditional:
-                    units_of[i] = key
-        index = {key: k for k, key in enumerate(merged)}
-        #: the relaxed operator of each operator without conditional effects (-1: none, dropped)
-        self.relaxed_of = tuple(index[units_of[i]] if i in units_of else -1 for i in ops)
         pre = [list(k[0]) for k in merged]
         add = [list(k[1]) for k in merged]
         cost = list(merged.values())
@@ -208,14 +213,57 @@ class RelaxedTask:
         return out
 
 
-class HMax:
-    """h_max: the cost of the most expensive goal fact under the max-cost relaxation."""
+class Compiled:
+    """A heuristic that runs its Python formulation ``python`` until ``kernel`` pays, then the
+    numba kernel of ``kernels.FlatRelaxed`` called ``name`` (see ``KERNELS``)."""
 
-    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None):
-        self.rt = rt or RelaxedTask(bt)
+    def __init__(self, rt: RelaxedTask, name: str, python: Heuristic, kernel: str = "auto"):
+        if kernel not in KERNELS:
+            raise ValueError(f"unknown kernel {kernel!r} (known: {', '.join(KERNELS)})")
+        self.rt, self.name, self.python = rt, name, python
+        self.spent = 0.0
+        self.budget = {"auto": COMPILE_AFTER, "numba": 0.0, "python": INF}[kernel]
+        self.compiled: Heuristic | None = None
+        if not self.budget:
+            self.compile()
+
+    def compile(self) -> None:
+        """Flatten the relaxed task and bind the kernel (imports numba, loads the cached code)."""
+        from .kernels import UNREACHED, FlatRelaxed
+
+        kernel = getattr(FlatRelaxed.of(self.rt), self.name)
+
+        def value(s: int) -> int | float:
+            v = kernel(s)
+            return INF if v >= UNREACHED else v
+
+        self.compiled = value
 
     def __call__(self, s: int) -> int | float:
         """The heuristic value of ``s``."""
+        if self.compiled is not None:
+            return self.compiled(s)
+        t = time.process_time()
+        v = self.python(s)
+        self.spent += time.process_time() - t
+        if self.spent > self.budget:
+            self.compile()
+        return v
+
+
+class HMax:
+    """h_max: the cost of the most expensive goal fact under the max-cost relaxation."""
+
+    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None, kernel: str = "auto"):
+        self.rt = rt or RelaxedTask(bt)
+        self.value = Compiled(self.rt, "hmax", self.python_value, kernel)
+
+    def __call__(self, s: int) -> int | float:
+        """The heuristic value of ``s``."""
+        return self.value(s)
+
+    def python_value(self, s: int) -> int | float:
+        """h_max of ``s`` by ``hmax_exploration``."""
         rt = self.rt
         hf, _, _, _ = hmax_exploration(rt, rt.facts(s), rt.cost, stop_at_goal=True)
         return hf[rt.fact_g]
@@ -392,28 +440,25 @@ class LMCut:
     subtracted from every cut operator, and h_max is updated incrementally.
     """
 
-    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None):
+    def __init__(self, bt: BitTask, rt: RelaxedTask | None = None, kernel: str = "auto"):
         self.rt = rt or RelaxedTask(bt)
+        self.value = Compiled(self.rt, "lmcut", self.python_value, kernel)
 
     def __call__(self, s: int) -> int | float:
         """The heuristic value of ``s``."""
+        return self.value(s)
+
+    def python_value(self, s: int) -> int | float:
+        """LM-cut of ``s`` by this class's Python rounds (``landmarks``)."""
         return self.landmarks(s)[0]
 
-    def landmarks(self, s: int, inherited: Landmarks = ()) -> tuple[int | float, Landmarks]:
-        """The value of ``s`` and its landmarks, each ``(cost, relaxed operators)``.
-
-        ``inherited`` are landmarks known to hold in ``s`` with costs that some operators' costs
-        cover together (a cost partitioning); their costs are taken off first and the cuts go on
-        with what is left, so the value stays admissible (``child``).
-        """
+    def landmarks(self, s: int) -> tuple[int | float, Landmarks]:
+        """The value of ``s`` and its landmarks, each ``(cost, relaxed operators)``: the cuts'
+        costs are a cost partitioning (no operator pays more than its cost)."""
         rt = self.rt
         start = rt.facts(s)
         cost = rt.cost[:]
         total = 0
-        for m, ops in inherited:
-            total += m
-            for o in ops:
-                cost[o] -= m
         hf, supp, sup, add = self.compute_hmax(start, cost, s)
         goal = rt.fact_g
         if hf[goal] == INF:
@@ -421,7 +466,7 @@ class LMCut:
         supp_cost = [hf[f] if f >= 0 else INF for f in supp]
         # the state's facts that support an operator (no update makes a fact of h_max 0 a supporter)
         roots = [f for f in start if sup[f]]
-        found = list(inherited)
+        found = []
         while hf[goal]:
             zone = self.compute_goal_plateau(supp, cost)
             cut = self.find_cut(start, supp, sup, zone, add, roots)
@@ -433,17 +478,6 @@ class LMCut:
             found.append((m, frozenset(cut)))
             self.update_hmax(hf, supp, supp_cost, sup, cost, cut, add)
         return total, tuple(found)
-
-    def child(self, t: int, parent: Landmarks, op: int) -> tuple[int | float, Landmarks]:
-        """The value of ``t``, reached by operator ``op`` from a state with landmarks ``parent``:
-        incremental LM-cut (Pommerening and Helmert 2013, "Incremental LM-cut", ICAPS).
-
-        A plan from ``t`` after ``op`` is a plan from the parent, so it uses an operator of every
-        parent landmark; those without ``op``'s relaxed operator are landmarks of ``t`` and keep
-        their costs, and new cuts are found only for what is left.
-        """
-        r = self.rt.relaxed_of[op]
-        return self.landmarks(t, tuple(lm for lm in parent if r not in lm[1]))
 
     def compute_hmax(self, start: list[int], cost: list[int], s: int):
         """h_max of every fact, each operator's supporter (the precondition reached last) and the
@@ -549,19 +583,22 @@ class LMCut:
             del buckets[v]
 
 
-def make(name: str, bt: BitTask) -> Heuristic:
+def make(name: str, bt: BitTask, kernel: str = "auto") -> Heuristic:
     """The heuristic called ``name`` (one of ``NAMES``) for ``bt``.
 
     With conditional effects each effect is its own relaxed operator: h_max stays admissible
     (every relaxed path is still paid for), LM-cut would not (one application pays for several
     effects), so ``lmcut`` is refused there (``effective_name`` says what runs instead).
+    ``kernel`` says how h_max and LM-cut are evaluated (``KERNELS``).
     """
     name = effective_name(name, bt)
     if name == "blind":
         return Blind(bt)
     if name == "goalcount":
         return GoalCount(bt)
-    table = {"hmax": HMax, "lmcut": LMCut, "hadd": HAdd, "hff": HFF}
+    if name in ("hmax", "lmcut"):
+        return (HMax if name == "hmax" else LMCut)(bt, kernel=kernel)
+    table = {"hadd": HAdd, "hff": HFF}
     if name not in table:
         raise ValueError(f"unknown heuristic {name!r} (known: {', '.join(NAMES)})")
     return table[name](bt)

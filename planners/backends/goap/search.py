@@ -4,8 +4,8 @@ A* (Hart, Nilsson and Raphael 1968) with a closed set and a decrease-key-free op
 ``heapq`` of ``OpenEntry`` records ``(priority, h, order, g, state)``, where an entry whose
 ``g`` is no longer the state's best is skipped when popped (lazy deletion). A state's best
 ``g``, its parent, the operator that reached it and its ``h`` are one ``Node`` record,
-replaced together. With LM-cut, a child is evaluated incrementally from its parent's
-landmarks (``heuristics.LMCut.child``), which are kept until the parent is expanded. The goal test is
+replaced together. Every new state is evaluated from scratch, as Fast Downward does (its LM-cut
+values are the reference of ``tests/test_lmcut_fd.py``). The goal test is
 on expansion, so with an admissible heuristic the first goal expanded is cheapest; a closed
 state reached again more cheaply is reopened (LM-cut is admissible but not consistent).
 Ties on the priority go to the smaller ``h``, then to the older entry (as in pyperplan).
@@ -102,13 +102,7 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
     cond = bt.cond or (None,) * len(add)
     w = 1 if search == "astar" else weight
     greedy = search == "gbfs"
-    # incremental LM-cut: an evaluated state's landmarks, kept until it is expanded
-    incremental = getattr(h, "child", None)
-    marks: dict[int, object] = {}
-    if incremental is not None:
-        h0, marks[s0] = h.landmarks(s0)  # type: ignore[attr-defined]
-    else:
-        h0 = h(s0)
+    h0 = h(s0)
     if h0 == INF:
         return SearchOutcome("no_plan", stats=SearchStats(0, 0, 1, 0, h0, time.perf_counter() - t0))
     # state -> (g, parent state, operator, h): replaced as a whole, never in parts
@@ -137,10 +131,6 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
             return SearchOutcome("plan", ops, g, stats())
         if deadline is not None and not expansions & 15 and clock() > deadline:
             return SearchOutcome("timeout", stats=stats())
-        if incremental is not None:
-            lm = marks.pop(s, None)
-            if lm is None:              # reopened: its landmarks were dropped when first expanded
-                lm = h.landmarks(s)[1]  # type: ignore[attr-defined]
         for o in succ(s):
             ce = cond[o]
             t = (s & keep[o]) | add[o] if ce is None else apply_conditional(s, keep[o], add[o], ce)
@@ -148,10 +138,7 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
             ng = g + cost[o]
             old = info.get(t)
             if old is None:
-                if incremental is None:
-                    ht = h(t)
-                else:
-                    ht, marks[t] = incremental(t, lm, o)
+                ht = h(t)
                 evaluated += 1
             elif ng < old.g:
                 ht = old.h

@@ -1,0 +1,388 @@
+"""h_max and LM-cut on flat integer arrays, compiled with numba (``cache=True``).
+
+The kernels compute exactly what the pure-Python formulation in ``heuristics`` describes
+(Bonet and Geffner 2001 for h_max; Helmert and Domshlak 2009 for LM-cut, with Fast Downward's
+justification-graph cut and its incremental h_max update), on a ``RelaxedTask`` flattened to
+compressed rows (``FlatRelaxed``): per operator its preconditions and effects, per fact the
+operators it is a precondition of and those that add it. The priority queue is a binary heap
+of ``value << 32 | sequence`` keys, which pops equal values first in, first out in the
+exploration and last in, first out in the incremental update, as the buckets of the Python
+formulation did; the supporter lists are linked lists in insertion order. So ties break the
+same way and the values are the same, only about a hundred times faster per evaluation.
+
+A state reaches a kernel as its bytes (``int.to_bytes``, little-endian, bit ``i`` = atom ``i``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+#: a value no relaxed cost reaches (dead end)
+UNREACHED = np.int64(1) << np.int64(40)
+_SHIFT = np.int64(32)
+_LOW = (np.int64(1) << _SHIFT) - np.int64(1)
+
+
+@dataclass(frozen=True)
+class FlatRelaxed:
+    """A ``RelaxedTask`` as int32/int64 arrays in compressed-row form (see the module docstring)."""
+
+    n_atoms: int
+    n_facts: int
+    fact_i: int
+    fact_g: int
+    goal_op: int
+    true_atoms: np.ndarray      # the atoms whose "true" fact some condition needs
+    false_atoms: np.ndarray     # the atoms whose "false" fact some condition needs
+    pre_ptr: np.ndarray
+    pre_idx: np.ndarray
+    add_ptr: np.ndarray
+    add_idx: np.ndarray
+    preof_ptr: np.ndarray
+    preof_idx: np.ndarray
+    ach_ptr: np.ndarray
+    ach_idx: np.ndarray
+    cost: np.ndarray
+    n_bytes: int
+
+    @classmethod
+    def of(cls, rt) -> "FlatRelaxed":
+        """Flatten ``rt`` (a ``heuristics.RelaxedTask``)."""
+        def rows(lists) -> tuple[np.ndarray, np.ndarray]:
+            ptr = np.zeros(len(lists) + 1, dtype=np.int32)
+            ptr[1:] = np.cumsum([len(x) for x in lists])
+            idx = np.fromiter((v for x in lists for v in x), dtype=np.int32, count=int(ptr[-1]))
+            return ptr, idx
+
+        pre_ptr, pre_idx = rows(rt.pre)
+        add_ptr, add_idx = rows(rt.add)
+        preof_ptr, preof_idx = rows(rt.pre_of)
+        ach_ptr, ach_idx = rows(rt.achievers)
+        n = rt.n
+        return cls(n, rt.n_facts, rt.fact_i, rt.fact_g, rt.goal_op,
+                   np.array([a for a in range(n) if rt.want_true >> a & 1], dtype=np.int32),
+                   np.array([a for a in range(n) if rt.want_false >> a & 1], dtype=np.int32),
+                   pre_ptr, pre_idx, add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx,
+                   np.array(rt.cost, dtype=np.int64), max(1, (n + 7) // 8))
+
+    def state(self, s: int) -> np.ndarray:
+        """The bytes of state ``s`` as the kernels read it."""
+        return np.frombuffer(s.to_bytes(self.n_bytes, "little"), dtype=np.uint8)
+
+    def hmax(self, s: int) -> int:
+        """h_max of ``s`` (``UNREACHED`` for a dead end)."""
+        return int(hmax_value(self.state(s), self.n_atoms, self.fact_i, self.fact_g, self.goal_op,
+                              self.true_atoms, self.false_atoms, self.pre_ptr, self.add_ptr,
+                              self.add_idx, self.preof_ptr, self.preof_idx, self.cost))
+
+    def lmcut(self, s: int) -> int:
+        """LM-cut of ``s`` (``UNREACHED`` for a dead end)."""
+        return int(lmcut_value(self.state(s), self.n_atoms, self.fact_i, self.fact_g, self.true_atoms,
+                               self.false_atoms, self.pre_ptr, self.pre_idx, self.add_ptr, self.add_idx,
+                               self.preof_ptr, self.preof_idx, self.ach_ptr, self.ach_idx, self.cost))
+
+
+# -- a binary min-heap of int64 keys (value << 32 | order) with a payload per key -----------------
+@njit(cache=True)
+def _grow(a):
+    """``a`` with twice the room (the first half copied)."""
+    b = np.empty(2 * a.shape[0], dtype=a.dtype)
+    b[:a.shape[0]] = a
+    return b
+
+
+@njit(cache=True, inline="always")
+def _push(keys, items, size, key, item):
+    """Push ``key`` with ``item`` (the caller made room: ``size < len(keys)``); the new size."""
+    i = size
+    while i > 0:
+        parent = (i - 1) >> 1
+        if keys[parent] <= key:
+            break
+        keys[i] = keys[parent]
+        items[i] = items[parent]
+        i = parent
+    keys[i] = key
+    items[i] = item
+    return size + 1
+
+
+@njit(cache=True, inline="always")
+def _pop(keys, items, size):
+    key = keys[0]
+    item = items[0]
+    size -= 1
+    last_key = keys[size]
+    last_item = items[size]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and keys[child + 1] < keys[child]:
+            child += 1
+        if keys[child] >= last_key:
+            break
+        keys[i] = keys[child]
+        items[i] = items[child]
+        i = child
+    if size > 0:
+        keys[i] = last_key
+        items[i] = last_item
+    return key, item, size
+
+
+@njit(cache=True)
+def _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms):
+    """The relevant facts of ``state`` (true atoms, then false ones, then ``I``) in that order."""
+    out = np.empty(true_atoms.shape[0] + false_atoms.shape[0] + 1, dtype=np.int32)
+    k = 0
+    for a in true_atoms:
+        if state[a >> 3] >> (a & 7) & 1:
+            out[k] = a
+            k += 1
+    for a in false_atoms:
+        if not state[a >> 3] >> (a & 7) & 1:
+            out[k] = n_atoms + a
+            k += 1
+    out[k] = fact_i
+    return out[:k + 1]
+
+
+@njit(cache=True)
+def hmax_value(state, n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms, pre_ptr,
+               add_ptr, add_idx, preof_ptr, preof_idx, cost):
+    """h_max of ``state``: a generalised Dijkstra exploration that stops when ``G`` is reached."""
+    n_facts = preof_ptr.shape[0] - 1
+    hf = np.full(n_facts, UNREACHED, dtype=np.int64)
+    unsat = (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32)
+    keys = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int64)
+    items = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int32)
+    size = 0
+    order = np.int64(0)
+    for f in _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms):
+        hf[f] = 0
+        if size == keys.shape[0]:
+            keys, items = _grow(keys), _grow(items)
+        size = _push(keys, items, size, order, f)
+        order += 1
+    while size:
+        key, f, size = _pop(keys, items, size)
+        v = key >> _SHIFT
+        if hf[f] != v:
+            continue
+        for j in range(preof_ptr[f], preof_ptr[f + 1]):
+            o = preof_idx[j]
+            unsat[o] -= 1
+            if unsat[o]:
+                continue
+            if o == goal_op:
+                return v
+            nv = v + cost[o]
+            for k in range(add_ptr[o], add_ptr[o + 1]):
+                e = add_idx[k]
+                if nv < hf[e]:
+                    hf[e] = nv
+                    if size == keys.shape[0]:
+                        keys, items = _grow(keys), _grow(items)
+                    size = _push(keys, items, size, (nv << _SHIFT) | order, e)
+                    order += 1
+    return hf[fact_g]
+
+
+@njit(cache=True, inline="always")
+def _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, f, o):
+    """Append operator ``o`` to fact ``f``'s supporter list (the caller made room); the new count."""
+    ent_op[n_ent] = o
+    ent_next[n_ent] = -1
+    if sup_head[f] < 0:
+        sup_head[f] = n_ent
+    else:
+        ent_next[sup_tail[f]] = n_ent
+    sup_tail[f] = n_ent
+    return n_ent + 1
+
+
+@njit(cache=True)
+def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
+                add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost):
+    """LM-cut of ``state``: rounds of h_max, goal plateau, cut, cost reduction, incremental h_max."""
+    n_facts = preof_ptr.shape[0] - 1
+    n_ops = pre_ptr.shape[0] - 1
+    cost = base_cost.copy()
+    hf = np.full(n_facts, UNREACHED, dtype=np.int64)
+    unsat = (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32)
+    supp = np.full(n_ops, -1, dtype=np.int32)
+    sup_head = np.full(n_facts, -1, dtype=np.int32)
+    sup_tail = np.full(n_facts, -1, dtype=np.int32)
+    ent_op = np.empty(n_ops + 16, dtype=np.int32)
+    ent_next = np.empty(n_ops + 16, dtype=np.int32)
+    n_ent = 0
+    keys = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int64)
+    items = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int32)
+    size = 0
+    order = np.int64(0)
+    start = _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms)
+    for f in start:
+        hf[f] = 0
+        if size == keys.shape[0]:
+            keys, items = _grow(keys), _grow(items)
+        size = _push(keys, items, size, order, f)
+        order += 1
+    # compute_hmax: the whole justification graph (no stop at the goal)
+    while size:
+        key, f, size = _pop(keys, items, size)
+        v = key >> _SHIFT
+        if hf[f] != v:
+            continue
+        for j in range(preof_ptr[f], preof_ptr[f + 1]):
+            o = preof_idx[j]
+            unsat[o] -= 1
+            if unsat[o]:
+                continue
+            supp[o] = f
+            if n_ent == ent_op.shape[0]:
+                ent_op, ent_next = _grow(ent_op), _grow(ent_next)
+            n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, f, o)
+            nv = v + cost[o]
+            for k in range(add_ptr[o], add_ptr[o + 1]):
+                e = add_idx[k]
+                if nv < hf[e]:
+                    hf[e] = nv
+                    if size == keys.shape[0]:
+                        keys, items = _grow(keys), _grow(items)
+                    size = _push(keys, items, size, (nv << _SHIFT) | order, e)
+                    order += 1
+    if hf[fact_g] >= UNREACHED:
+        return UNREACHED
+    supp_cost = np.full(n_ops, UNREACHED, dtype=np.int64)
+    for o in range(n_ops):
+        if supp[o] >= 0:
+            supp_cost[o] = hf[supp[o]]
+    zone = np.zeros(n_facts, dtype=np.uint8)
+    reached = np.zeros(n_facts, dtype=np.uint8)
+    in_cut = np.zeros(n_ops, dtype=np.uint8)
+    stack = np.empty(n_facts + 1, dtype=np.int32)
+    cut = np.empty(n_ops, dtype=np.int32)
+    # the roots of find_cut: I first on the stack (so popped last), then the other state facts
+    roots = np.empty(start.shape[0], dtype=np.int32)
+    n_roots = 0
+    for f in start:
+        if f == fact_i and sup_head[f] >= 0:
+            roots[n_roots] = f
+            n_roots += 1
+    for f in start:
+        if f != fact_i and sup_head[f] >= 0:
+            roots[n_roots] = f
+            n_roots += 1
+    total = np.int64(0)
+    while hf[fact_g]:
+        # compute_goal_plateau: facts with a zero-cost path to G through supporters
+        zone[:] = 0
+        zone[fact_g] = 1
+        top = 0
+        stack[top] = fact_g
+        top += 1
+        while top:
+            top -= 1
+            f = stack[top]
+            for j in range(ach_ptr[f], ach_ptr[f + 1]):
+                o = ach_idx[j]
+                if cost[o] == 0:
+                    p = supp[o]
+                    if p >= 0 and not zone[p]:
+                        zone[p] = 1
+                        stack[top] = p
+                        top += 1
+        # find_cut: from the state along supporter edges; operators entering the zone are the cut
+        reached[:] = 0
+        for f in start:
+            reached[f] = 1
+        top = 0
+        for r in range(n_roots):
+            stack[top] = roots[r]
+            top += 1
+        n_cut = 0
+        while top:
+            top -= 1
+            f = stack[top]
+            x = sup_head[f]
+            while x >= 0:
+                o = ent_op[x]
+                x = ent_next[x]
+                if supp[o] != f or in_cut[o]:
+                    continue
+                enters = False
+                for k in range(add_ptr[o], add_ptr[o + 1]):
+                    if zone[add_idx[k]]:
+                        enters = True
+                        break
+                if enters:
+                    cut[n_cut] = o
+                    n_cut += 1
+                    in_cut[o] = 1
+                    continue
+                for k in range(add_ptr[o], add_ptr[o + 1]):
+                    e = add_idx[k]
+                    if not reached[e]:
+                        reached[e] = 1
+                        stack[top] = e
+                        top += 1
+        m = UNREACHED
+        for c in range(n_cut):
+            if cost[cut[c]] < m:
+                m = cost[cut[c]]
+        total += m
+        for c in range(n_cut):
+            cost[cut[c]] -= m
+            in_cut[cut[c]] = 0
+        # update_hmax: propagate only what got cheaper, popping equal values last in, first out
+        size = 0
+        for c in range(n_cut):
+            o = cut[c]
+            nv = supp_cost[o] + cost[o]
+            for k in range(add_ptr[o], add_ptr[o + 1]):
+                e = add_idx[k]
+                if nv < hf[e]:
+                    hf[e] = nv
+                    if size == keys.shape[0]:
+                        keys, items = _grow(keys), _grow(items)
+                    size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
+                    order += 1
+        while size:
+            key, f, size = _pop(keys, items, size)
+            v = key >> _SHIFT
+            if hf[f] != v:
+                continue
+            x = sup_head[f]
+            while x >= 0:
+                o = ent_op[x]
+                x = ent_next[x]
+                if supp[o] != f or supp_cost[o] <= v:
+                    continue
+                old = supp_cost[o]
+                best = f
+                for k in range(pre_ptr[o], pre_ptr[o + 1]):
+                    q = pre_idx[k]
+                    if hf[q] > hf[best]:
+                        best = q
+                if best != f:
+                    supp[o] = best
+                    if n_ent == ent_op.shape[0]:
+                        ent_op, ent_next = _grow(ent_op), _grow(ent_next)
+                    n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, best, o)
+                supp_cost[o] = hf[best]
+                if supp_cost[o] != old:
+                    nv = supp_cost[o] + cost[o]
+                    for k in range(add_ptr[o], add_ptr[o + 1]):
+                        e = add_idx[k]
+                        if nv < hf[e]:
+                            hf[e] = nv
+                            if size == keys.shape[0]:
+                                keys, items = _grow(keys), _grow(items)
+                            size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
+                            order += 1
+    return total
