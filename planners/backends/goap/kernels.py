@@ -22,6 +22,9 @@ from numba import njit
 
 #: a value no relaxed cost reaches (dead end)
 UNREACHED = np.int64(1) << np.int64(40)
+#: what a kernel returns when its queue or supporter lists need more than ``cap`` entries (the
+#: caller doubles ``cap`` and calls again: arrays that grow inside a kernel make it ~2.5x slower)
+OVERFLOW = np.int64(-2)
 _SHIFT = np.int64(32)
 _LOW = (np.int64(1) << _SHIFT) - np.int64(1)
 
@@ -47,6 +50,7 @@ class FlatRelaxed:
     ach_idx: np.ndarray
     cost: np.ndarray
     n_bytes: int
+    cap: list[int]              # the kernels' queue and list room, doubled on ``OVERFLOW``
 
     @classmethod
     def of(cls, rt) -> "FlatRelaxed":
@@ -66,7 +70,8 @@ class FlatRelaxed:
                    np.array([a for a in range(n) if rt.want_true >> a & 1], dtype=np.int32),
                    np.array([a for a in range(n) if rt.want_false >> a & 1], dtype=np.int32),
                    pre_ptr, pre_idx, add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx,
-                   np.array(rt.cost, dtype=np.int64), max(1, (n + 7) // 8))
+                   np.array(rt.cost, dtype=np.int64), max(1, (n + 7) // 8),
+                   [2 * (int(add_ptr[-1]) + rt.n_facts + len(rt.pre)) + 16])
 
     def state(self, s: int) -> np.ndarray:
         """The bytes of state ``s`` as the kernels read it."""
@@ -74,26 +79,29 @@ class FlatRelaxed:
 
     def hmax(self, s: int) -> int:
         """h_max of ``s`` (``UNREACHED`` for a dead end)."""
-        return int(hmax_value(self.state(s), self.n_atoms, self.fact_i, self.fact_g, self.goal_op,
-                              self.true_atoms, self.false_atoms, self.pre_ptr, self.add_ptr,
-                              self.add_idx, self.preof_ptr, self.preof_idx, self.cost))
+        st = self.state(s)
+        while True:
+            v = hmax_value(st, self.n_atoms, self.fact_i, self.fact_g, self.goal_op, self.true_atoms,
+                           self.false_atoms, self.pre_ptr, self.add_ptr, self.add_idx, self.preof_ptr,
+                           self.preof_idx, self.cost, self.cap[0])
+            if v != OVERFLOW:
+                return int(v)
+            self.cap[0] *= 2
 
     def lmcut(self, s: int) -> int:
         """LM-cut of ``s`` (``UNREACHED`` for a dead end)."""
-        return int(lmcut_value(self.state(s), self.n_atoms, self.fact_i, self.fact_g, self.true_atoms,
-                               self.false_atoms, self.pre_ptr, self.pre_idx, self.add_ptr, self.add_idx,
-                               self.preof_ptr, self.preof_idx, self.ach_ptr, self.ach_idx, self.cost))
+        st = self.state(s)
+        while True:
+            v = lmcut_value(st, self.n_atoms, self.fact_i, self.fact_g, self.true_atoms,
+                            self.false_atoms, self.pre_ptr, self.pre_idx, self.add_ptr, self.add_idx,
+                            self.preof_ptr, self.preof_idx, self.ach_ptr, self.ach_idx, self.cost,
+                            self.cap[0])
+            if v != OVERFLOW:
+                return int(v)
+            self.cap[0] *= 2
 
 
 # -- a binary min-heap of int64 keys (value << 32 | order) with a payload per key -----------------
-@njit(cache=True)
-def _grow(a):
-    """``a`` with twice the room (the first half copied)."""
-    b = np.empty(2 * a.shape[0], dtype=a.dtype)
-    b[:a.shape[0]] = a
-    return b
-
-
 @njit(cache=True, inline="always")
 def _push(keys, items, size, key, item):
     """Push ``key`` with ``item`` (the caller made room: ``size < len(keys)``); the new size."""
@@ -154,19 +162,19 @@ def _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms):
 
 @njit(cache=True)
 def hmax_value(state, n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms, pre_ptr,
-               add_ptr, add_idx, preof_ptr, preof_idx, cost):
+               add_ptr, add_idx, preof_ptr, preof_idx, cost, cap):
     """h_max of ``state``: a generalised Dijkstra exploration that stops when ``G`` is reached."""
     n_facts = preof_ptr.shape[0] - 1
     hf = np.full(n_facts, UNREACHED, dtype=np.int64)
     unsat = (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32)
-    keys = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int64)
-    items = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int32)
+    keys = np.empty(cap, dtype=np.int64)
+    items = np.empty(cap, dtype=np.int32)
     size = 0
     order = np.int64(0)
     for f in _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms):
         hf[f] = 0
-        if size == keys.shape[0]:
-            keys, items = _grow(keys), _grow(items)
+        if size == cap:
+            return OVERFLOW
         size = _push(keys, items, size, order, f)
         order += 1
     while size:
@@ -186,8 +194,8 @@ def hmax_value(state, n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms,
                 e = add_idx[k]
                 if nv < hf[e]:
                     hf[e] = nv
-                    if size == keys.shape[0]:
-                        keys, items = _grow(keys), _grow(items)
+                    if size == cap:
+                        return OVERFLOW
                     size = _push(keys, items, size, (nv << _SHIFT) | order, e)
                     order += 1
     return hf[fact_g]
@@ -208,7 +216,7 @@ def _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, f, o):
 
 @njit(cache=True)
 def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
-                add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost):
+                add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap):
     """LM-cut of ``state``: rounds of h_max, goal plateau, cut, cost reduction, incremental h_max."""
     n_facts = preof_ptr.shape[0] - 1
     n_ops = pre_ptr.shape[0] - 1
@@ -218,18 +226,18 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
     supp = np.full(n_ops, -1, dtype=np.int32)
     sup_head = np.full(n_facts, -1, dtype=np.int32)
     sup_tail = np.full(n_facts, -1, dtype=np.int32)
-    ent_op = np.empty(n_ops + 16, dtype=np.int32)
-    ent_next = np.empty(n_ops + 16, dtype=np.int32)
+    ent_op = np.empty(cap, dtype=np.int32)
+    ent_next = np.empty(cap, dtype=np.int32)
     n_ent = 0
-    keys = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int64)
-    items = np.empty(add_idx.shape[0] + n_facts + 1, dtype=np.int32)
+    keys = np.empty(cap, dtype=np.int64)
+    items = np.empty(cap, dtype=np.int32)
     size = 0
     order = np.int64(0)
     start = _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms)
     for f in start:
         hf[f] = 0
-        if size == keys.shape[0]:
-            keys, items = _grow(keys), _grow(items)
+        if size == cap:
+            return OVERFLOW
         size = _push(keys, items, size, order, f)
         order += 1
     # compute_hmax: the whole justification graph (no stop at the goal)
@@ -244,16 +252,16 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
             if unsat[o]:
                 continue
             supp[o] = f
-            if n_ent == ent_op.shape[0]:
-                ent_op, ent_next = _grow(ent_op), _grow(ent_next)
+            if n_ent == cap:
+                return OVERFLOW
             n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, f, o)
             nv = v + cost[o]
             for k in range(add_ptr[o], add_ptr[o + 1]):
                 e = add_idx[k]
                 if nv < hf[e]:
                     hf[e] = nv
-                    if size == keys.shape[0]:
-                        keys, items = _grow(keys), _grow(items)
+                    if size == cap:
+                        return OVERFLOW
                     size = _push(keys, items, size, (nv << _SHIFT) | order, e)
                     order += 1
     if hf[fact_g] >= UNREACHED:
@@ -348,8 +356,8 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
                 e = add_idx[k]
                 if nv < hf[e]:
                     hf[e] = nv
-                    if size == keys.shape[0]:
-                        keys, items = _grow(keys), _grow(items)
+                    if size == cap:
+                        return OVERFLOW
                     size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
                     order += 1
         while size:
@@ -371,8 +379,8 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
                         best = q
                 if best != f:
                     supp[o] = best
-                    if n_ent == ent_op.shape[0]:
-                        ent_op, ent_next = _grow(ent_op), _grow(ent_next)
+                    if n_ent == cap:
+                        return OVERFLOW
                     n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, best, o)
                 supp_cost[o] = hf[best]
                 if supp_cost[o] != old:
@@ -381,8 +389,8 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
                         e = add_idx[k]
                         if nv < hf[e]:
                             hf[e] = nv
-                            if size == keys.shape[0]:
-                                keys, items = _grow(keys), _grow(items)
+                            if size == cap:
+                                return OVERFLOW
                             size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
                             order += 1
     return total
