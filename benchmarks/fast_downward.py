@@ -79,4 +79,5 @@ def run(domain: str | Path, problem: str | Path, search: str = "astar(lmcut())",
                  h_init=_number(r"Initial heuristic value for \w+: (\d+)", out),
                  search_seconds=_number(r"Search time: ([\d.]+)s", out, float),
                  planner_seconds=_number(r"Planner time: ([\d.]+)s", out, float),
-                 details={"exit_code": code})
+                 details={"exit_code": code,
+                          "until_last_jump": _number(r"Expanded until last jump: (\d+) state", out)})

@@ -37,12 +37,16 @@ class SearchStats:
     reopened: int = 0
     h_init: float | int | None = None
     seconds: float = 0.0
+    #: expansions before the last rise of the popped priority (Fast Downward's "Expanded until
+    #: last jump": with A*, what the last f-layer's tie-breaking does not change)
+    until_last_jump: int = 0
 
     def as_dict(self) -> dict[str, object]:
         """Plain dictionary for ``Result.details``."""
         return {"expansions": self.expansions, "generated": self.generated,
                 "evaluated": self.evaluated, "reopened": self.reopened,
-                "h_init": self.h_init, "seconds": round(self.seconds, 6)}
+                "h_init": self.h_init, "seconds": round(self.seconds, 6),
+                "until_last_jump": self.until_last_jump}
 
 
 @dataclass(frozen=True)
@@ -109,18 +113,21 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
     info: dict[int, Node] = {s0: Node(0, None, -1, h0)}
     closed: set[int] = set()
     open_list = [OpenEntry(h0 if greedy else w * h0, h0, 0, 0, s0)]
-    counter = expansions = generated = reopened = 0
+    counter = expansions = generated = reopened = jump = 0
     evaluated = 1
+    layer = open_list[0].priority
     clock = time.perf_counter
 
     def stats() -> SearchStats:
-        return SearchStats(expansions, generated, evaluated, reopened, h0, clock() - t0)
+        return SearchStats(expansions, generated, evaluated, reopened, h0, clock() - t0, jump)
 
     while open_list:
         entry = heappop(open_list)
         g, s = entry.g, entry.state
         if info[s].g != g:
             continue  # a cheaper path to s was found after this entry was pushed
+        if entry.priority > layer:
+            layer, jump = entry.priority, expansions
         if s in closed:
             reopened += 1
         else:
