@@ -51,7 +51,7 @@ ADMISSIBLE = frozenset({"blind", "hmax", "lmcut"})
 KERNELS = ("auto", "numba", "python")
 
 #: Python evaluation seconds after which ``auto`` moves to the compiled kernels: a fresh process
-#: pays about 0.8 s CPU to import numba and load the cached kernels (``benchmarks.goap_kernels``),
+#: pays about 1 s CPU to import numba (0.5 s) and load the cached kernels (0.5 s),
 #: which a search that ends sooner would not win back
 COMPILE_AFTER = 0.4
 

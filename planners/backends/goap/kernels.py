@@ -215,9 +215,32 @@ def _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, f, o):
 
 
 @njit(cache=True)
+def _new_effects(full_ptr, full_idx, hf):
+    """Each operator's effects without the facts of the state (``hf == 0`` before the
+    exploration): a fact of the state is reached at cost 0 and is never in the goal zone while
+    h_max(G) > 0, so an edge into it changes neither h_max nor a cut; on the vault (every move
+    adds "not at" each other cabinet) they are most edges."""
+    n_ops = full_ptr.shape[0] - 1
+    ptr = np.empty(n_ops + 1, dtype=np.int32)
+    idx = np.empty(full_idx.shape[0], dtype=np.int32)
+    k = 0
+    for o in range(n_ops):
+        ptr[o] = k
+        for j in range(full_ptr[o], full_ptr[o + 1]):
+            e = full_idx[j]
+            if hf[e] != 0:
+                idx[k] = e
+                k += 1
+    ptr[n_ops] = k
+    return ptr, idx
+
+
+@njit(cache=True)
 def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
-                add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap):
-    """LM-cut of ``state``: rounds of h_max, goal plateau, cut, cost reduction, incremental h_max."""
+                full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap):
+    """LM-cut of ``state``: rounds of h_max, goal plateau, cut, cost reduction, incremental h_max.
+
+    The effects are trimmed to those that are not facts of the state (``_new_effects``)."""
     n_facts = preof_ptr.shape[0] - 1
     n_ops = pre_ptr.shape[0] - 1
     cost = base_cost.copy()
@@ -240,6 +263,7 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
             return OVERFLOW
         size = _push(keys, items, size, order, f)
         order += 1
+    add_ptr, add_idx = _new_effects(full_ptr, full_idx, hf)
     # compute_hmax: the whole justification graph (no stop at the goal)
     while size:
         key, f, size = _pop(keys, items, size)
