@@ -23,6 +23,9 @@ keeps every heuristic admissible where it was (a projection of a relaxation is a
   reached, which gives lower values, e.g. 10 instead of 13 on elevators/task01). h_max is then
   updated incrementally, as in Fast Downward.
 
+h_max and LM-cut are also compiled (``kernels``, numba, the same values); ``Compiled`` runs this
+module's formulation until the compiled one pays for its start-up (``KERNELS``).
+
 Every heuristic is a callable from a state to an int, or ``INF`` for a proven dead end.
 """
 
@@ -54,6 +57,10 @@ KERNELS = ("auto", "numba", "python")
 #: pays about 1 s CPU to import numba (0.5 s) and load the cached kernels (0.5 s),
 #: which a search that ends sooner would not win back
 COMPILE_AFTER = 0.4
+
+#: relaxed tasks whose operator costs sum to this or more stay with the Python formulation (the
+#: kernels' queue keys are ``value << 32 | order`` in 64 bits)
+KERNEL_COST_LIMIT = 1 << 31
 
 
 def effective_name(name: str, bt: BitTask) -> str:
@@ -223,6 +230,8 @@ class Compiled:
         self.rt, self.name, self.python = rt, name, python
         self.spent = 0.0
         self.budget = {"auto": COMPILE_AFTER, "numba": 0.0, "python": INF}[kernel]
+        if sum(rt.cost) >= KERNEL_COST_LIMIT:   # the kernels' queue keys hold values below 2**31
+            self.budget = INF
         self.compiled: Heuristic | None = None
         if not self.budget:
             self.compile()

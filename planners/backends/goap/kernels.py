@@ -236,35 +236,17 @@ def _new_effects(full_ptr, full_idx, hf):
 
 
 @njit(cache=True)
-def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
-                full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap):
-    """LM-cut of ``state``: rounds of h_max, goal plateau, cut, cost reduction, incremental h_max.
-
-    The effects are trimmed to those that are not facts of the state (``_new_effects``)."""
-    n_facts = preof_ptr.shape[0] - 1
-    n_ops = pre_ptr.shape[0] - 1
-    cost = base_cost.copy()
-    hf = np.full(n_facts, UNREACHED, dtype=np.int64)
-    unsat = (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32)
-    supp = np.full(n_ops, -1, dtype=np.int32)
-    sup_head = np.full(n_facts, -1, dtype=np.int32)
-    sup_tail = np.full(n_facts, -1, dtype=np.int32)
-    ent_op = np.empty(cap, dtype=np.int32)
-    ent_next = np.empty(cap, dtype=np.int32)
-    n_ent = 0
-    keys = np.empty(cap, dtype=np.int64)
-    items = np.empty(cap, dtype=np.int32)
+def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, add_idx,
+                  sup_head, sup_tail, ent_op, ent_next, keys, items, cap):
+    """h_max of every fact from ``start`` (whose ``hf`` are 0), each reached operator's supporter
+    (the precondition that made it applicable) and the supporter lists; the entries used, or -1
+    when ``cap`` was too small."""
     size = 0
     order = np.int64(0)
-    start = _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms)
     for f in start:
-        hf[f] = 0
-        if size == cap:
-            return OVERFLOW
         size = _push(keys, items, size, order, f)
         order += 1
-    add_ptr, add_idx = _new_effects(full_ptr, full_idx, hf)
-    # compute_hmax: the whole justification graph (no stop at the goal)
+    n_ent = 0
     while size:
         key, f, size = _pop(keys, items, size)
         v = key >> _SHIFT
@@ -277,7 +259,7 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
                 continue
             supp[o] = f
             if n_ent == cap:
-                return OVERFLOW
+                return -1
             n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, f, o)
             nv = v + cost[o]
             for k in range(add_ptr[o], add_ptr[o + 1]):
@@ -285,9 +267,157 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
                 if nv < hf[e]:
                     hf[e] = nv
                     if size == cap:
-                        return OVERFLOW
+                        return -1
                     size = _push(keys, items, size, (nv << _SHIFT) | order, e)
                     order += 1
+    return n_ent
+
+
+@njit(cache=True)
+def _goal_plateau(fact_g, ach_ptr, ach_idx, cost, supp, zone, stack):
+    """Mark in ``zone`` the facts with a zero-cost path to ``G`` through supporters."""
+    zone[:] = 0
+    zone[fact_g] = 1
+    stack[0] = fact_g
+    top = 1
+    while top:
+        top -= 1
+        f = stack[top]
+        for j in range(ach_ptr[f], ach_ptr[f + 1]):
+            o = ach_idx[j]
+            if cost[o] == 0:
+                p = supp[o]
+                if p >= 0 and not zone[p]:
+                    zone[p] = 1
+                    stack[top] = p
+                    top += 1
+
+
+@njit(cache=True)
+def _find_cut(start, roots, supp, sup_head, ent_op, ent_next, add_ptr, add_idx, zone, reached,
+              in_cut, stack, cut):
+    """From the state along supporter edges without entering the zone: the operators whose edge
+    would enter it are written to ``cut`` (in the order found); their number."""
+    reached[:] = 0
+    for f in start:
+        reached[f] = 1
+    top = 0
+    for f in roots:
+        stack[top] = f
+        top += 1
+    n_cut = 0
+    while top:
+        top -= 1
+        f = stack[top]
+        x = sup_head[f]
+        while x >= 0:
+            o = ent_op[x]
+            x = ent_next[x]
+            if supp[o] != f or in_cut[o]:
+                continue
+            enters = False
+            for k in range(add_ptr[o], add_ptr[o + 1]):
+                if zone[add_idx[k]]:
+                    enters = True
+                    break
+            if enters:
+                cut[n_cut] = o
+                n_cut += 1
+                in_cut[o] = 1
+                continue
+            for k in range(add_ptr[o], add_ptr[o + 1]):
+                e = add_idx[k]
+                if not reached[e]:
+                    reached[e] = 1
+                    stack[top] = e
+                    top += 1
+    return n_cut
+
+
+@njit(cache=True)
+def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
+                 sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap):
+    """h_max after the cut's costs fell: only what got cheaper is propagated (Fast Downward's
+    ``first_exploration_incremental``), popping equal values last in, first out; the entries
+    used, or -1 when ``cap`` was too small."""
+    size = 0
+    order = np.int64(0)
+    for c in range(n_cut):
+        o = cut[c]
+        nv = supp_cost[o] + cost[o]
+        for k in range(add_ptr[o], add_ptr[o + 1]):
+            e = add_idx[k]
+            if nv < hf[e]:
+                hf[e] = nv
+                if size == cap:
+                    return -1
+                size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
+                order += 1
+    while size:
+        key, f, size = _pop(keys, items, size)
+        v = key >> _SHIFT
+        if hf[f] != v:
+            continue
+        x = sup_head[f]
+        while x >= 0:
+            o = ent_op[x]
+            x = ent_next[x]
+            if supp[o] != f or supp_cost[o] <= v:
+                continue
+            old = supp_cost[o]
+            best = f
+            for k in range(pre_ptr[o], pre_ptr[o + 1]):
+                q = pre_idx[k]
+                if hf[q] > hf[best]:
+                    best = q
+            if best != f:
+                supp[o] = best
+                if n_ent == cap:
+                    return -1
+                n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, best, o)
+            supp_cost[o] = hf[best]
+            if supp_cost[o] != old:
+                nv = supp_cost[o] + cost[o]
+                for k in range(add_ptr[o], add_ptr[o + 1]):
+                    e = add_idx[k]
+                    if nv < hf[e]:
+                        hf[e] = nv
+                        if size == cap:
+                            return -1
+                        size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
+                        order += 1
+    return n_ent
+
+
+@njit(cache=True)
+def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
+                full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap):
+    """LM-cut of ``state``: ``_compute_hmax``, then rounds of ``_goal_plateau``, ``_find_cut``, the
+    cut's cheapest cost taken off every cut operator, and ``_update_hmax``, until h_max(G) is 0.
+
+    The effects are trimmed to those that are not facts of the state (``_new_effects``)."""
+    n_facts = preof_ptr.shape[0] - 1
+    n_ops = pre_ptr.shape[0] - 1
+    cost = base_cost.copy()
+    hf = np.full(n_facts, UNREACHED, dtype=np.int64)
+    supp = np.full(n_ops, -1, dtype=np.int32)
+    sup_head = np.full(n_facts, -1, dtype=np.int32)
+    sup_tail = np.full(n_facts, -1, dtype=np.int32)
+    ent_op = np.empty(cap, dtype=np.int32)
+    ent_next = np.empty(cap, dtype=np.int32)
+    keys = np.empty(cap, dtype=np.int64)
+    items = np.empty(cap, dtype=np.int32)
+    start = _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms)
+    if start.shape[0] > cap:
+        return OVERFLOW
+    for f in start:
+        hf[f] = 0
+    add_ptr, add_idx = _new_effects(full_ptr, full_idx, hf)
+    n_ent = _compute_hmax(start, hf, (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32), supp, cost,
+                          preof_ptr, preof_idx, add_ptr, add_idx, sup_head, sup_tail, ent_op,
+                          ent_next, keys, items, cap)
+    if n_ent < 0:
+        return OVERFLOW
     if hf[fact_g] >= UNREACHED:
         return UNREACHED
     supp_cost = np.full(n_ops, UNREACHED, dtype=np.int64)
@@ -299,122 +429,28 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
     in_cut = np.zeros(n_ops, dtype=np.uint8)
     stack = np.empty(n_facts + 1, dtype=np.int32)
     cut = np.empty(n_ops, dtype=np.int32)
-    # the roots of find_cut: I first on the stack (so popped last), then the other state facts
+    # the roots of the cut search: I first on the stack (so popped last), then the state's facts
     roots = np.empty(start.shape[0], dtype=np.int32)
     n_roots = 0
-    for f in start:
-        if f == fact_i and sup_head[f] >= 0:
-            roots[n_roots] = f
-            n_roots += 1
-    for f in start:
-        if f != fact_i and sup_head[f] >= 0:
-            roots[n_roots] = f
-            n_roots += 1
+    for first in (True, False):
+        for f in start:
+            if (f == fact_i) == first and sup_head[f] >= 0:
+                roots[n_roots] = f
+                n_roots += 1
     total = np.int64(0)
     while hf[fact_g]:
-        # compute_goal_plateau: facts with a zero-cost path to G through supporters
-        zone[:] = 0
-        zone[fact_g] = 1
-        top = 0
-        stack[top] = fact_g
-        top += 1
-        while top:
-            top -= 1
-            f = stack[top]
-            for j in range(ach_ptr[f], ach_ptr[f + 1]):
-                o = ach_idx[j]
-                if cost[o] == 0:
-                    p = supp[o]
-                    if p >= 0 and not zone[p]:
-                        zone[p] = 1
-                        stack[top] = p
-                        top += 1
-        # find_cut: from the state along supporter edges; operators entering the zone are the cut
-        reached[:] = 0
-        for f in start:
-            reached[f] = 1
-        top = 0
-        for r in range(n_roots):
-            stack[top] = roots[r]
-            top += 1
-        n_cut = 0
-        while top:
-            top -= 1
-            f = stack[top]
-            x = sup_head[f]
-            while x >= 0:
-                o = ent_op[x]
-                x = ent_next[x]
-                if supp[o] != f or in_cut[o]:
-                    continue
-                enters = False
-                for k in range(add_ptr[o], add_ptr[o + 1]):
-                    if zone[add_idx[k]]:
-                        enters = True
-                        break
-                if enters:
-                    cut[n_cut] = o
-                    n_cut += 1
-                    in_cut[o] = 1
-                    continue
-                for k in range(add_ptr[o], add_ptr[o + 1]):
-                    e = add_idx[k]
-                    if not reached[e]:
-                        reached[e] = 1
-                        stack[top] = e
-                        top += 1
+        _goal_plateau(fact_g, ach_ptr, ach_idx, cost, supp, zone, stack)
+        n_cut = _find_cut(start, roots[:n_roots], supp, sup_head, ent_op, ent_next, add_ptr, add_idx,
+                          zone, reached, in_cut, stack, cut)
         m = UNREACHED
         for c in range(n_cut):
-            if cost[cut[c]] < m:
-                m = cost[cut[c]]
+            m = min(m, cost[cut[c]])
         total += m
         for c in range(n_cut):
             cost[cut[c]] -= m
             in_cut[cut[c]] = 0
-        # update_hmax: propagate only what got cheaper, popping equal values last in, first out
-        size = 0
-        for c in range(n_cut):
-            o = cut[c]
-            nv = supp_cost[o] + cost[o]
-            for k in range(add_ptr[o], add_ptr[o + 1]):
-                e = add_idx[k]
-                if nv < hf[e]:
-                    hf[e] = nv
-                    if size == cap:
-                        return OVERFLOW
-                    size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
-                    order += 1
-        while size:
-            key, f, size = _pop(keys, items, size)
-            v = key >> _SHIFT
-            if hf[f] != v:
-                continue
-            x = sup_head[f]
-            while x >= 0:
-                o = ent_op[x]
-                x = ent_next[x]
-                if supp[o] != f or supp_cost[o] <= v:
-                    continue
-                old = supp_cost[o]
-                best = f
-                for k in range(pre_ptr[o], pre_ptr[o + 1]):
-                    q = pre_idx[k]
-                    if hf[q] > hf[best]:
-                        best = q
-                if best != f:
-                    supp[o] = best
-                    if n_ent == cap:
-                        return OVERFLOW
-                    n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, best, o)
-                supp_cost[o] = hf[best]
-                if supp_cost[o] != old:
-                    nv = supp_cost[o] + cost[o]
-                    for k in range(add_ptr[o], add_ptr[o + 1]):
-                        e = add_idx[k]
-                        if nv < hf[e]:
-                            hf[e] = nv
-                            if size == cap:
-                                return OVERFLOW
-                            size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
-                            order += 1
+        n_ent = _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
+                             sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap)
+        if n_ent < 0:
+            return OVERFLOW
     return total
