@@ -9,6 +9,7 @@ import random
 import pytest
 
 from adlne.grounding import ground
+from adlne.limits import Deadline
 from adlne.pddl import load_pddl
 from planners.backends.goap import heuristics as H
 from planners.backends.goap.bitset import BitTask, SuccessorGenerator
@@ -106,3 +107,19 @@ def test_kernels_agree_with_python_on_random_walks_of_strips_tasks(name):
             s = bt.apply(s, rng.choice(ops))
     for python, compiled in pairs(bt):
         assert [compiled(s) for s in states] == [python(s) for s in states]
+
+
+def test_a_first_compilation_waits_for_a_long_python_search_and_keeps_the_deadline(monkeypatch):
+    bt = BitTask.of(vault_task(20))
+    monkeypatch.setattr(H, "kernels_cached", lambda name: False)
+    h = H.LMCut(bt)
+    assert h.value.fresh and h.value.budget == H.FRESH_COMPILE
+    h.value.budget = 1e-9                   # as if Python had run that long
+    h.value.deadline = Deadline(5.0)        # but a compilation could take longer than what is left
+    assert h(bt.initial) == 41
+    assert h.value.compiled is None and h.value.budget == H.INF
+
+
+def test_the_cache_of_the_kernels_is_found():
+    H.LMCut(BitTask.of(vault_task(3)), kernel="numba")(0)
+    assert H.kernels_cached("lmcut")

@@ -164,6 +164,8 @@ class GOAPBackend:
                                    "operators": len(task.operators),
                                    "determinisation": options["determinisation"]}
         task, bt, succ, h = self._prepare(model, task, options, prepared)
+        if isinstance(getattr(h, "value", None), heuristics.Compiled):
+            h.value.deadline = limit    # no first compilation of the kernels past this search's limit
         s0 = mask(initial)
         if mode == "task_planning":
             outcome = task_planning_search(bt, deadline, s0, succ)

@@ -33,7 +33,10 @@ from __future__ import annotations
 
 import time
 from heapq import heappop, heappush
+from pathlib import Path
 from typing import Callable
+
+from adlne.limits import Deadline
 
 from .bitset import BitTask, bits
 
@@ -57,6 +60,20 @@ KERNELS = ("auto", "numba", "python")
 #: pays about 1 s CPU to import numba (0.5 s) and load the cached kernels (0.5 s),
 #: which a search that ends sooner would not win back
 COMPILE_AFTER = 0.4
+
+#: CPU seconds of a first compilation of the kernels (no cached code yet, e.g. after install): the
+#: Python budget of ``auto`` then, and the time a deadline must still leave for compiling at all
+#: (the compiler cannot be interrupted)
+FRESH_COMPILE = 20.0
+
+
+def kernels_cached(name: str) -> bool:
+    """True when numba's cache holds ``kernels.<name>_value`` newer than ``kernels.py`` (looked up
+    without importing numba; a cache elsewhere, ``NUMBA_CACHE_DIR``, counts as missing)."""
+    source = Path(__file__).with_name("kernels.py")
+    found = source.parent.glob(f"__pycache__/kernels.{name}_value-*.nbi")
+    return any(p.stat().st_mtime >= source.stat().st_mtime for p in found)
+
 
 #: relaxed tasks whose operator costs sum to this or more stay with the Python formulation (the
 #: kernels' queue keys are ``value << 32 | order`` in 64 bits)
@@ -222,14 +239,20 @@ class RelaxedTask:
 
 class Compiled:
     """A heuristic that runs its Python formulation ``python`` until ``kernel`` pays, then the
-    numba kernel of ``kernels.FlatRelaxed`` called ``name`` (see ``KERNELS``)."""
+    numba kernel of ``kernels.FlatRelaxed`` called ``name`` (see ``KERNELS``).
+
+    ``deadline`` (set by the caller for each search) keeps ``auto`` in Python when a first
+    compilation would not end before it."""
 
     def __init__(self, rt: RelaxedTask, name: str, python: Heuristic, kernel: str = "auto"):
         if kernel not in KERNELS:
             raise ValueError(f"unknown kernel {kernel!r} (known: {', '.join(KERNELS)})")
         self.rt, self.name, self.python = rt, name, python
         self.spent = 0.0
-        self.budget = {"auto": COMPILE_AFTER, "numba": 0.0, "python": INF}[kernel]
+        self.deadline = Deadline.of(None)
+        self.fresh = kernel == "auto" and not kernels_cached(name)
+        self.budget = {"auto": FRESH_COMPILE if self.fresh else COMPILE_AFTER, "numba": 0.0,
+                       "python": INF}[kernel]
         if sum(rt.cost) >= KERNEL_COST_LIMIT:   # the kernels' queue keys hold values below 2**31
             self.budget = INF
         self.compiled: Heuristic | None = None
@@ -256,7 +279,11 @@ class Compiled:
         v = self.python(s)
         self.spent += time.process_time() - t
         if self.spent > self.budget:
-            self.compile()
+            left = self.deadline.remaining()
+            if self.fresh and left < FRESH_COMPILE:
+                self.budget = INF   # compiling now could overrun the deadline
+            else:
+                self.compile()
         return v
 
 
