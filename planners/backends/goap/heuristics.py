@@ -57,7 +57,8 @@ ADMISSIBLE = frozenset({"blind", "hmax", "lmcut"})
 KERNELS = ("auto", "numba", "python")
 
 #: Python evaluation seconds after which ``auto`` moves to the compiled kernels: a fresh process
-#: pays about 1 s CPU to import numba (0.5 s) and load the cached kernels (0.5 s),
+#: pays about 1.2 s CPU to import numba and the kernels and load their cached code
+#: (``python -m benchmarks.goap_kernels``),
 #: which a search that ends sooner would not win back
 COMPILE_AFTER = 0.4
 
