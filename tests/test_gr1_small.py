@@ -157,10 +157,21 @@ def test_every_option_value_is_checked_by_name(option, words):
         solve(GR1Backend(), load_file(EXAMPLES / "vault.adl"), {key: value})
 
 
-def test_the_bdd_manager_does_not_import_networkx():
-    code = "from planners.bdd import Manager; Manager('cudd'); import sys; print('networkx' in sys.modules)"
+def test_the_bdd_manager_does_not_load_networkx_until_dd_needs_it():
+    code = ("import sys; from planners.bdd import Manager; Manager('cudd'); "
+            "print('networkx.classes' in sys.modules); "
+            "import dd.bdd, dd._utils; b = dd.bdd.BDD(); b.declare('x', 'y'); "
+            "g = dd.bdd.to_nx(b, [b.add_expr('x & y')]); "
+            "print(type(g).__name__, g.number_of_nodes(), 'networkx.classes' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    assert out.stdout.split() == ["False", "MultiDiGraph", "3", "True"]
+
+
+def test_a_manager_starts_with_the_full_estimate_loose_up_to():
+    from planners.bdd.manager import DEFAULT_MEMORY
+    import dd.cudd
+    m = Manager("cudd")
+    assert m._bdd.configure()["loose_up_to"] == dd.cudd.BDD(memory_estimate=DEFAULT_MEMORY).configure()["loose_up_to"]
 
 
 def test_structured_slugs_parser_tables_are_cached(tmp_path):

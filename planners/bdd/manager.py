@@ -31,14 +31,22 @@ DEFAULT_MEMORY = 1 << 30
 WARMUP_NODES = 20_000
 #: Initial computed-table slots (CUDD grows the cache when it helps; a big one costs start-up).
 INITIAL_CACHE_SLOTS = 1 << 14
+#: The memory estimate CUDD is started with: ``Cudd_Init`` takes about 1 ms with 64 MB and 13 ms
+#: with 1 GB (twice per run: the game and the assumption checks); the estimate's one lasting
+#: effect, the unique table's ``loose_up_to``, is then set as the full estimate gives it.
+INIT_MEMORY = 1 << 26
+#: ``Cudd_Init``'s ``looseUpTo = maxMemory / sizeof(DdNode) / DD_MAX_LOOSE_FRACTION``.
+DDNODE_BYTES, MAX_LOOSE_FRACTION = 32, 5
 
 
 def _import_cudd() -> Any:
-    """``dd.cudd``, without importing ``networkx`` (``dd._utils`` imports it only for plotting).
+    """``dd.cudd``, with ``networkx`` imported lazily (on first use) instead of while ``dd`` loads.
 
-    ``dd`` imports ``networkx`` opportunistically (0.1 s of start-up); while ``dd.cudd`` loads,
-    an import of it fails, so ``dd`` records it as absent. Later imports of ``networkx`` by
-    others are unaffected (the block is removed at once).
+    ``dd._utils`` imports ``networkx`` at its top level (0.2 s of start-up) for a few plotting
+    helpers (``to_nx``) and reads an attribute of it at once, so a lazy module there would load
+    at once. So the import of ``networkx`` is made to fail while ``dd.cudd`` loads (``dd`` then
+    records it as absent), and afterwards ``dd`` is given a module that ``importlib.util.LazyLoader``
+    loads on its first attribute access (``_lazy_networkx``): the helpers that need it still get it.
     """
     if "dd.cudd" in sys.modules or "networkx" in sys.modules:
         import dd.cudd as cudd
@@ -49,7 +57,25 @@ def _import_cudd() -> Any:
     finally:
         if sys.modules.get("networkx", 0) is None:
             del sys.modules["networkx"]
+    _lazy_networkx()
     return cudd
+
+
+def _lazy_networkx() -> None:
+    """Give ``dd._utils`` a ``networkx`` that loads on first use (nothing when it is not installed)."""
+    import importlib.util
+
+    import dd._utils as dd_utils
+    if getattr(dd_utils, "_nx", None) is not None or "networkx" in sys.modules:
+        return
+    spec = importlib.util.find_spec("networkx")
+    if spec is None or spec.loader is None:
+        return                                  # not installed: dd keeps its ImportError for to_nx
+    spec.loader = importlib.util.LazyLoader(spec.loader)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["networkx"] = module
+    spec.loader.exec_module(module)
+    dd_utils._nx = module
 
 
 class Manager:
@@ -66,7 +92,9 @@ class Manager:
                 log.warning("dd.cudd is not available; falling back to dd.autoref (pure Python, slower)")
                 self.kind = "autoref"
             else:
-                self._bdd: Any = cudd.BDD(memory_estimate=memory_bytes, initial_cache_size=INITIAL_CACHE_SLOTS)
+                self._bdd: Any = cudd.BDD(memory_estimate=min(memory_bytes, INIT_MEMORY),
+                                          initial_cache_size=INITIAL_CACHE_SLOTS)
+                self._bdd.configure(loose_up_to=memory_bytes // DDNODE_BYTES // MAX_LOOSE_FRACTION)
                 self._and_exists = cudd.and_exists
                 self._or_forall = cudd.or_forall
         if self.kind == "autoref":
