@@ -107,6 +107,48 @@ def test_bulk_automaton_equals_per_state_cofactors(example):
         assert got == _reference_successors(strategy, node.bits, node.goal, cur, nxt)
 
 
+@pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl", "dynamic_navigation.adl"])
+def test_numpy_numbering_is_the_queue_numbering(example, monkeypatch):
+    import planners.backends.gr1.export as export
+    strategy = GR1Backend().synthesize(load_file(EXAMPLES / example))
+    monkeypatch.setattr(export, "BULK_STATES", 0)            # numpy even for small automata
+    bulk = build_automaton(strategy)
+    monkeypatch.setattr(export, "BULK_BITS", 0)              # the queue over Python integers
+    assert build_automaton(strategy) == bulk and len(bulk.nodes) > 5
+
+
+def test_the_json_text_is_the_slugs_shape_one_node_per_line():
+    import json
+    from planners.backends.gr1.export import Automaton, slugs_json_text, to_slugs_json
+    aut = build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / "switching/case1.adl")))
+    text = slugs_json_text(aut)
+    assert json.loads(text) == to_slugs_json(aut) and text.count("\n") == len(aut.nodes) + 2
+    empty = Automaton(aut.variables, (), 0)
+    assert json.loads(slugs_json_text(empty)) == to_slugs_json(empty)
+
+
+@pytest.mark.parametrize("kind", ["cudd", "autoref"])
+def test_minterm_arrays_are_the_minterms_split_into_parts(kind):
+    mgr = Manager(kind)
+    names = [f"v{i}" for i in range(14)]
+    mgr.declare(names)
+    rnd = random.Random(7)
+    for _ in range(150):
+        u = mgr.false
+        for _ in range(rnd.randint(0, 6)):
+            c = mgr.true
+            for n in rnd.sample(names, rnd.randint(1, 6)):
+                c &= mgr.var(n) if rnd.random() < 0.5 else ~mgr.var(n)
+            u |= c
+        care = rnd.sample(names, len(names))
+        cut = rnd.randint(0, len(care))
+        high, low = mgr.minterm_arrays(u, (care[:cut], care[cut:]))
+        joined = sorted(h << (len(care) - cut) | w for h, w in zip(high.tolist(), low.tolist()))
+        assert joined == sorted(mgr.minterms(u, care))
+    with pytest.raises(ValueError, match="more than 62 bits"):
+        mgr.minterm_arrays(mgr.true, ([f"w{i}" for i in range(63)],))
+
+
 @pytest.mark.parametrize("kind", ["cudd", "autoref"])
 def test_minterms_are_the_satisfying_assignments(kind):
     mgr = Manager(kind)

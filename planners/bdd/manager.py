@@ -245,10 +245,25 @@ class Manager:
         """Every assignment of ``bits`` (a superset of the support of ``u``) satisfying ``u``, as integers.
 
         Bit ``k`` of ``bits`` is bit ``len(bits) - 1 - k`` of the integer, so sorting the integers
-        sorts the assignments lexicographically in the order of ``bits`` (0 before 1). One
-        depth-first walk over the paths to TRUE (an explicit stack: deep diagrams are fine); the
-        levels a path skips are expanded at its end, so the cost is the number of minterms plus
+        sorts the assignments lexicographically in the order of ``bits`` (0 before 1). The paths
+        to TRUE (``cubes``) with their free bits expanded: the cost is the number of minterms plus
         the paths' nodes, not one cofactor per assignment.
+        """
+        out: list[int] = []
+        for acc, free in self.cubes(u, bits):
+            sub = free
+            while True:                       # every subset of the free bits
+                out.append(acc | sub)
+                if not sub:
+                    break
+                sub = (sub - 1) & free
+        return out
+
+    def cubes(self, u: Any, bits: Sequence[str]) -> list[tuple[int, int]]:
+        """The paths of ``u`` to TRUE as ``(set bits, free bits)`` integers, numbered as in ``minterms``.
+
+        One depth-first walk (an explicit stack: deep diagrams are fine); the levels a path skips
+        are its free bits. A path stands for ``2 ** popcount(free)`` minterms.
         """
         if u == self.false:
             return []
@@ -263,18 +278,12 @@ class Manager:
         after = [0] * (n + 1)                 # after[k]: the weights of positions k, k+1, ...
         for k in range(n - 1, -1, -1):
             after[k] = after[k + 1] | by_level[k][1]
-        out: list[int] = []
+        out: list[tuple[int, int]] = []
         stack = [(u, False, 0, 0, 0)]         # node, complemented, next position, bits set, free bits
         while stack:
             v, neg, pos, acc, free = stack.pop()
             if v.var is None:
-                free |= after[pos]
-                sub = free
-                while True:                   # every subset of the free bits
-                    out.append(acc | sub)
-                    if not sub:
-                        break
-                    sub = (sub - 1) & free
+                out.append((acc, free | after[pos]))
                 continue
             lv = v.level
             here = position[lv]
@@ -285,6 +294,46 @@ class Manager:
                     continue
                 stack.append((child, kn, here + 1, acc | bit, free))
         return out
+
+    def minterm_arrays(self, u: Any, parts: Sequence[Sequence[str]]) -> tuple[Any, ...]:
+        """The minterms of ``u`` over ``parts[0] + parts[1] + ...`` as one ``numpy`` int64 array per part.
+
+        Row ``r`` of every array is one minterm; each part is numbered as ``minterms`` numbers its
+        bits and must have at most 62 of them. The free bits of the paths are expanded in
+        ``numpy``, a group of paths with the same number of free bits at a time, so Python's
+        work is per path, not per minterm (a strategy relation has about a hundred minterms per path).
+        """
+        import numpy as np
+
+        if any(len(p) > 62 for p in parts):
+            raise ValueError("minterm_arrays: a part has more than 62 bits")
+        bits = [b for p in parts for b in p]
+        shifts, total = [], len(bits)
+        for p in parts:
+            total -= len(p)
+            shifts.append(total)
+        groups: dict[int, list[tuple[int, list[int]]]] = {}
+        positions: dict[int, list[int]] = {}           # free bits -> their positions (paths share them)
+        for acc, free in self.cubes(u, bits):
+            where = positions.get(free)
+            if where is None:
+                where = positions[free] = [q for q in range(free.bit_length()) if free >> q & 1]
+            groups.setdefault(len(where), []).append((acc, where))
+        out: list[list[Any]] = [[] for _ in parts]
+        for k, group in sorted(groups.items()):
+            subset = np.arange(1 << k, dtype=np.int64)
+            accs = [a for a, _ in group]
+            where = np.array([q for _, q in group], dtype=np.int64).reshape(len(group), k)
+            for i, (shift, p) in enumerate(zip(shifts, parts)):
+                mask = (1 << len(p)) - 1
+                acc = np.array([(a >> shift) & mask for a in accs], dtype=np.int64)
+                inside = (where >= shift) & (where < shift + len(p))
+                weight = np.where(inside, np.left_shift(1, np.clip(where - shift, 0, 62)), 0)
+                sub = np.zeros((len(group), 1 << k), dtype=np.int64)
+                for j in np.flatnonzero(inside.any(axis=0)):        # bit j of each subset, weighted
+                    sub |= weight[:, j, None] * ((subset >> j) & 1)[None, :]
+                out[i].append((acc[:, None] | sub).ravel())
+        return tuple(np.concatenate(o) if o else np.zeros(0, dtype=np.int64) for o in out)
 
     def nodes(self) -> dict[str, int]:
         """Live and peak node counts of the manager."""

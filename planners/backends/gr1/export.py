@@ -20,6 +20,12 @@ from adlne.limits import Deadline
 from .strategy import Strategy, StrategyError, slugs_state_order
 
 
+#: Widest node key (state bits and goal index) numbered in ``numpy`` (int64); wider ones in Python.
+BULK_BITS = 62
+#: Fewest states numbered in ``numpy`` (below, importing it costs more than it saves).
+BULK_STATES = 2000
+
+
 @dataclass(frozen=True)
 class AutomatonNode:
     """One state: the goal being pursued, the values of every variable, the successors."""
@@ -58,6 +64,9 @@ def build_automaton(strategy: Strategy, max_states: int = 100_000, deadline: Dea
     if total > max_states:
         raise StrategyError(f"the strategy automaton has more than {max_states} states ({total})")
     m = len(g.goals)
+    if n + m.bit_length() <= BULK_BITS and total >= BULK_STATES:
+        order, trans, initial = _breadth_first_bulk(strategy, reached, cur_order, nxt_order, deadline)
+        return _automaton(enc, order, trans, n, initial)
     successors = _transitions(strategy, reached, cur_order + nxt_order, n, deadline)
     inits = sorted(mgr.minterms(strategy.initial_states(), cur_order))
     order = [s * m for s in inits]            # a node is state * m + goal
@@ -75,6 +84,61 @@ def build_automaton(strategy: Strategy, max_states: int = 100_000, deadline: Dea
             out.append(ident)
         trans.append(tuple(out))
     return _automaton(enc, [divmod(key, m) for key in order], trans, n, len(inits))
+
+
+def _breadth_first_bulk(strategy: Strategy, reached: list[Any], cur_order: tuple[str, ...],
+                        nxt_order: tuple[str, ...], deadline: Deadline
+                        ) -> tuple[list[tuple[int, int]], list[tuple[int, ...]], int]:
+    """The same numbering as the queue in ``build_automaton``, in ``numpy``, a layer at a time.
+
+    A node is ``state * m + goal``; the edges of every goal come as arrays (``minterm_arrays``),
+    sorted by source and then target (a node's successors in increasing key order, as the queue
+    reads them). The queue numbers the nodes of each breadth-first layer in the order they first
+    occur among the successors of the layer before, which is what one step of the loop does.
+    """
+    import numpy as np
+
+    mgr = strategy.game.mgr
+    steps = strategy.steps
+    m = len(steps)
+    src_parts, dst_parts = [], []
+    for j, row in enumerate(steps):
+        for k, rel in enumerate(row):
+            deadline.check("gr1 automaton")
+            cur, nxt = mgr.minterm_arrays(reached[j] & rel, (cur_order, nxt_order))
+            src_parts.append(cur * m + j)
+            dst_parts.append(nxt * m + k)
+    (inits,) = mgr.minterm_arrays(strategy.initial_states(), (cur_order,))
+    init_keys = np.sort(inits) * m
+    src = np.concatenate(src_parts) if src_parts else np.zeros(0, dtype=np.int64)
+    dst = np.concatenate(dst_parts) if dst_parts else np.zeros(0, dtype=np.int64)
+    keys = np.unique(np.concatenate([src, dst, init_keys]))        # every node, compactly indexed
+    edges = np.sort(np.searchsorted(keys, src) * len(keys) + np.searchsorted(keys, dst))
+    s_idx, d_idx = np.divmod(edges, len(keys))                     # by source, then by target
+    start = np.searchsorted(s_idx, np.arange(len(keys) + 1))        # node c's edges: start[c]:start[c+1]
+    ident = np.full(len(keys), -1, dtype=np.int64)
+    frontier = np.searchsorted(keys, init_keys)
+    ident[frontier] = np.arange(len(frontier))
+    layers, count = [frontier], len(frontier)
+    while len(frontier):
+        deadline.check("gr1 automaton")
+        lo, hi = start[frontier], start[frontier + 1]
+        sizes = hi - lo
+        edge = np.repeat(lo - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
+        seen = d_idx[edge]
+        fresh = seen[ident[seen] < 0]
+        _, first = np.unique(fresh, return_index=True)
+        frontier = fresh[np.sort(first)]
+        ident[frontier] = np.arange(count, count + len(frontier))
+        count += len(frontier)
+        layers.append(frontier)
+    nodes = np.concatenate(layers)                                 # compact indices in id order
+    targets = ident[d_idx].tolist()
+    bounds = start.tolist()
+    trans = [tuple(targets[bounds[c]:bounds[c + 1]]) for c in nodes.tolist()]
+    node_keys = keys[nodes]
+    order = list(zip((node_keys // m).tolist(), (node_keys % m).tolist()))
+    return order, trans, len(init_keys)
 
 
 def _transitions(strategy: Strategy, reached: list[Any], bits: tuple[str, ...], n: int,
@@ -100,20 +164,39 @@ def _transitions(strategy: Strategy, reached: list[Any], bits: tuple[str, ...], 
 
 def _automaton(enc: Any, order: list[tuple[int, int]], trans: list[tuple[int, ...]], n: int,
                initial: int) -> Automaton:
+    """The nodes: each state's bits (Slugs' order) and variable values (per variable in ``numpy`` when many)."""
     everything = enc.inputs + enc.outputs
-    spans = []                                 # per variable: its Slugs bits' positions, LSB first
-    pos = 0
-    for v in everything:
-        spans.append((v.name, v.lo, pos, pos + v.width))
+    names = [v.name for v in everything]
+    if len(order) >= BULK_STATES and n <= BULK_BITS:
+        rows, columns = _bits_and_values(everything, [s for s, _ in order], n)
+        values = zip(*columns) if columns else [()] * len(order)
+    else:
+        rows, values = [], []
+        spans, pos = [], 0                     # per variable: its Slugs bits' positions, LSB first
+        for v in everything:
+            spans.append((v.lo, pos, pos + v.width))
+            pos += v.width
+        for s, _ in order:
+            text = format(s, f"0{n}b") if n else ""
+            rows.append(tuple(map(int, text)))
+            values.append(tuple(lo + (int(text[a:b][::-1], 2) if b > a else 0) for lo, a, b in spans))
+    nodes = [AutomatonNode(ident, goal, tuple(zip(names, vals)), tuple(row), succ)
+             for ident, ((_, goal), vals, row, succ) in enumerate(zip(order, values, rows, trans))]
+    slugs_names = tuple(name for v in everything for name in v.slugs_bits())
+    return Automaton(slugs_names, tuple(nodes), initial)
+
+
+def _bits_and_values(everything: Any, states: list[int], n: int) -> tuple[list[list[int]], list[list[int]]]:
+    """Each state's bits (most significant first) and each variable's value column, in ``numpy``."""
+    import numpy as np
+
+    bits = ((np.array(states, dtype=np.int64)[:, None] >> np.arange(n - 1, -1, -1)) & 1).reshape(len(states), n)
+    columns, pos = [], 0
+    for v in everything:                       # a variable's Slugs bits, least significant first
+        weights = np.left_shift(1, np.arange(v.width, dtype=np.int64))
+        columns.append((v.lo + bits[:, pos:pos + v.width] @ weights).tolist())
         pos += v.width
-    nodes = []
-    fmt = f"0{n}b"
-    for ident, ((s, goal), succ) in enumerate(zip(order, trans)):
-        text = format(s, fmt) if n else ""
-        values = tuple((name, lo + (int(text[a:b][::-1], 2) if b > a else 0)) for name, lo, a, b in spans)
-        nodes.append(AutomatonNode(ident, goal, values, tuple(map(int, text)), succ))
-    names = tuple(name for v in everything for name in v.slugs_bits())
-    return Automaton(names, tuple(nodes), initial)
+    return bits.tolist(), columns
 
 
 def to_slugs_json(aut: Automaton) -> dict[str, Any]:
@@ -121,6 +204,19 @@ def to_slugs_json(aut: Automaton) -> dict[str, Any]:
     return {"version": 0, "slugs": "0.0.1", "variables": list(aut.variables),
             "nodes": {str(n.id): {"rank": n.goal, "state": list(n.bits), "trans": list(n.successors)}
                       for n in aut.nodes}}
+
+
+def slugs_json_text(aut: Automaton) -> str:
+    """``to_slugs_json`` as text, one node per line (``json.dumps`` with ``indent`` is pure Python
+    and took longer than building the automaton; each line here goes through the C encoder)."""
+    head = {k: v for k, v in to_slugs_json(Automaton(aut.variables, (), aut.initial)).items() if k != "nodes"}
+    lines = [json.dumps(head)[:-1] + ', "nodes": {']
+    last = len(aut.nodes) - 1
+    for n in aut.nodes:
+        node = json.dumps({"rank": n.goal, "state": list(n.bits), "trans": list(n.successors)})
+        lines.append(f'"{n.id}": {node}' + ("," if n.id != last else ""))
+    lines.append("}}")
+    return "\n".join(lines) + "\n"
 
 
 def to_dot(aut: Automaton, strategy: Strategy) -> str:
@@ -155,7 +251,7 @@ def write_exports(strategy: Strategy, json_path: str, dot_path: str, max_states:
         aut = build_automaton(strategy, max_states, deadline)
     try:
         if json_path:
-            Path(json_path).write_text(json.dumps(to_slugs_json(aut), indent=1) + "\n", encoding="utf-8")
+            Path(json_path).write_text(slugs_json_text(aut), encoding="utf-8")
         if dot_path:
             Path(dot_path).write_text(to_dot(aut, strategy), encoding="utf-8")
     except OSError as exc:
