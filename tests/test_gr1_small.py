@@ -222,3 +222,12 @@ def test_structured_slugs_parser_tables_are_cached(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
     cache = tmp_path / "structuredslugs-lalr.lark-cache"
     assert out.stdout.strip() == str(cache) and cache.stat().st_size > 1000
+
+
+def test_a_slugsin_file_is_read_without_importing_lark(tmp_path):
+    spec = tmp_path / "tiny.slugsin"
+    spec.write_text("[INPUT]\na\n\n[OUTPUT]\nb\n\n[SYS_TRANS]\n| ! a' b'\n", encoding="utf-8")
+    code = (f"import sys; from adlne.slugs import read_slugs_file; s = read_slugs_file({str(spec)!r}); "
+            "print(len(s.sys_trans), 'lark' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["1", "False"]

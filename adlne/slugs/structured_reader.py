@@ -15,9 +15,7 @@ import os
 import re
 from functools import lru_cache
 from pathlib import Path
-
-from lark import Lark, Token, Tree
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from typing import TYPE_CHECKING
 
 from ..errors import LoadError
 from ..expr import (FALSE, TRUE, Arith, Cmp, Const, Formula, Iff, Implies, IntExpr, Not, Var,
@@ -26,6 +24,10 @@ from ..gr1spec import GR1Spec, GR1Variable, Part
 from .common import (FORMULA_SECTIONS, VARIABLE_SECTIONS, RawFile, SourceLine, SpecBuilder,
                      split_sections)
 from .slugsin_reader import is_prefix_formula, parse_prefix, tokens
+
+if TYPE_CHECKING:                       # lark is imported at the first infix line (a .slugsin file needs none)
+    from lark import Lark, Token, Tree
+    from lark.exceptions import UnexpectedInput
 
 GRAMMAR = r"""
 ?start: biimp
@@ -104,6 +106,7 @@ def _cache_file() -> str | bool:
 
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
+    from lark import Lark
     return Lark(GRAMMAR, parser="lalr", propagate_positions=True, maybe_placeholders=False,
                 cache=_cache_file())
 
@@ -140,7 +143,7 @@ class _Converter:
         return t.node
 
     def convert(self, tree: Tree | Token) -> _Typed:
-        if isinstance(tree, Token):  # pragma: no cover - every token sits in a named rule
+        if isinstance(tree, str):  # pragma: no cover - every token (a str) sits in a named rule
             raise self.fail(tree.column, f"unexpected {tree!s}")
         kind, kids, col = tree.data, tree.children, tree.meta.column
         if kind == "name":
@@ -197,6 +200,7 @@ class _Converter:
 def parse_infix(raw: RawFile, line: SourceLine,
                 variables: dict[str, GR1Variable]) -> tuple[Formula, list[tuple[Var, int]]]:
     """Parse one infix line; the variables it reads come with their offsets."""
+    from lark.exceptions import UnexpectedInput
     try:
         tree = _parser().parse(line.text)
     except UnexpectedInput as e:
@@ -208,6 +212,7 @@ def parse_infix(raw: RawFile, line: SourceLine,
 
 
 def _syntax_error(raw: RawFile, line: SourceLine, e: UnexpectedInput) -> LoadError:
+    from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
     if isinstance(e, UnexpectedCharacters):
         return raw.error(line, e.column - 1, f"unexpected character {line.text[e.column - 1]!r}",
                          "a name, a number, an operator or a parenthesis")
