@@ -50,12 +50,13 @@ def build_automaton(strategy: Strategy, max_states: int = 100_000, deadline: Dea
     """Enumerate the automaton breadth first, as Slugs does; refuse beyond ``max_states``.
 
     The reachable states are found symbolically (``Strategy.reachable``), then every transition
-    of every goal is enumerated in bulk (``Manager.minterms``: one walk over each relation, no
-    cofactor per state), and the states are numbered breadth first from the initial ones.
+    of every goal is enumerated in bulk (no cofactor per state) and the states are numbered
+    breadth first from the initial ones: in ``numpy`` (``_breadth_first_bulk``) from
+    ``BULK_STATES`` states on, by a queue over Python integers (``_breadth_first_queue``) below
+    that or when a node key is wider than ``BULK_BITS``. Both give the same automaton.
     """
     deadline = deadline or Deadline.never()
     g = strategy.game
-    enc, mgr = g.enc, g.mgr
     cur_order = slugs_state_order(g)
     nxt_order = slugs_state_order(g, primed=True)
     n = len(cur_order)
@@ -63,10 +64,20 @@ def build_automaton(strategy: Strategy, max_states: int = 100_000, deadline: Dea
     total = sum(g.state_count(r) for r in reached)
     if total > max_states:
         raise StrategyError(f"the strategy automaton has more than {max_states} states ({total})")
-    m = len(g.goals)
-    if n + m.bit_length() <= BULK_BITS and total >= BULK_STATES:
+    if n + len(g.goals).bit_length() <= BULK_BITS and total >= BULK_STATES:
         order, trans, initial = _breadth_first_bulk(strategy, reached, cur_order, nxt_order, deadline)
-        return _automaton(enc, order, trans, n, initial)
+    else:
+        order, trans, initial = _breadth_first_queue(strategy, reached, cur_order, nxt_order, deadline)
+    return _automaton(g.enc, order, trans, n, initial)
+
+
+def _breadth_first_queue(strategy: Strategy, reached: list[Any], cur_order: tuple[str, ...],
+                         nxt_order: tuple[str, ...], deadline: Deadline
+                         ) -> tuple[list[tuple[int, int]], list[tuple[int, ...]], int]:
+    """The nodes ``(state, goal)`` in breadth-first order, their successors' ids, the initial count."""
+    mgr = strategy.game.mgr
+    m = len(strategy.game.goals)
+    n = len(cur_order)
     successors = _transitions(strategy, reached, cur_order + nxt_order, n, deadline)
     inits = sorted(mgr.minterms(strategy.initial_states(), cur_order))
     order = [s * m for s in inits]            # a node is state * m + goal
@@ -83,13 +94,13 @@ def build_automaton(strategy: Strategy, max_states: int = 100_000, deadline: Dea
                 order.append(nxt)
             out.append(ident)
         trans.append(tuple(out))
-    return _automaton(enc, [divmod(key, m) for key in order], trans, n, len(inits))
+    return [divmod(key, m) for key in order], trans, len(inits)
 
 
 def _breadth_first_bulk(strategy: Strategy, reached: list[Any], cur_order: tuple[str, ...],
                         nxt_order: tuple[str, ...], deadline: Deadline
                         ) -> tuple[list[tuple[int, int]], list[tuple[int, ...]], int]:
-    """The same numbering as the queue in ``build_automaton``, in ``numpy``, a layer at a time.
+    """The numbering of ``_breadth_first_queue``, in ``numpy``, a layer at a time.
 
     A node is ``state * m + goal``; the edges of every goal come as arrays (``minterm_arrays``),
     sorted by source and then target (a node's successors in increasing key order, as the queue
