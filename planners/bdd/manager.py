@@ -299,41 +299,69 @@ class Manager:
         """The minterms of ``u`` over ``parts[0] + parts[1] + ...`` as one ``numpy`` int64 array per part.
 
         Row ``r`` of every array is one minterm; each part is numbered as ``minterms`` numbers its
-        bits and must have at most 62 of them. The free bits of the paths are expanded in
-        ``numpy``, a group of paths with the same number of free bits at a time, so Python's
-        work is per path, not per minterm (a strategy relation has about a hundred minterms per path).
+        bits and must have at most 62 of them. One memoised walk from the terminals up: a node's
+        minterms (over the bits at and below its level) are its children's, with the skipped
+        levels' bits expanded and its own bit set, all in ``numpy``; so Python's work is per
+        node of the diagram, not per path or per minterm.
         """
         import numpy as np
 
         if any(len(p) > 62 for p in parts):
             raise ValueError("minterm_arrays: a part has more than 62 bits")
         bits = [b for p in parts for b in p]
-        shifts, total = [], len(bits)
-        for p in parts:
-            total -= len(p)
-            shifts.append(total)
-        groups: dict[int, list[tuple[int, list[int]]]] = {}
-        positions: dict[int, list[int]] = {}           # free bits -> their positions (paths share them)
-        for acc, free in self.cubes(u, bits):
-            where = positions.get(free)
-            if where is None:
-                where = positions[free] = [q for q in range(free.bit_length()) if free >> q & 1]
-            groups.setdefault(len(where), []).append((acc, where))
-        out: list[list[Any]] = [[] for _ in parts]
-        for k, group in sorted(groups.items()):
-            subset = np.arange(1 << k, dtype=np.int64)
-            accs = [a for a, _ in group]
-            where = np.array([q for _, q in group], dtype=np.int64).reshape(len(group), k)
-            for i, (shift, p) in enumerate(zip(shifts, parts)):
-                mask = (1 << len(p)) - 1
-                acc = np.array([(a >> shift) & mask for a in accs], dtype=np.int64)
-                inside = (where >= shift) & (where < shift + len(p))
-                weight = np.where(inside, np.left_shift(1, np.clip(where - shift, 0, 62)), 0)
-                sub = np.zeros((len(group), 1 << k), dtype=np.int64)
-                for j in np.flatnonzero(inside.any(axis=0)):        # bit j of each subset, weighted
-                    sub |= weight[:, j, None] * ((subset >> j) & 1)[None, :]
-                out[i].append((acc[:, None] | sub).ravel())
-        return tuple(np.concatenate(o) if o else np.zeros(0, dtype=np.int64) for o in out)
+        empty = tuple(np.zeros(0, dtype=np.int64) for _ in parts)
+        if u == self.false:
+            return empty
+        missing = self.support(u) - set(bits)
+        if missing:
+            raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
+        level_of = self._bdd.level_of_var
+        place = {b: (i, len(p) - 1 - k) for i, p in enumerate(parts) for k, b in enumerate(p)}
+        by_level = sorted((level_of(b), place[b]) for b in bits)   # position -> (part, bit)
+        position = {lv: k for k, (lv, _) in enumerate(by_level)}
+        n = len(by_level)
+
+        def free(lo: int, hi: int, rows: tuple[Any, ...]) -> tuple[Any, ...]:
+            """``rows`` with every value of the positions ``lo .. hi - 1`` (all free)."""
+            if lo >= hi:
+                return rows
+            count = 1 << (hi - lo)
+            choice = np.arange(count, dtype=np.int64)
+            subs = [np.zeros(count, dtype=np.int64) for _ in parts]
+            for j, k in enumerate(range(lo, hi)):
+                part, bit = by_level[k][1]
+                subs[part] |= ((choice >> j) & 1) << bit
+            return tuple((r[:, None] | sub[None, :]).ravel() for r, sub in zip(rows, subs))
+
+        one = tuple(np.zeros(1, dtype=np.int64) for _ in parts)
+        memo: dict[tuple[Any, bool], tuple[Any, ...]] = {}
+
+        def below(v: Any, neg: bool) -> tuple[Any, ...]:
+            """Minterms over the positions from ``v``'s on (``v`` is not the FALSE terminal)."""
+            if v.var is None:
+                return one
+            key = (v, neg)
+            got = memo.get(key)
+            if got is not None:
+                return got
+            here = position[v.level]
+            kn = neg != v.negated
+            pieces = []
+            for child, high in ((v.high, True), (v.low, False)):
+                if child.var is None and child.negated != kn:     # the FALSE terminal
+                    continue
+                rows = free(here + 1, n if child.var is None else position[child.level], below(child, kn))
+                if high:
+                    part, bit = by_level[here][1]
+                    rows = tuple(r | (1 << bit) if i == part else r for i, r in enumerate(rows))
+                pieces.append(rows)
+            got = memo[key] = tuple(np.concatenate(col) for col in zip(*pieces))
+            return got
+
+        try:
+            return free(0, n if u.var is None else position[u.level], below(u, False))
+        finally:
+            memo.clear()            # the keys hold diagram nodes; ``below`` is a cycle until collected
 
     def nodes(self) -> dict[str, int]:
         """Live and peak node counts of the manager."""
