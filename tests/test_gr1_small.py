@@ -209,13 +209,6 @@ def test_the_bdd_manager_does_not_load_networkx_until_dd_needs_it():
     assert out.stdout.split() == ["False", "MultiDiGraph", "3", "True"]
 
 
-def test_a_manager_starts_with_the_full_estimate_loose_up_to():
-    from planners.bdd.manager import DEFAULT_MEMORY
-    import dd.cudd
-    m = Manager("cudd")
-    assert m._bdd.configure()["loose_up_to"] == dd.cudd.BDD(memory_estimate=DEFAULT_MEMORY).configure()["loose_up_to"]
-
-
 def test_structured_slugs_parser_tables_are_cached(tmp_path):
     code = ("from adlne.slugs.structured_reader import _parser, _cache_file; _parser(); print(_cache_file())")
     env = {**__import__("os").environ, "PLANNERS_CACHE": str(tmp_path)}

@@ -31,12 +31,6 @@ DEFAULT_MEMORY = 1 << 30
 WARMUP_NODES = 20_000
 #: Initial computed-table slots (CUDD grows the cache when it helps; a big one costs start-up).
 INITIAL_CACHE_SLOTS = 1 << 14
-#: The memory estimate CUDD is started with: ``Cudd_Init`` takes about 1 ms with 64 MB and 13 ms
-#: with 1 GB (twice per run: the game and the assumption checks); the estimate's one lasting
-#: effect, the unique table's ``loose_up_to``, is then set as the full estimate gives it.
-INIT_MEMORY = 1 << 26
-#: ``Cudd_Init``'s ``looseUpTo = maxMemory / sizeof(DdNode) / DD_MAX_LOOSE_FRACTION``.
-DDNODE_BYTES, MAX_LOOSE_FRACTION = 32, 5
 
 
 def _import_cudd() -> Any:
@@ -92,9 +86,7 @@ class Manager:
                 log.warning("dd.cudd is not available; falling back to dd.autoref (pure Python, slower)")
                 self.kind = "autoref"
             else:
-                self._bdd: Any = cudd.BDD(memory_estimate=min(memory_bytes, INIT_MEMORY),
-                                          initial_cache_size=INITIAL_CACHE_SLOTS)
-                self._bdd.configure(loose_up_to=memory_bytes // DDNODE_BYTES // MAX_LOOSE_FRACTION)
+                self._bdd: Any = cudd.BDD(memory_estimate=memory_bytes, initial_cache_size=INITIAL_CACHE_SLOTS)
                 self._and_exists = cudd.and_exists
                 self._or_forall = cudd.or_forall
         if self.kind == "autoref":
