@@ -34,11 +34,13 @@ INITIAL_CACHE_SLOTS = 1 << 14
 
 
 def _import_cudd() -> Any:
-    """``dd.cudd``, without importing ``networkx`` (``dd._utils`` imports it only for plotting).
+    """``dd.cudd``, with ``networkx`` imported lazily (on first use) instead of while ``dd`` loads.
 
-    ``dd`` imports ``networkx`` opportunistically (0.1 s of start-up); while ``dd.cudd`` loads,
-    an import of it fails, so ``dd`` records it as absent. Later imports of ``networkx`` by
-    others are unaffected (the block is removed at once).
+    ``dd._utils`` imports ``networkx`` at its top level (0.2 s of start-up) for a few plotting
+    helpers (``to_nx``) and reads an attribute of it at once, so a lazy module there would load
+    at once. So the import of ``networkx`` is made to fail while ``dd.cudd`` loads (``dd`` then
+    records it as absent), and afterwards ``dd`` is given a module that ``importlib.util.LazyLoader``
+    loads on its first attribute access (``_lazy_networkx``): the helpers that need it still get it.
     """
     if "dd.cudd" in sys.modules or "networkx" in sys.modules:
         import dd.cudd as cudd
@@ -49,7 +51,25 @@ def _import_cudd() -> Any:
     finally:
         if sys.modules.get("networkx", 0) is None:
             del sys.modules["networkx"]
+    _lazy_networkx()
     return cudd
+
+
+def _lazy_networkx() -> None:
+    """Give ``dd._utils`` a ``networkx`` that loads on first use (nothing when it is not installed)."""
+    import importlib.util
+
+    import dd._utils as dd_utils
+    if getattr(dd_utils, "_nx", None) is not None or "networkx" in sys.modules:
+        return
+    spec = importlib.util.find_spec("networkx")
+    if spec is None or spec.loader is None:
+        return                                  # not installed: dd keeps its ImportError for to_nx
+    spec.loader = importlib.util.LazyLoader(spec.loader)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["networkx"] = module
+    spec.loader.exec_module(module)
+    dd_utils._nx = module
 
 
 class Manager:
@@ -217,10 +237,25 @@ class Manager:
         """Every assignment of ``bits`` (a superset of the support of ``u``) satisfying ``u``, as integers.
 
         Bit ``k`` of ``bits`` is bit ``len(bits) - 1 - k`` of the integer, so sorting the integers
-        sorts the assignments lexicographically in the order of ``bits`` (0 before 1). One
-        depth-first walk over the paths to TRUE (an explicit stack: deep diagrams are fine); the
-        levels a path skips are expanded at its end, so the cost is the number of minterms plus
+        sorts the assignments lexicographically in the order of ``bits`` (0 before 1). The paths
+        to TRUE (``cubes``) with their free bits expanded: the cost is the number of minterms plus
         the paths' nodes, not one cofactor per assignment.
+        """
+        out: list[int] = []
+        for acc, free in self.cubes(u, bits):
+            sub = free
+            while True:                       # every subset of the free bits
+                out.append(acc | sub)
+                if not sub:
+                    break
+                sub = (sub - 1) & free
+        return out
+
+    def cubes(self, u: Any, bits: Sequence[str]) -> list[tuple[int, int]]:
+        """The paths of ``u`` to TRUE as ``(set bits, free bits)`` integers, numbered as in ``minterms``.
+
+        One depth-first walk (an explicit stack: deep diagrams are fine); the levels a path skips
+        are its free bits. A path stands for ``2 ** popcount(free)`` minterms.
         """
         if u == self.false:
             return []
@@ -235,18 +270,12 @@ class Manager:
         after = [0] * (n + 1)                 # after[k]: the weights of positions k, k+1, ...
         for k in range(n - 1, -1, -1):
             after[k] = after[k + 1] | by_level[k][1]
-        out: list[int] = []
+        out: list[tuple[int, int]] = []
         stack = [(u, False, 0, 0, 0)]         # node, complemented, next position, bits set, free bits
         while stack:
             v, neg, pos, acc, free = stack.pop()
             if v.var is None:
-                free |= after[pos]
-                sub = free
-                while True:                   # every subset of the free bits
-                    out.append(acc | sub)
-                    if not sub:
-                        break
-                    sub = (sub - 1) & free
+                out.append((acc, free | after[pos]))
                 continue
             lv = v.level
             here = position[lv]
@@ -257,6 +286,74 @@ class Manager:
                     continue
                 stack.append((child, kn, here + 1, acc | bit, free))
         return out
+
+    def minterm_arrays(self, u: Any, parts: Sequence[Sequence[str]]) -> tuple[Any, ...]:
+        """The minterms of ``u`` over ``parts[0] + parts[1] + ...`` as one ``numpy`` int64 array per part.
+
+        Row ``r`` of every array is one minterm; each part is numbered as ``minterms`` numbers its
+        bits and must have at most 62 of them. One memoised walk from the terminals up: a node's
+        minterms (over the bits at and below its level) are its children's, with the skipped
+        levels' bits expanded and its own bit set, all in ``numpy``; so Python's work is per
+        node of the diagram, not per path or per minterm.
+        """
+        import numpy as np
+
+        if any(len(p) > 62 for p in parts):
+            raise ValueError("minterm_arrays: a part has more than 62 bits")
+        bits = [b for p in parts for b in p]
+        empty = tuple(np.zeros(0, dtype=np.int64) for _ in parts)
+        if u == self.false:
+            return empty
+        missing = self.support(u) - set(bits)
+        if missing:
+            raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
+        level_of = self._bdd.level_of_var
+        place = {b: (i, len(p) - 1 - k) for i, p in enumerate(parts) for k, b in enumerate(p)}
+        by_level = sorted((level_of(b), place[b]) for b in bits)   # position -> (part, bit)
+        position = {lv: k for k, (lv, _) in enumerate(by_level)}
+        n = len(by_level)
+
+        def free(lo: int, hi: int, rows: tuple[Any, ...]) -> tuple[Any, ...]:
+            """``rows`` with every value of the positions ``lo .. hi - 1`` (all free)."""
+            if lo >= hi:
+                return rows
+            count = 1 << (hi - lo)
+            choice = np.arange(count, dtype=np.int64)
+            subs = [np.zeros(count, dtype=np.int64) for _ in parts]
+            for j, k in enumerate(range(lo, hi)):
+                part, bit = by_level[k][1]
+                subs[part] |= ((choice >> j) & 1) << bit
+            return tuple((r[:, None] | sub[None, :]).ravel() for r, sub in zip(rows, subs))
+
+        one = tuple(np.zeros(1, dtype=np.int64) for _ in parts)
+        memo: dict[tuple[Any, bool], tuple[Any, ...]] = {}
+
+        def below(v: Any, neg: bool) -> tuple[Any, ...]:
+            """Minterms over the positions from ``v``'s on (``v`` is not the FALSE terminal)."""
+            if v.var is None:
+                return one
+            key = (v, neg)
+            got = memo.get(key)
+            if got is not None:
+                return got
+            here = position[v.level]
+            kn = neg != v.negated
+            pieces = []
+            for child, high in ((v.high, True), (v.low, False)):
+                if child.var is None and child.negated != kn:     # the FALSE terminal
+                    continue
+                rows = free(here + 1, n if child.var is None else position[child.level], below(child, kn))
+                if high:
+                    part, bit = by_level[here][1]
+                    rows = tuple(r | (1 << bit) if i == part else r for i, r in enumerate(rows))
+                pieces.append(rows)
+            got = memo[key] = tuple(np.concatenate(col) for col in zip(*pieces))
+            return got
+
+        try:
+            return free(0, n if u.var is None else position[u.level], below(u, False))
+        finally:
+            memo.clear()            # the keys hold diagram nodes; ``below`` is a cycle until collected
 
     def nodes(self) -> dict[str, int]:
         """Live and peak node counts of the manager."""
