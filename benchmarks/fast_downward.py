@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -55,6 +56,15 @@ def _number(pattern: str, text: str, kind=int):
     return kind(found[-1]) if found else None
 
 
+def _kill_group(proc: subprocess.Popen) -> None:
+    """Stop the driver and every process it started, and reap the driver."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.communicate()
+
+
 def run(domain: str | Path, problem: str | Path, search: str = "astar(lmcut())",
         timeout: float = 60.0) -> FDRun:
     """Fast Downward on ``domain``/``problem`` with ``search``, under a wall-clock ``timeout``."""
@@ -65,12 +75,21 @@ def run(domain: str | Path, problem: str | Path, search: str = "astar(lmcut())",
         cmd = [sys.executable, str(path), "--search-time-limit", f"{max(1, int(timeout))}s",
                str(Path(domain).resolve()), str(Path(problem).resolve()), "--search", search]
         t0 = time.perf_counter()
+        # The driver starts the translator and the search as children of its own: in a session
+        # of their own, so that a driver stopped at the limit takes them with it (no orphan
+        # search keeps a core busy for the runs that follow).
+        proc = subprocess.Popen(cmd, cwd=scratch, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True, start_new_session=True)
         try:
-            proc = subprocess.run(cmd, cwd=scratch, capture_output=True, text=True, timeout=timeout + 30)
+            stdout, stderr = proc.communicate(timeout=timeout + 30)
         except subprocess.TimeoutExpired:
+            _kill_group(proc)
             return FDRun("timeout", time.perf_counter() - t0)
+        finally:
+            if proc.poll() is None:
+                _kill_group(proc)
         seconds = time.perf_counter() - t0
-    out = proc.stdout + proc.stderr
+    out = stdout + stderr
     search_code = _number(r"search exit code: (-?\d+)", out)
     code = search_code if search_code is not None else proc.returncode
     return FDRun(_STATUS.get(code, "error"), seconds,
