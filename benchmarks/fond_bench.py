@@ -221,6 +221,7 @@ def _summary(name: str, rows: list[dict], labels: dict) -> dict:
             "not_SC": sum(1 for r in rows if r.get("known") == "not-SC"), "solved": len(solved),
             "unsolvable": sum(1 for r in rows if r["status"] == "unrealizable"),
             "timeout": sum(1 for r in rows if r["status"] in ("timeout", "memout")),
+            "gave_up": sum(1 for r in rows if r["status"] not in ("realizable", "unrealizable", "timeout", "memout")),
             "seconds": round(sum(r.get("seconds", 0.0) for r in rows if r["status"] in ("realizable", "unrealizable")), 1),
             "by_phase": {p: sum(1 for r in rows if r["status"] in ("realizable", "unrealizable") and r.get("phase") == p)
                          for p in ("blind", "heuristic")},
@@ -231,13 +232,14 @@ def markdown(doc: dict[str, Any], command: str) -> str:
     """The campaign's table, its command and its errors."""
     peers = [label for _, label in PEERS]
     head = ["domain", "instances", "SC / not-SC", "solved here", "proven unsolvable here", "timeout/memout",
+            "gave up (unknown, unsupported, error)",
             "time (s)", "mean policy size", "answered by: whole graph / heuristic"] + [f"{p} (4 h)" for p in peers]
     lines = [f"`{command}` ({doc['solution']}, {doc['timeout']:g} s per instance, {doc['jobs']} workers, "
              f"{doc['started']} to {doc['finished']})", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in doc["summary"]:
         cells = [s["domain"], s["instances"], f"{s['SC']} / {s['not_SC']}", s["solved"], s["unsolvable"],
-                 s["timeout"], s["seconds"], s["mean_policy"] if s["mean_policy"] is not None else "-",
+                 s["timeout"], s.get("gave_up", "-"), s["seconds"], s["mean_policy"] if s["mean_policy"] is not None else "-",
                  f"{s['by_phase']['blind']} / {s['by_phase']['heuristic']}" if "by_phase" in s else "-"]
         cells += [s[p] for p in peers]
         if s["domain"] == "total":

@@ -201,3 +201,17 @@ def test_dual_fond_agrees_with_the_reference(task):
         assert isinstance(found, Solution) == expected, (task, liveness)
     blind = ExplicitSearch(compiled, Deadline(30), blind=True).explore(10_000, Deadline(30))
     assert isinstance(blind, Solution) == expected, task
+
+
+def test_the_engine_giving_up_below_the_limit_is_unknown_not_unsupported(monkeypatch):
+    """Regression (campaign, spiky-tireworld p06): past ``MAX_STATES`` the answer is ``unknown``."""
+    import planners.backends.gr1.fond.solve as fond_solve
+
+    monkeypatch.setattr(fond_solve, "BLIND_STATES", 1)       # skip the first, whole-graph phase
+    monkeypatch.setattr(fond_solve, "HEURISTIC_SHARE", 0.0)  # the heuristic phase has no time
+    monkeypatch.setattr(fond_solve, "MAX_STATES", 1)         # and the last phase gives up at once
+    data = Path(__file__).parent / "fond_data"
+    model = load_pddl(data / "spare-domain.pddl", data / "spare-p01.pddl")
+    r = solve(get("gr1"), model, {}, deadline=60)
+    assert r.status is Status.UNKNOWN
+    assert "more than 1 states" in r.details["reason"]

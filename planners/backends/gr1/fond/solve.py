@@ -69,14 +69,15 @@ def game_reading(model: Model, solution: str) -> Model:
     return replace(model, actions=tuple(replace(a, fair=False) if a.fair else a for a in model.actions))
 
 
-def _search(compiled: Compiled, deadline: Deadline, strong: bool) -> tuple[ExplicitSearch, Solution | Refutation]:
+def _search(compiled: Compiled, deadline: Deadline,
+            strong: bool) -> tuple[ExplicitSearch, Solution | Refutation] | None:
     """A small portfolio of the same exact fixpoint, in three phases.
 
     First the whole reachable graph when it is tiny (``BLIND_STATES`` within ``BLIND_SECONDS``);
     then the heuristic search (LAO*-style, FF) for ``HEURISTIC_SHARE`` of the time left; then,
     when that gave no answer, the whole reachable graph again with the rest of the time (up to
     ``MAX_STATES``). Each phase is exact on its own; the heuristic phase runs to the end when
-    there is no time limit.
+    there is no time limit. None: the last phase gave up (more than ``MAX_STATES`` states), no proof.
     """
     first = _blind(compiled, deadline, strong, BLIND_STATES, deadline.within(BLIND_SECONDS))
     if first is not None:
@@ -93,11 +94,7 @@ def _search(compiled: Compiled, deadline: Deadline, strong: bool) -> tuple[Expli
         deadline.check("FOND search (heuristic phase)")
     else:
         return search, found
-    last = _blind(compiled, deadline, strong, MAX_STATES, deadline)
-    if last is None:
-        raise TooLargeError(f"no answer: the heuristic search ran out of its time and the reachable graph "
-                            f"has more than {MAX_STATES} states")
-    return last
+    return _blind(compiled, deadline, strong, MAX_STATES, deadline)
 
 
 def _blind(compiled: Compiled, deadline: Deadline, strong: bool, limit: int,
@@ -120,7 +117,14 @@ def solve_fond(model: Model, options: Mapping[str, Any], deadline: Deadline, bac
     task = fond_task(model, adversarial=strong, fair_outcomes=not strong)
     deadline.check("grounding the FOND task")
     compiled = Compiled(task)
-    search, found = _search(compiled, deadline, strong)
+    searched = _search(compiled, deadline, strong)
+    if searched is None:    # gave up before the time limit, without a proof either way: unknown
+        return Result(Status.UNKNOWN, backend, seconds=time.perf_counter() - start, file=model.file,
+                      details={"engine": ENGINE, "solution": solution, "atoms": len(task.atoms),
+                               "operators": len(task.operators),
+                               "reason": f"no answer: the heuristic search ran out of its share of the time and "
+                                         f"the reachable graph has more than {MAX_STATES} states"})
+    search, found = searched
     details: dict[str, Any] = {"engine": ENGINE, "solution": solution, "atoms": len(task.atoms),
                                "operators": len(task.operators), "search": found.stats.as_dict(),
                                "phase": "blind" if search.blind else "heuristic"}
