@@ -26,7 +26,7 @@ import json
 import logging
 from collections import deque
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 from adlne.errors import TooLargeError
 from adlne.limits import Deadline
@@ -73,8 +73,39 @@ def policy_states(search: ExplicitSearch, sol: Solution, deadline: Deadline,
         else:
             return [Rule(c.full, t, o) for t, o in full]
     rules: dict[tuple[int, int], int] = {}
+
+    def visit(s: int, node: int, op: int) -> bool:
+        key = class_of(node)
+        known = rules.get(key)
+        if known is not None:
+            if known != op:
+                raise _MixedClass
+            return False                  # the class is expanded from its first state (a bisimulation)
+        rules[key] = op
+        if len(rules) > limit:
+            raise TooLargeError(f"the policy has more than {limit} rules; it is not written")
+        return True
+
+    try:
+        _walk(search, sol, deadline, visit)
+    except _MixedClass:
+        log.info("two nodes of one live class take different operators: the policy is written over full states")
+        return [Rule(c.full, t, o) for t, o in full_policy_states(search, sol, deadline, limit)]
+    return [Rule(named, true, op) for (named, true), op in rules.items()]
+
+
+class _MixedClass(Exception):
+    """Two states of one live class take different operators under the policy."""
+
+
+def _walk(search: ExplicitSearch, sol: Solution, deadline: Deadline,
+          visit: Callable[[int, int, int], bool]) -> None:
+    """Breadth first over the non-goal states reachable under the policy; ``visit(state, node,
+    operator)`` says whether to expand the state."""
+    c: Compiled = search.c
     seen = {c.init}
     queue = deque([c.init])
+    expanded = 0
     while queue:
         s = queue.popleft()
         if c.is_goal(s):
@@ -82,50 +113,30 @@ def policy_states(search: ExplicitSearch, sol: Solution, deadline: Deadline,
         node = search.node(s)
         op = sol.policy.get(node)
         assert op is not None, "every state reachable under the policy is in a policy node"
-        key = class_of(node)
-        known = rules.get(key)
-        if known is not None:
-            if known != op:
-                log.info("two nodes of one live class take different operators: the policy is written over full states")
-                return [Rule(c.full, t, o) for t, o in full_policy_states(search, sol, deadline, limit)]
-            continue                      # the class is expanded from its first state (a bisimulation)
-        rules[key] = op
-        if len(rules) > limit:
-            raise TooLargeError(f"the policy has more than {limit} rules; it is not written")
-        if not len(seen) & 1023:
+        if not visit(s, node, op):
+            continue
+        expanded += 1
+        if not expanded & 1023:           # counted per expansion: ``len(seen)`` can step over 1024k
             deadline.check("writing the policy")
         for o in c.outcomes[op]:
             t = o.apply(s)
             if t not in seen:
                 seen.add(t)
                 queue.append(t)
-    return [Rule(named, true, op) for (named, true), op in rules.items()]
 
 
 def full_policy_states(search: ExplicitSearch, sol: Solution, deadline: Deadline,
                        limit: int = MAX_POLICY_STATES) -> list[tuple[int, int]]:
     """``(state mask, operator)`` for every non-goal state reachable under the policy, breadth first."""
-    c: Compiled = search.c
     out: list[tuple[int, int]] = []
-    seen = {c.init}
-    queue = deque([c.init])
-    while queue:
-        s = queue.popleft()
-        if c.is_goal(s):
-            continue
-        node = search.node(s)
-        op = sol.policy.get(node)
-        assert op is not None, "every state reachable under the policy is in a policy node"
+
+    def visit(s: int, node: int, op: int) -> bool:
         out.append((s, op))
         if len(out) > limit:
             raise TooLargeError(f"the policy covers more than {limit} states; it is not written")
-        if not len(out) & 1023:
-            deadline.check("writing the policy")
-        for o in c.outcomes[op]:
-            t = o.apply(s)
-            if t not in seen:
-                seen.add(t)
-                queue.append(t)
+        return True
+
+    _walk(search, sol, deadline, visit)
     return out
 
 
