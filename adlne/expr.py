@@ -146,6 +146,31 @@ def disj(*args: Formula) -> Formula:
     return out[0] if len(out) == 1 else Or(tuple(out))
 
 
+def conjuncts(node: Formula) -> tuple[Formula, ...]:
+    """The conjuncts of ``node``, nested ``And`` flattened and TRUE dropped (``()`` for TRUE).
+
+    Iterative, so a formula nested thousands deep does not hit Python's recursion limit.
+    """
+    return _flatten(node, And, TRUE)
+
+
+def disjuncts(node: Formula) -> tuple[Formula, ...]:
+    """The disjuncts of ``node``, nested ``Or`` flattened and FALSE dropped (``()`` for FALSE)."""
+    return _flatten(node, Or, FALSE)
+
+
+def _flatten(node: Formula, kind: type, unit: Formula) -> tuple[Formula, ...]:
+    out: list[Formula] = []
+    stack = [node]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, kind):
+            stack.extend(reversed(x.args))
+        elif x != unit:
+            out.append(x)
+    return tuple(out)
+
+
 def children(node: Node) -> tuple[Node, ...]:
     """The direct sub-nodes of ``node``."""
     if isinstance(node, (Arith, Cmp, Implies, Iff)):

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 from typing import Mapping
 
-from adlne.expr import And, BoolConst, Cmp, Const, Formula, Iff, Implies, Not, Or, Var, current_names
+from adlne.expr import And, BoolConst, Cmp, Const, Formula, Iff, Implies, Not, Or, Var, conjuncts, current_names
 from adlne.model import Model
 
 MAX_CLAUSES = 256
@@ -89,12 +89,6 @@ def _cap(clauses: list[frozenset[tuple[str, int]]]) -> list[frozenset[tuple[str,
     return out
 
 
-def _conjuncts(f: Formula) -> list[Formula]:
-    if isinstance(f, And):
-        return [c for a in f.args for c in _conjuncts(a)]
-    return [] if isinstance(f, BoolConst) and f.value else [f]
-
-
 class Relevance:
     """The relaxed exploration of one model, compiled once: ``live(facts)`` for states and rules."""
 
@@ -127,7 +121,7 @@ class Relevance:
             cond: list[tuple[frozenset[tuple[str, int]], int]] = []
             for o in a.outcomes:
                 defined = set()
-                for part in _conjuncts(o.formula):
+                for part in conjuncts(o.formula):
                     name, adds = self._part(part, reads)
                     defined.add(name)
                     if adds is None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from ..errors import UnsupportedError
 from ..grounding.collector import paused_collection
-from ..expr import And, BoolConst, Cmp, Const, Formula, Not, Or, Var
+from ..expr import BoolConst, Cmp, Const, Formula, Not, Var, conjuncts, disjuncts
 from ..model import Model, VarKind
 from .task import Effect, FondTask, Literals, Operator
 
@@ -43,7 +43,7 @@ def _fond_task(model: Model, adversarial: bool, fair_outcomes: bool) -> FondTask
         ops.append(Operator(a.name, pre, tuple(outs), fair=fair and len(outs) > 1,
                             cost=a.cost.value if isinstance(a.cost, Const) else 1,
                             source_name=a.source_name))
-    goal = tuple(_literals(c, index, False, "the Goal") for c in _disjuncts(model.goals[0].formula)
+    goal = tuple(_literals(c, index, False, "the Goal") for c in disjuncts(model.goals[0].formula)
                  if not (isinstance(c, BoolConst) and not c.value))   # a Goal folded to false: no clause
     return FondTask(model.domain, tuple(v.name for v in model.variables), tuple(ops), init, goal, model.file)
 
@@ -71,32 +71,10 @@ def _initial(model: Model, index: dict[str, int]) -> frozenset[int]:
     return lits.pos
 
 
-def _conjuncts(f: Formula) -> list[Formula]:
-    out, stack = [], [f]
-    while stack:
-        x = stack.pop()
-        if isinstance(x, And):
-            stack.extend(reversed(x.args))
-        elif not (isinstance(x, BoolConst) and x.value):
-            out.append(x)
-    return out
-
-
-def _disjuncts(f: Formula) -> list[Formula]:
-    out, stack = [], [f]
-    while stack:
-        x = stack.pop()
-        if isinstance(x, Or):
-            stack.extend(reversed(x.args))
-        else:
-            out.append(x)
-    return out
-
-
 def _literals(f: Formula, index: dict[str, int], primed: bool, where: str) -> Literals:
     pos: set[int] = set()
     neg: set[int] = set()
-    for c in _conjuncts(f):
+    for c in conjuncts(f):
         lit = _literal(c)
         if lit is None or lit[0].primed != primed or lit[0].name not in index:
             raise UnsupportedError(f"not a FOND task of literals: {where} is not a conjunction of "

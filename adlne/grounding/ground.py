@@ -35,7 +35,8 @@ from .literal import literal_operators
 from .relaxed import relaxed_reachable
 from .relevance import relevant
 from .show import format_task  # noqa: F401  (``planners show --grounded`` imports it from here)
-from .simplify import conjuncts, keys, reduce_formula, reduce_int
+from ..expr import conjuncts
+from .simplify import keys, reduce_formula, reduce_int
 from .state import GOAL_ATOM
 from .task import CondEffect, GroundOperator, GroundTask
 

@@ -13,7 +13,8 @@ from typing import Mapping
 from ..errors import TooLargeError, UnsupportedError
 from ..expr import FALSE, TRUE, Cmp, Const, Formula, Var
 from ..model import Model
-from .simplify import conjuncts, keys, reduce_formula
+from ..expr import conjuncts
+from .simplify import keys, reduce_formula
 
 Allowed = dict[str, "frozenset[int] | range"]
 MAX_SCAN = 1 << 16   # values of one variable scanned; a huge domain is narrowed by `x = k` only

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 from ..expr import FALSE, TRUE, And, Formula, Iff, Not, Or, Var
 from ..model import Action, Outcome
-from .simplify import Env, conjuncts, reduce_formula
+from ..expr import conjuncts
+from .simplify import Env, reduce_formula
 
 MAX_SPLIT = 64
 

@@ -123,18 +123,6 @@ def reduce_formula(node: Formula, env: Env) -> Formula:
     raise TypeError(f"not a formula: {node!r}")
 
 
-def conjuncts(node: Formula) -> tuple[Formula, ...]:
-    """The top-level conjuncts of ``node`` (``()`` for TRUE)."""
-    if node == TRUE:
-        return ()
-    if isinstance(node, And):
-        out: list[Formula] = []
-        for a in node.args:
-            out.extend(conjuncts(a))
-        return tuple(out)
-    return (node,)
-
-
 def keys(node: Node) -> frozenset[tuple[str, bool]]:
     """The ``(name, primed)`` pairs that ``node`` reads."""
     return frozenset((n.name, n.primed) for n in walk(node) if isinstance(n, Var))

@@ -252,7 +252,7 @@ def _why_not(model: Model, task: GroundTask, relaxed: _Relaxed, f: Formula, s0: 
 def _can_set(a: Action, name: str, wanted: frozenset[int]) -> bool:
     """The first outcome of ``a`` may give ``name`` a value in ``wanted``."""
     from adlne.grounding.ground import assignment
-    from adlne.grounding.simplify import conjuncts
+    from adlne.expr import conjuncts
     from adlne.expr import Const
 
     for c in conjuncts(a.outcomes[0].formula):

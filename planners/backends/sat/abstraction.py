@@ -21,7 +21,7 @@ from typing import Mapping, Sequence
 
 from adlne.expr import TRUE, Cmp, Const, Formula, Var, conj, current_names, eval_int, holds, next_names
 from adlne.grounding.ground import assignment, sys_actions
-from adlne.grounding.simplify import conjuncts
+from adlne.expr import conjuncts
 from adlne.model import Action, Clause, Model, Outcome
 
 

@@ -27,7 +27,7 @@ import z3
 from adlne.errors import BackendError, UnsupportedError
 from adlne.expr import And, Arith, BoolConst, Cmp, Const, Formula, Iff, Implies, IntExpr, Not, Or, Var
 from adlne.grounding.ground import assignment, sys_actions
-from adlne.grounding.simplify import conjuncts
+from adlne.expr import conjuncts
 from adlne.model import Action, Model, Outcome
 
 _MAX_FREE_TUPLES = 4096
