@@ -87,3 +87,16 @@ def test_solve_json_shape() -> None:
 def test_unknown_option_is_refused() -> None:
     code, _, err = run("solve", VAULT, "--backend", "sat", "--opt", "colour=blue")
     assert code == 33 and "has no option 'colour'" in err
+
+
+def test_python_dash_m_planners_is_the_command_line(tmp_path):
+    """``python -m planners`` runs the CLI (named ``planners`` in its help), with its exit codes."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "planners", "--help"], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.startswith("Usage: planners ")
+    bad = tmp_path / "bad.adl"
+    bad.write_text("domain d\nvar x: bool\nvar x y\n", encoding="utf-8")
+    out = subprocess.run([sys.executable, "-m", "planners", "check", str(bad)], capture_output=True, text=True)
+    assert out.returncode == 33 and "bad.adl:3:7: error: syntax error" in out.stderr + out.stdout
