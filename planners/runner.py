@@ -266,7 +266,7 @@ def _start(ctx: Any, task: Task) -> _Running:
     parent_conn, child_conn = ctx.Pipe(duplex=False)
     err_read, err_write = ctx.Pipe(duplex=False)
     process = ctx.Process(target=_child, args=(child_conn, err_write, task.fn, task.args, task.memory_mb),
-                          name=f"planners-worker:{task.key}", daemon=True)
+                          name=f"planners-worker:{task.key}", daemon=False)  # a daemon may not start workers of its own (``planners.bounded``)
     started = time.perf_counter()
     process.start()
     child_conn.close()

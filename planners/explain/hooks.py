@@ -17,6 +17,7 @@ from adlne.gr1spec import GR1Spec
 from adlne.limits import Deadline
 from adlne.model import Model
 from planners.base import Backend, ExplainingBackend, Finding, Obligation
+from planners.bounded import bounded
 
 log = logging.getLogger(__name__)
 
@@ -46,12 +47,21 @@ def assumption_warnings(problem: Model | GR1Spec, deadline: Deadline | None = No
     if backend is None or not isinstance(backend, ExplainingBackend):
         return (), ""
     limit = deadline if deadline is not None else Deadline(CHECK_SECONDS)
-    try:
-        return tuple(backend.check_assumptions(problem, options, limit)), ""  # type: ignore[attr-defined]
+    try:  # forked: a CUDD call that overruns the budget is stopped with its worker, the answer stands
+        found = bounded(_check, (backend, problem, options, limit), limit, "assumption checks")
+        return tuple(found), ""
     except TimeLimitExceeded:
         return (), f"assumption checks (well-separation, vacuity) not finished within {limit.seconds:g} s"
+    except MemoryError:
+        return (), "assumption checks (well-separation, vacuity) ran out of memory"
     except PlannersError as exc:
         return (), f"assumption checks not run: {exc}"
+
+
+def _check(backend: Any, problem: Model | GR1Spec, options: Mapping[str, Any] | None,
+           limit: Deadline) -> list[Finding]:
+    """In ``bounded``'s worker: the backend's findings."""
+    return list(backend.check_assumptions(problem, options, limit))
 
 
 def finding_text(f: Finding) -> str:
