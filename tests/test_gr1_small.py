@@ -174,9 +174,18 @@ def test_time_limit_holds_inside_the_fixpoint_and_reports_progress():
     seen = []
     model = load_file(EXAMPLES / "vault.adl", {"N": 40})
     deadline = Deadline(3.0, observer=lambda phase, done, total: seen.append(phase))
-    r = solve(GR1Backend(), model, {"reorder": "off"}, deadline)
+    r = solve(GR1Backend(), model, {"reorder": "off", "world": "false"}, deadline)
     assert r.status is Status.TIMEOUT and deadline.elapsed() < 3.0 + 1.0
     assert "gr1 encoding" in seen and "gr1 fixpoint (Y iterations)" in seen
+
+
+def test_time_limit_holds_inside_the_world_fixpoint():
+    seen = []
+    model = load_file(EXAMPLES / "vault.adl", {"N": 100})
+    deadline = Deadline(2.0, observer=lambda phase, done, total: seen.append(phase))
+    r = solve(GR1Backend(), model, {}, deadline)
+    assert r.status is Status.TIMEOUT and deadline.elapsed() < 2.0 + 1.0
+    assert "gr1 fixpoint (Y iterations)" in seen or "gr1 encoding" in seen
 
 
 def test_time_limit_holds_while_encoding_a_big_game():

@@ -216,6 +216,10 @@ class Manager:
         both.update({v: k for k, v in pairs.items()})
         return self._bdd.let(both, u)
 
+    def cube(self, values: Mapping[str, bool]) -> Any:
+        """The conjunction of the literals ``values`` (built bottom-up by the package)."""
+        return self._bdd.cube(dict(values))
+
     def cofactor(self, u: Any, values: Mapping[str, bool]) -> Any:
         """``u`` with the given variables fixed to constants."""
         if not values:

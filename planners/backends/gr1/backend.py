@@ -23,6 +23,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool, pars
 
 from .fair import fair_groups
 from .game import Stats, SysFixpoint, build_game, solve_game
+from .world import applicability, solve_world
 from planners.bdd.manager import KINDS, REORDER_MODES, WARMUP_NODES, Manager
 from .strategy import Strategy, StrategyError
 
@@ -71,6 +72,9 @@ OPTIONS: dict[str, Option] = {
                       "(throughout)", REORDER_MODES),
     "recycle": Option(True, parse_bool, "fixpoint recycling: start each inner greatest fixpoint "
                       "from the previous outer round"),
+    "world": Option(True, parse_bool, "solve deterministic games whose system only picks actions (ADLnE "
+                    "planning problems) on sets of worlds, the action quantified inside the predecessor "
+                    "(world.py); false keeps the sets over (world, action)"),
     "strategy_json": Option("", str, "write the explicit strategy as JSON (Slugs' --jsonOutput shape)"),
     "strategy_dot": Option("", str, "write the explicit strategy as Graphviz DOT"),
     "order": Option("heuristic", _choice("order", ORDERS), "static variable order: heuristic (outputs first, "
@@ -117,8 +121,16 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLi
     if fair is not None:
         details["fair_outcomes"] = list(fair.names)
     with _phase(stats, "fixpoint"):
-        fix = solve_game(game, stats, deadline, recycle=options["recycle"],
-                         targets=not options["realizability_only"], fair=fair)
+        fix = None
+        if options["world"] and fair is None:
+            reason = applicability(game, deadline)
+            details["world_form"] = f"not used: {reason}" if reason else "used"
+            if not reason:
+                fix = solve_world(game, stats, deadline, recycle=options["recycle"],
+                                  targets=not options["realizability_only"])
+        if fix is None:
+            fix = solve_game(game, stats, deadline, recycle=options["recycle"],
+                             targets=not options["realizability_only"], fair=fair)
     if fix.realizable:
         strategy = Strategy(spec, game, fix, stats, deadline=deadline)
         details["winning_initial_states"] = strategy.winning_initial_count()

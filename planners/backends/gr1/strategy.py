@@ -150,11 +150,22 @@ class Strategy:
         """Per goal: the determinized strategy relation over (state, next inputs, next outputs)."""
         if self._moves is None:
             self._need_realizable()
+            if self.fixpoint.moves is not None:          # the world form (world.py) chooses them
+                self._moves = self.fixpoint.moves(self.deadline)
+                return self._moves
             order = choice_order(self.game)
             self._moves = tuple(determinize(self.game, positional(self.game, p, self.deadline), order,
                                             self.deadline)
                                 for p in self.fixpoint.paths)
         return self._moves
+
+    def choice_at(self, goal: int, here: Mapping[str, bool]) -> Any:
+        """The strategy's next outputs at ``here`` (current bits and next inputs), as a BDD over them."""
+        mgr = self.game.mgr
+        choice = mgr.cofactor(self.moves[goal], here)
+        if choice == mgr.false and self.fixpoint.moves is not None:    # world form: off the reached worlds
+            choice = self.fixpoint.moves.at(goal, here)
+        return choice
 
     @property
     def advance(self) -> tuple[tuple[Any, ...], ...]:
@@ -346,7 +357,7 @@ class Strategy:
     def _need_realizable(self) -> None:
         if not self.realizable or not self.fixpoint.complete:
             raise StrategyError("the specification is unrealizable: there is no winning strategy")
-        if not self.fixpoint.paths:
+        if not self.fixpoint.paths and self.fixpoint.moves is None:
             raise StrategyError("the fixpoint was solved for realizability only: no strategy targets")
 
     def tag_of(self, output: str) -> str | None:
@@ -393,7 +404,7 @@ class Controller:
             if mgr.cofactor(g.rho_e, here) != mgr.true:
                 raise StrategyError(f"unreachable under the strategy: ENV_TRANS does not allow {x} "
                                     f"after {self.values}")
-            choice = mgr.cofactor(s.moves[self.goal], here)
+            choice = s.choice_at(self.goal, here)
             if choice == mgr.false:
                 raise StrategyError(f"no strategy move from {self.values} to {x}")
             nyb = next(iter(mgr.pick_iter(choice, enc.next_outputs)))
@@ -412,8 +423,11 @@ class Controller:
         g = s.game
         mgr = g.mgr
         order = choice_order(g, primed=False)
-        for layer in s.fixpoint.ranks[0]:
-            options = mgr.cofactor(layer & g.theta_s, xbits)
+        ranks = s.fixpoint.ranks[0]
+        cut = ranks.at(xbits) if hasattr(ranks, "at") else (mgr.cofactor(r, xbits) for r in ranks)
+        theta_s = mgr.cofactor(g.theta_s, xbits)
+        for layer in cut:
+            options = layer & theta_s
             if options != mgr.false:
                 options = determinize(g, options, order)
                 return next(iter(mgr.pick_iter(options, g.enc.cur_outputs)))
@@ -446,7 +460,7 @@ class Controller:
             if n >= limit:
                 break
             here = dict(self.assignment, **a)
-            choice = mgr.cofactor(s.moves[self.goal], here)
+            choice = s.choice_at(self.goal, here)
             nyb = next(iter(mgr.pick_iter(choice, enc.next_outputs)))
             full = dict(here, **nyb)
             goal = next(k for k, adv in enumerate(s.advance[self.goal])
