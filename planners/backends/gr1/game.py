@@ -225,7 +225,7 @@ class SysFixpoint:
     realizable: bool
     complete: bool                        # False when the loop stopped on a lost initial state
     paths: tuple[tuple[tuple[Any, Any], ...], ...]  # per goal, per (rank, assumption): (progress, all) targets
-                                                    # (with ``moves``: world.py's targets, sets of next worlds)
+                                                    # (with ``moves``: world.py's targets, over worlds and next worlds)
     ranks: tuple[tuple[Any, ...], ...]     # per goal: Y_1 <= Y_2 <= ... (attractor layers)
     moves: Any = None   # world.py: a call giving, per goal, the strategy already determinized (else None)
 

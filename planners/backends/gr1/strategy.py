@@ -178,8 +178,11 @@ class Strategy:
     def steps(self) -> tuple[tuple[Any, ...], ...]:
         """``steps[j][k]``: strategy moves from goal ``j`` that the environment allows and that lead to goal ``k``."""
         if self._steps is None:
-            self._steps = tuple(tuple(mv & self.game.rho_e & a for a in row)
-                                for mv, row in zip(self.moves, self.advance))
+            moves, mgr = self.moves, self.game.mgr
+            # the world form's moves cover the states it reached: the steps from those (far smaller)
+            within = getattr(self.fixpoint.moves, "reached", None) or (mgr.true,) * len(moves)
+            self._steps = tuple(tuple((w & a) & self.game.rho_e & mv for a in row)
+                                for mv, w, row in zip(moves, within, self.advance))
         return self._steps
 
     def initial_states(self) -> Any:

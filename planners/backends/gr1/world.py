@@ -135,7 +135,7 @@ class WorldGame:
         return self.full.prime(u)
 
     def cpre_within(self, target: Any, within: Any, stats: Stats) -> Any:
-        """``within & wpre(target)`` for a set of next worlds ``target`` (one relational product)."""
+        """``within & wpre(target)`` for a ``target`` over next worlds (and the current one) (one relational product)."""
         stats.cpre += 1
         out = within & (self.stuck | self.mgr.and_exists(self.step, target, self.enc.next_inputs))
         return out
@@ -240,8 +240,8 @@ class WorldStrategy:
     """The strategy of the world form: at each world, the lowest action into its first target.
 
     At a goal world any action into the winning worlds; elsewhere the first of the world
-    fixpoint's ``(progress, all)`` targets (sets of next worlds, in the order rank, assumption)
-    that some action reaches, a progress move where there is one (``strategy.positional`` on the
+    fixpoint's ``(progress, all)`` targets (over the world and the next world, in the order rank,
+    assumption) that some action reaches, a progress move where there is one (``strategy.positional`` on the
     original sets). Calling it gives the moves at every world the strategy reaches from the
     winning initial states (a breadth-first search that chooses as it goes, so no set of the
     search is larger than its frontier); ``at`` gives them at any other world on demand.
@@ -251,7 +251,8 @@ class WorldStrategy:
 
     def __init__(self, wg: WorldGame, winning: Any, initial: Any, paths: tuple[tuple[tuple[Any, Any], ...], ...]):
         self.wg, self.winning_p, self.initial, self.paths = wg, wg.prime(winning), initial, paths
-        self.monotone = len(wg.fairness) == 1       # then the targets only grow (see ``_first``)
+        self.monotone = len(wg.fairness) == 1       # then the targets only grow (see ``_one``)
+        self.reached: tuple[Any, ...] | None = None  # per goal, the states reached (after a call)
 
     def __call__(self, deadline: Deadline | None = None) -> tuple[Any, ...]:
         """Per goal: the determinized moves over (next inputs, next outputs) on the reachable worlds."""
@@ -284,6 +285,7 @@ class WorldStrategy:
                     new[k] |= g.prime(after[k] & chosen[j])
             frontier = [new[k] & ~reached[k] for k in range(m)]
             reached = [reached[k] | new[k] for k in range(m)]
+        self.reached = tuple(reached)
         return tuple(chosen)
 
     def at(self, goal: int, here: Mapping[str, bool]) -> Any:
@@ -317,7 +319,7 @@ class WorldStrategy:
         return determinize(wg.full, out, choice_order(wg.full, primed=False), deadline)
 
     def _covers(self, worlds: Any, target: Any) -> Any:
-        """The worlds of ``worlds`` with an action into ``target`` (next worlds)."""
+        """The worlds of ``worlds`` with an action into ``target`` (over the world and the next world)."""
         wg = self.wg
         return worlds & (wg.stuck | wg.mgr.and_exists(wg.step & worlds, target, wg.enc.next_inputs))
 
@@ -338,16 +340,20 @@ class WorldStrategy:
 
     def _one(self, j: int, world: Any) -> Any:
         """One world: its first target, by binary search when the targets only grow."""
-        paths, mgr = self.paths[j], self.wg.mgr
+        wg, mgr = self.wg, self.wg.mgr
+        paths = self.paths[j]
         if not self.monotone:
             return self._scan(j, world, None)
         lo, hi = 0, len(paths) - 1
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if self._covers(world, paths[mid][1]) != mgr.false:
-                hi = mid
-            else:
-                lo = mid + 1
+        if (world & wg.stuck) == mgr.false:      # else every target is reached (the environment is stuck)
+            # the world and its next worlds (a few): a target (over x and x') is reached when it meets them
+            moves = world & mgr.and_exists(world, wg.step, wg.enc.cur_inputs)
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if (moves & paths[mid][1]) != mgr.false:
+                    hi = mid
+                else:
+                    lo = mid + 1
         progress, p = paths[lo]
         return self._pick(world, progress, p)
 
