@@ -2,6 +2,7 @@
 
     python -m benchmarks.gr1_bench            # everything (a few minutes)
     python -m benchmarks.gr1_bench --quick    # small sizes only
+    python -m benchmarks.gr1_bench --vault --timeout 60   # the vault, world form against full form
 
 Sections: the grid game (``gr1_families.grid_game``, N x N, one obstacle, two corners) beside
 omega's GR(1) solver on the same ``GR1Spec`` (``omega_peer``; ratio omega / ours, the target is
@@ -212,6 +213,44 @@ def _line(row: dict[str, Any]) -> str:
     return "  ".join(parts)
 
 
+VAULT_SIZES = (20, 40, 60, 100)
+VAULT_RESULTS = ROOT / "benchmarks" / "results" / "gr1_vault.json"
+
+
+def vault_rows(sizes: tuple[int, ...], timeout: float) -> list[dict[str, Any]]:
+    """The vault in process, the world form (``world.py``, the default) against the sets over
+    (world, action) (``--opt world=false``) in the same command: CPU and wall seconds of each run
+    (realizability, the strategy and its automaton's size; the plan), the phases, the answer."""
+    rows = []
+    for n in sizes:
+        spec = to_gr1(load_file(ROOT / "examples" / "vault.adl", {"N": n}))
+        for world in ("true", "false"):
+            cpu = time.process_time()
+            row = ours(spec, timeout, {"world": world})
+            row.update(n=n, world=world, cpu_seconds=round(time.process_time() - cpu, 3))
+            rows.append(row)
+            print(f"vault {n} world={world}: {row['status']}, {row['seconds']} s wall, "
+                  f"{row['cpu_seconds']} s CPU, phases {row['phases']}", flush=True)
+    return rows
+
+
+def vault_markdown(rows: list[dict[str, Any]]) -> str:
+    """The vault table: per N, both forms' CPU and wall seconds and their ratio."""
+    lines = ["| N | world form: CPU (s) | wall (s) | phases: fixpoint / strategy (s) | strategy states "
+             "| sets over (world, action): CPU (s) | wall (s) | CPU ratio |",
+             "|---:|---:|---:|---|---:|---:|---:|---:|"]
+    by = {(r["n"], r["world"]): r for r in rows}
+    for n in sorted({r["n"] for r in rows}):
+        w, f = by[(n, "true")], by[(n, "false")]
+        ph = w["phases"]
+        done = f["status"] == "realizable"
+        ratio = f"{f['cpu_seconds'] / w['cpu_seconds']:.1f}" if done else f"> {f['cpu_seconds'] / w['cpu_seconds']:.1f}"
+        lines.append(f"| {n} | {w['cpu_seconds']} | {w['seconds']} | {ph.get('fixpoint', 0):.3f} / "
+                     f"{ph.get('strategy', 0):.3f} | {w['strategy_states']} | {f['cpu_seconds']} "
+                     f"| {f['seconds']}{'' if done else ' (' + f['status'] + ')'} | {ratio} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the campaign, print the table, write ``benchmarks/results/gr1.json``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -219,7 +258,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per run of ours or Slugs")
     ap.add_argument("--omega-timeout", type=float, default=300.0, help="seconds per omega run")
     ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument("--vault", action="store_true", help="only the vault, N = 20, 40, 60, 100, with and "
+                    "without the world form (results in benchmarks/results/gr1_vault.json)")
     args = ap.parse_args(argv)
+    if args.vault:
+        rows = vault_rows(VAULT_SIZES, args.timeout)
+        meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
+        VAULT_RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        VAULT_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
+        print(vault_markdown(rows))
+        return 0
     print(f"gr1 benchmarks ({'quick' if args.quick else 'full'}), SLUGS={os.environ.get('SLUGS') or 'unset'}")
     rows = campaign(args.quick, args.timeout, args.omega_timeout)
     args.out.parent.mkdir(parents=True, exist_ok=True)
