@@ -182,3 +182,24 @@ def test_determinism_by_halves():
     assert deterministic(mgr, function, ("p", "q", "r"), Deadline(None))
     assert not deterministic(mgr, function | (a & ~p & q & r), ("p", "q", "r"), Deadline(None))
     assert not deterministic(mgr, (p.equiv(a)) & (q | r), ("p", "q", "r"), Deadline(None))
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(world_specs())
+def test_world_choice_by_scan_equals_the_choice_world_by_world(spec):
+    strategy = synthesize_spec(spec, OPTS).strategy
+    if not strategy.realizable:
+        return
+    ws = strategy.fixpoint.moves
+    mgr, enc = strategy.game.mgr, strategy.game.enc
+    worlds = ws.wg.prime(ws.winning_p)                # the winning worlds (the system to choose)
+    for j in range(len(ws.paths)):
+        try:
+            ws.SMALL = 0                               # every set of worlds by the scan over the targets
+            scanned = ws.choose(j, worlds)
+            ws.SMALL = 10**9                           # every world on its own (binary search)
+            one_by_one = ws.choose(j, worlds)
+        finally:
+            del ws.SMALL
+        assert scanned == one_by_one
+        assert mgr.exist(enc.cur_outputs, scanned) == worlds   # a move at every winning world
