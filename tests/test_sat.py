@@ -156,9 +156,15 @@ def test_relaxed_proof_and_loopfree_proof(monkeypatch):
     r = solve(SAT, load_text(RELAXED_UNREACHABLE, "<u>"))
     assert "relaxed reachability" in r.details["proof"] and r.details["horizon"] == 0
     # 3 values of (a, b) (never both) times 4 of c: 12 reachable states, counted
-    r = solve(SAT, load_text(EXCLUSIVE, "<e>"), {"abstraction": "false", "relevance": "false"})
+    r = solve(SAT, load_text(EXCLUSIVE, "<e>"), {"abstraction": "false", "relevance": "false",
+                                                 "order": "off"})
     assert r.details["reachable_states"] == 12 and r.details["horizon"] == 11
     assert "at most 12 reachable states" in r.details["proof"]
+    # in lexicographic normal form (count and the toggles of a, b commute), no loop-free path has
+    # 10 steps, one fewer than the longest loop-free path
+    r = solve(SAT, load_text(EXCLUSIVE, "<e>"), {"abstraction": "false", "relevance": "false",
+                                                 "order": "lex"})
+    assert r.status is Status.NO_PLAN and "no loop-free path has 10 steps" in r.details["proof"]
     # five bits set once each beside a and b: 3 * 2^5 = 96 reachable states, more than counted
     # here; the longest loop-free path sets every bit and takes two steps on a, b: 7 steps
     monkeypatch.setattr(backend_module, "REACHABLE_LIMIT", 50)

@@ -36,7 +36,8 @@ from adlne.model import Model
 from planners.base import Capabilities, Option, Result, Status, parse_bool
 
 from .abstraction import abstract_counters, replay
-from .encode import AMO_ENCODINGS, Encoding
+from .eliminate import eliminate_actions
+from .encode import AMO_ENCODINGS, ORDERS, Encoding
 from .landmarks import Landmarks, find_landmarks
 from .smt import SmtEncoding
 from .smt import classical_actions as smt_actions
@@ -49,6 +50,7 @@ SOLVERS = ("cadical103", "cadical153", "cadical195", "glucose3", "glucose4", "gl
            "minisat22", "minisatgh")
 STATIC_WORLD = "none: the environment was assumed static"
 LOOPFREE_AUTO_ATOMS = 400
+SATISFICING_OPEN, SATISFICING_RATE, SATISFICING_BUDGET = 4, 1.4, 2000   # steps=exists horizons
 REACHABLE_LIMIT = 2000  # count the reachable states of tasks this small (a complete horizon bound)
 
 
@@ -81,8 +83,9 @@ class SATBackend:
         "encoding": Option("sat", str, "sat: grounded atoms in python-sat; "
                            "smt: lifted bounded integers in z3", ("sat", "smt")),
         "steps": Option("sequential", str, "sequential: one action per step (shortest plan); "
-                        "parallel: ∀-step sets of independent actions (fewest parallel steps)",
-                        ("sequential", "parallel")),
+                        "parallel: ∀-step sets of independent actions (fewest parallel steps); "
+                        "exists: ∃-step sets that run in one fixed order (satisficing: a plan "
+                        "fast, its length not minimised)", ("sequential", "parallel", "exists")),
         "solver": Option("cadical195", str, "the pysat solver (incremental ones)", SOLVERS),
         "max_horizon": Option(500, _horizon, "give up (unknown) after this horizon"),
         "determinisation": Option("first", str, "first outcome, or one action a#k per outcome",
@@ -99,12 +102,16 @@ class SATBackend:
                             "(backward relevance analysis) before encoding"),
         "mutexes": Option(True, parse_bool, "encoding=sat: the mutex groups of invariant synthesis "
                           "as at-most-one constraints at every step"),
+        "order": Option("off", str, "sequential: commuting operators in index order, so one "
+                        "ordering of each set of interchangeable plans is searched: lex (the "
+                        "lexicographic normal form), adjacent (adjacent pairs only), off", ORDERS),
     })  # frozen: shared by every instance, never mutated
 
     def _solve(self, model: Model, options: Mapping[str, Any], limit: Deadline) -> Result:
         start = time.perf_counter()
-        if options["encoding"] == "smt" and options["steps"] == "parallel":
-            raise OptionError("steps=parallel needs encoding=sat (the SMT encoding is sequential)")
+        if options["encoding"] == "smt" and options["steps"] != "sequential":
+            raise OptionError(f"steps={options['steps']} needs encoding=sat (the SMT encoding is "
+                              "sequential)")
         check_classical(model)
         details: dict[str, Any] = {"encoding": options["encoding"], "steps_semantics": options["steps"]}
         if model.has_environment:
@@ -151,7 +158,7 @@ class SATBackend:
     # --- one horizon loop on one model ---------------------------------------------------------
     def _attempt(self, model: Model, options: Mapping[str, Any], limit: Deadline,
                  details: dict[str, Any], seconds: dict[str, float], first: int) -> _Run:
-        parallel = options["steps"] == "parallel"
+        parallel = options["steps"] != "sequential"
         deadline = limit.at
         t0 = time.perf_counter()
         task: GroundTask | None = None
@@ -192,9 +199,10 @@ class SATBackend:
             mutexes = tuple(g for g in mutex_groups(task, limit) if g not in known) if options["mutexes"] else ()
             info["mutex_groups"] = len(mutexes)
             enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
-                                options["loopfree"] == "on", mutexes)
-            extract: Callable[[], tuple[tuple[str, ...], list[dict[str, int]]]] = \
-                lambda: _sat_plan(enc, parallel, info, model, determinisation)
+                                options["loopfree"] == "on", mutexes, options["order"],
+                                exists=options["steps"] == "exists")
+            extract: Callable[[int], tuple[tuple[str, ...], list[dict[str, int]]]] = \
+                lambda h: _sat_plan(enc, options["steps"], info, model, determinisation, limit, h)
         else:
             initial, open_vars = classical_initial(model)
             import z3
@@ -216,9 +224,12 @@ class SATBackend:
                 states = min(states * v.size, 1 << 62)
             small = True
             counter = None
-            extract = lambda: _smt_plan(enc, info)
+            extract = lambda h: _smt_plan(enc, info)
         try:
-            run = self._loop(enc, options, deadline, info, bound, states, extract, small, counter)
+            if options["steps"] == "exists":
+                run = self._loop_satisficing(enc, options, deadline, info, bound, extract)
+            else:
+                run = self._loop(enc, options, deadline, info, bound, states, extract, small, counter)
         finally:
             seconds["encoding"] += enc.seconds_encoding
             seconds["solving"] += enc.seconds_solving
@@ -229,7 +240,7 @@ class SATBackend:
         return run
 
     def _loop(self, enc: Any, options: Mapping[str, Any], deadline: float | None, info: dict[str, Any],
-              bound: int, states: int, extract: Callable[[], Any], small: bool,
+              bound: int, states: int, extract: Callable[[int], Any], small: bool,
               counter: Callable[[], int | None] | None = None) -> _Run:
         """Grow the horizon until a plan, a proof that none exists, the limit or the deadline.
 
@@ -255,7 +266,7 @@ class SATBackend:
                 return self._timeout(info, horizon)
             if found:
                 info["refuted_horizons"] = {"by_solver": refuted, "below_lower_bound": bound}
-                plan, states_seen = extract()
+                plan, states_seen = extract(horizon)
                 return _Run(Status.PLAN, horizon, plan, states_seen, info)
             enc.refute(horizon)
             refuted += 1
@@ -279,6 +290,44 @@ class SATBackend:
                     return _Run(Status.NO_PLAN, horizon, info={**info, "proof": (
                         f"every horizon up to {horizon} is refuted and no loop-free path has {horizon} "
                         f"steps, so no longer plan exists")})
+        return _Run(Status.UNKNOWN, max_horizon, info={
+            **info, "reason": f"no plan up to the horizon {max_horizon} (max_horizon); "
+                              f"not proven unsolvable"})
+
+    def _loop_satisficing(self, enc: Any, options: Mapping[str, Any], deadline: float | None,
+                          info: dict[str, Any], bound: int, extract: Callable[[int], Any]) -> _Run:
+        """Any plan, without refuting every horizon below it: a simplified form of Madagascar's
+        algorithm B (Rintanen 2012, "Planning as satisfiability: heuristics"): up to
+        ``SATISFICING_OPEN`` horizons, growing geometrically by ``SATISFICING_RATE``, share
+        rounds of a conflict budget that grows by half each round; a refuted horizon leaves the
+        pool and the next larger one joins it."""
+        max_horizon = options["max_horizon"]
+        pool: list[int] = []
+        nxt, budget, rounds = bound, SATISFICING_BUDGET, 0
+        refuted: list[int] = []
+        while pool or nxt <= max_horizon:
+            while len(pool) < SATISFICING_OPEN and nxt <= max_horizon:
+                while enc.horizon < nxt:
+                    if deadline is not None and time.perf_counter() > deadline:
+                        return self._timeout(info, enc.horizon)
+                    enc.extend()
+                pool.append(nxt)
+                nxt = max(nxt + 1, math.ceil(nxt * SATISFICING_RATE))
+            rounds += 1
+            for h in list(pool):
+                found = enc.solve_budget([enc.goal_literal(h)], deadline, budget)
+                if found is None and deadline is not None and time.perf_counter() > deadline:
+                    return self._timeout(info, h)
+                if found:
+                    info["horizons"] = {"refuted": refuted, "open": [x for x in pool if x != h],
+                                        "rounds": rounds}
+                    plan, states_seen = extract(h)
+                    return _Run(Status.PLAN, h, plan, states_seen, info)
+                if found is False:
+                    enc.refute(h)
+                    refuted.append(h)
+                    pool.remove(h)
+            budget += budget // 2
         return _Run(Status.UNKNOWN, max_horizon, info={
             **info, "reason": f"no plan up to the horizon {max_horizon} (max_horizon); "
                               f"not proven unsolvable"})
@@ -339,12 +388,19 @@ def _step_cost(model: Model, name: str, s: Mapping[str, int], s2: Mapping[str, i
     return eval_int(action.cost, s) + sum(p.weight for p in model.penalties if holds(p.formula, s2))
 
 
-def _sat_plan(enc: Encoding, parallel: bool, info: dict[str, Any], model: Model, determinisation: str
-              ) -> tuple[tuple[str, ...], list[dict[str, int]]]:
+def _sat_plan(enc: Encoding, semantics: str, info: dict[str, Any], model: Model, determinisation: str,
+              limit: Deadline, horizon: int) -> tuple[tuple[str, ...], list[dict[str, int]]]:
     """The plan of the last model, and its states replayed on ``model`` by the reference semantics
-    (the grounded task keeps only the atoms relevant to the goal)."""
+    (the grounded task keeps only the atoms relevant to the goal); a satisficing (∃-step) plan
+    loses the actions it does not need first."""
     task = enc.task
-    steps = enc.plan_steps()
+    steps = enc.plan_steps(horizon)
+    if semantics == "exists":
+        info["parallel_steps"] = [[task.operators[j].action for j in ops] for ops in steps]
+        found = [j for ops in steps for j in ops]
+        kept = eliminate_actions(task, found, limit)
+        info["eliminated_actions"] = len(found) - len(kept)
+        steps = [[j] for j in kept]
     plan: list[str] = []
     listed = []
     for t, ops in enumerate(steps):
@@ -353,8 +409,12 @@ def _sat_plan(enc: Encoding, parallel: bool, info: dict[str, Any], model: Model,
             plan.append(op.action)
             listed.append([t, op.action])
     info["steps"] = listed
-    if parallel:
+    if semantics == "parallel":
         info["parallel_steps"] = [[task.operators[j].action for j in ops] for ops in steps]
+    if semantics == "exists":
+        info["optimal"] = ("none: fewest ∃-step parallel steps in the operators' index order "
+                           "(satisficing; the number of actions is not minimised)")
+    elif semantics == "parallel":
         info["optimal"] = "fewest ∀-step parallel steps (the number of actions is not minimised)"
     else:
         info["optimal"] = "shortest plan (fewest actions)"

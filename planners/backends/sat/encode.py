@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import threading
 import time
+from bisect import bisect_right
 from dataclasses import dataclass, field
 
 from pysat.card import CardEnc, EncType
@@ -39,6 +40,45 @@ from adlne.grounding.relaxed import Levels, relaxed_levels
 from adlne.grounding.task import GroundTask
 
 from .landmarks import Landmarks
+
+ORDERS = ("lex", "adjacent", "off")
+
+
+def dependent(task: GroundTask, levels: Levels) -> list[frozenset[int]]:
+    """Per reachable operator ``j``, the reachable operators that do not commute with it (``j``
+    itself included): one changes an atom that the other reads or changes (preconditions, effect
+    conditions, effects). Two operators that commute give the same state in either order."""
+    n = len(task.atoms)
+    writers: list[list[int]] = [[] for _ in range(n)]
+    readers: list[list[int]] = [[] for _ in range(n)]
+    writes, reads = [], []
+    for j, op in enumerate(task.operators):
+        w = set(op.add) | set(op.delete)
+        r = set(op.pre_pos) | set(op.pre_neg)
+        for e in op.effects:
+            w |= e.add | e.delete
+            r |= e.cond_pos | e.cond_neg
+        r |= w
+        writes.append(w)
+        reads.append(r)
+        if levels.ops[j] is None:
+            continue
+        for x in w:
+            writers[x].append(j)
+        for x in r:
+            readers[x].append(j)
+    out: list[frozenset[int]] = []
+    for j in range(len(task.operators)):
+        dep: set[int] = set()
+        if levels.ops[j] is not None:
+            dep.add(j)
+            for x in writes[j]:
+                dep.update(readers[x])
+            for x in reads[j]:
+                dep.update(writers[x])
+        out.append(frozenset(dep))
+    return out
+
 
 AMO_ENCODINGS = {"pairwise": EncType.pairwise, "seqcounter": EncType.seqcounter,
                  "ladder": EncType.ladder, "bitwise": EncType.bitwise, "totalizer": EncType.totalizer,
@@ -56,6 +96,8 @@ class Encoding:
     landmarks: Landmarks | None = None
     loopfree: bool = False
     mutexes: tuple[frozenset[int], ...] = ()   # mutex groups (adlne.grounding.invariants)
+    order: str = "off"   # sequential: commuting operators in index order (ORDERS)
+    exists: bool = False   # parallel: ∃-step (one fixed order) instead of ∀-step (every order)
     horizon: int = 0
     levels: Levels = field(init=False)
     seconds_encoding: float = 0.0
@@ -85,8 +127,9 @@ class Encoding:
         self.cond_deleters: list[list[tuple[int, int]]] = [[] for _ in range(n)]
         if self.parallel and task.has_conditional_effects:
             op = next(o for o in task.operators if o.effects)
-            raise UnsupportedError(f"steps=parallel: conditional effects (operator {op.name}) are not "
-                                   "supported by the ∀-step encoding; use steps=sequential")
+            kind = ("exists", "∃") if self.exists else ("parallel", "∀")
+            raise UnsupportedError(f"steps={kind[0]}: conditional effects (operator {op.name}) are not "
+                                   f"supported by the {kind[1]}-step encoding; use steps=sequential")
         for j, op in enumerate(task.operators):
             if self.levels.ops[j] is None:
                 continue
@@ -107,7 +150,14 @@ class Encoding:
         self.landmark_union = frozenset().union(*self.landmarks.disjoint) if self.counting else frozenset()
         self.occ: list[list[int]] = [[-self.true] for _ in (self.landmarks.disjoint if self.counting else ())]
         self.repeat: list[int] = []
+        self.dependent: list[frozenset[int]] = []
+        self.ladders: list[tuple[list[int], list[int]]] = []   # per step: sorted operators, ladder
+        self.movable: list[dict[int, int]] = []   # per step t: operator j -> X_j^t (see _order_step)
+        if self.order not in ORDERS:
+            raise BackendError(f"unknown order {self.order!r}: expected one of {', '.join(ORDERS)}")
         start = time.perf_counter()
+        if self.order != "off" and not self.parallel:
+            self.dependent = dependent(task, self.levels)
         self._state_layer(0)
         self.seconds_encoding += time.perf_counter() - start
         if self.loopfree:
@@ -205,18 +255,58 @@ class Encoding:
             clauses.append([-now, nxt] + [ops_t[j] for j in self.deleters[a] if j in ops_t]
                            + [fired[x] for x in self.cond_deleters[a] if x in fired])
         lits = list(ops_t.values())
-        clauses.append(lits)
+        if not self.exists:
+            clauses.append(lits)   # ∃-step steps may be empty: a goal before the horizon is a plan
         if self.parallel:
-            clauses += self._interference(ops_t)
+            clauses += self._exists_chains(ops_t) if self.exists else self._interference(ops_t)
         else:
             clauses += self._amo(lits)
         if self.lam is not None:
             clauses += self._distinct_from_earlier(t + 1)
         if self.counting:
             clauses += self._landmark_step(t, ops_t)
+        if self.dependent:
+            clauses += self._order_step(t, ops_t)
         self._add(clauses)
         self.horizon = t + 1
         self.seconds_encoding += time.perf_counter() - start
+
+    def _order_step(self, t: int, ops_t: dict[int, int]) -> list[list[int]]:
+        """Plans in the lexicographic normal form of their trace (Anisimov & Knuth 1979): operators
+        that commute can be reordered without changing the plan's states at its ends, and each
+        class of reorderings has one member with no factor ``b u a`` where ``a < b`` and ``a``
+        commutes with ``b`` and with every operator of ``u``; so every shortest plan has a
+        reordering of this form, of the same length (a strengthening of the sequential redundancy
+        constraints of Rintanen, Heljanko & Niemelä 2006). ``order=adjacent`` forbids only the
+        factors with an empty ``u``. A ladder ``g_p`` ("the operator at ``t`` is after the
+        ``p``-th") and ``X_j^t`` ("``j`` could move before some ``b > j`` at or before ``t``")
+        make it linear in the number of non-commuting pairs; both are only forced upwards."""
+        order = sorted(ops_t)
+        ladder = [self._new() for _ in order[:-1]]
+        clauses: list[list[int]] = [[-ops_t[order[p + 1]], g] for p, g in enumerate(ladder)]
+        clauses += [[-ladder[p], ladder[p - 1]] for p in range(1, len(ladder))]
+        self.ladders.append((order, ladder))
+        lex = self.order == "lex"
+        prev = self.movable[t - 1] if t > 0 else {}
+        here: dict[int, int] = {}
+        self.movable.append(here)
+        for j, level in enumerate(self.levels.ops):
+            if level is None or level > t + 1:
+                continue
+            dep = self.dependent[j]
+            r = bisect_right(order, j)   # operators of step t with an index at most j
+            before = prev.get(j) if lex else None
+            if r == len(order) and before is None:
+                continue
+            x = self._new()
+            here[j] = x
+            if r < len(order):
+                clauses.append(([-ladder[r - 1]] if r > 0 else []) + [x] +
+                               [ops_t[i] for i in dep if i > j and i in ops_t])
+            if before is not None:
+                clauses.append([-before, x] + [ops_t[i] for i in dep if i in ops_t])
+        clauses += [[-o, -prev[j]] for j, o in ops_t.items() if j in prev]
+        return clauses
 
     def _conditional(self, j: int, o: int, t: int, fired: dict[tuple[int, int], int]) -> list[list[int]]:
         """``z <-> o & condition`` per conditional effect of operator ``j`` at ``t``, and its effects
@@ -253,6 +343,28 @@ class Encoding:
             if adds:
                 others = [j for j in self.need_neg[a] if j in ops_t]
                 clauses += self._forbid(ops_t, adds, others)
+        return clauses
+
+    def _exists_chains(self, ops_t: dict[int, int]) -> list[list[int]]:
+        """∃-step (Rintanen, Heljanko & Niemelä 2006, section 5, the linear encoding): a step's
+        operators run in index order, so none may falsify the precondition of a later one; one
+        chain per atom, ``y`` = "an earlier operator of the step deletes (adds) it"."""
+        clauses: list[list[int]] = []
+        for a in range(len(self.task.atoms)):
+            for breakers, needers in ((self.deleters[a], self.need_pos[a]), (self.adders[a], self.need_neg[a])):
+                if not breakers or not needers:
+                    continue
+                breaking, needing = set(breakers) & ops_t.keys(), set(needers) & ops_t.keys()
+                y: int | None = None
+                for j in sorted(breaking | needing):
+                    if j in needing and y is not None:
+                        clauses.append([-ops_t[j], -y])
+                    if j in breaking and j < max(needing, default=-1):
+                        y2 = self._new()
+                        clauses.append([-ops_t[j], y2])
+                        if y is not None:
+                            clauses.append([-y, y2])
+                        y = y2
         return clauses
 
     def _forbid(self, ops_t: dict[int, int], xs: list[int], ys: list[int]) -> list[list[int]]:
@@ -346,12 +458,13 @@ class Encoding:
                 if lm not in disjoint:
                     clauses.append([-g] + [ops[j] for ops in self.op_vars[:horizon] for j in lm if j in ops])
             slack = horizon - self.landmarks.bound
+            repeat = self.repeat[:horizon]
             if slack < 0:
                 clauses.append([-g])
             elif slack == 0:
-                clauses += [[-g, -x] for x in self.repeat]
-            elif slack < len(self.repeat):
-                enc = CardEnc.atmost(lits=self.repeat, bound=slack, top_id=self.top,
+                clauses += [[-g, -x] for x in repeat]
+            elif slack < len(repeat):
+                enc = CardEnc.atmost(lits=repeat, bound=slack, top_id=self.top,
                                      encoding=EncType.seqcounter)
                 self.top = max(self.top, enc.nv)
                 clauses += [[-g] + list(c) for c in enc.clauses]
@@ -382,6 +495,28 @@ class Encoding:
             if self._interruptible():
                 return self._solve_interrupted(assumptions, deadline)
             return self._solve_in_slices(assumptions, deadline)
+        finally:
+            self.seconds_solving += time.perf_counter() - start
+
+    def solve_budget(self, assumptions: list[int], deadline: float | None, conflicts: int) -> bool | None:
+        """As ``solve``, but None also when ``conflicts`` conflicts pass first (the caller tells the
+        two apart by the deadline); solvers without a conflict budget run to the end."""
+        start = time.perf_counter()
+        try:
+            spent, budget = 0, min(2000, conflicts)
+            while spent < conflicts:
+                if deadline is not None and deadline - time.perf_counter() <= 0:
+                    return None
+                try:
+                    self.solver.conf_budget(budget)
+                except NotImplementedError:
+                    return self.solve(assumptions, deadline)
+                result = self.solver.solve_limited(assumptions=assumptions)
+                if result is not None:
+                    return bool(result)
+                spent += budget
+                budget = min(2 * budget, conflicts - spent)
+            return None
         finally:
             self.seconds_solving += time.perf_counter() - start
 
@@ -427,13 +562,14 @@ class Encoding:
             elif spent > 0.3 and budget > 100:
                 budget //= 2
 
-    def plan_steps(self) -> list[list[int]]:
-        """The operators taken at each step of the last model (indices into ``task.operators``)."""
+    def plan_steps(self, horizon: int | None = None) -> list[list[int]]:
+        """The operators taken at each step of the last model up to ``horizon`` (default: all),
+        as indices into ``task.operators``."""
         model = self.solver.get_model()
         if model is None:
             raise BackendError("no model to read a plan from")
         true = {v for v in model if v > 0}
-        return [sorted(j for j, v in ops.items() if v in true) for ops in self.op_vars]
+        return [sorted(j for j, v in ops.items() if v in true) for ops in self.op_vars[:horizon]]
 
     def state_at(self, t: int) -> frozenset[int]:
         """The atoms true at step ``t`` in the last model."""
