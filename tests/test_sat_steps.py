@@ -49,6 +49,13 @@ def test_exists_plans_on_random_problems():
             assert r.length >= expected and r.optimal is None
 
 
+def test_exists_proves_small_tasks_unsolvable():
+    from tests.test_sat import COUNTED, EXCLUSIVE
+    for text in (EXCLUSIVE, COUNTED):
+        r = solve(SAT, load_text(text, "<unsolvable>"), {"steps": "exists"}, deadline=60)
+        assert r.status is Status.NO_PLAN and "∃-step, steps may be empty" in r.details["proof"]
+
+
 def test_exists_groups_actions_and_claims_no_optimality():
     model = load_text(SWITCHES, "<switches>")
     r = solve(SAT, model, {"steps": "exists"})

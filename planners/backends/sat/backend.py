@@ -227,7 +227,7 @@ class SATBackend:
             extract = lambda h: _smt_plan(enc, info)
         try:
             if options["steps"] == "exists":
-                run = self._loop_satisficing(enc, options, deadline, info, bound, extract)
+                run = self._loop_satisficing(enc, options, deadline, info, bound, states, extract)
             else:
                 run = self._loop(enc, options, deadline, info, bound, states, extract, small, counter)
         finally:
@@ -295,12 +295,14 @@ class SATBackend:
                               f"not proven unsolvable"})
 
     def _loop_satisficing(self, enc: Any, options: Mapping[str, Any], deadline: float | None,
-                          info: dict[str, Any], bound: int, extract: Callable[[int], Any]) -> _Run:
+                          info: dict[str, Any], bound: int, states: int, extract: Callable[[int], Any]
+                          ) -> _Run:
         """Any plan, without refuting every horizon below it: a simplified form of Madagascar's
         algorithm B (Rintanen 2012, "Planning as satisfiability: heuristics"): up to
         ``SATISFICING_OPEN`` horizons, growing geometrically by ``SATISFICING_RATE``, share
         rounds of a conflict budget that grows by half each round; a refuted horizon leaves the
-        pool and the next larger one joins it."""
+        pool and the next larger one joins it. Steps may be empty, so refuting ``h`` refutes every
+        plan of at most ``h`` actions: past the number of states, that proves ``no_plan``."""
         max_horizon = options["max_horizon"]
         pool: list[int] = []
         nxt, budget, rounds = bound, SATISFICING_BUDGET, 0
@@ -327,6 +329,10 @@ class SATBackend:
                     enc.refute(h)
                     refuted.append(h)
                     pool.remove(h)
+                    if h >= states - 1:
+                        return _Run(Status.NO_PLAN, h, info={**info, "proof": (
+                            f"no plan of at most {h} steps (∃-step, steps may be empty) and the task "
+                            f"has at most {states} states, so no loop-free plan is longer")})
             budget += budget // 2
         return _Run(Status.UNKNOWN, max_horizon, info={
             **info, "reason": f"no plan up to the horizon {max_horizon} (max_horizon); "
