@@ -22,7 +22,12 @@ pigeonhole formulas), and loop-free path constraints (all states differ) under o
 ``λ``, used to prove that no longer plan can exist. The mutex groups of invariant synthesis
 (``adlne.grounding.invariants``, Helmert 2009) are at-most-one constraints at every step, as
 Rintanen's planners add invariants: they hold in every reachable state, so they cut only
-assignments that no execution has.
+assignments that no execution has. ∃-step plans (the satisficing ``steps=exists``) run each
+step's operators in index order, one chain per atom forbidding an operator after an earlier one
+that falsifies its precondition (RHN 2006, section 5); their steps may be empty. The optional
+ordering constraints (``order``) keep sequential plans in the lexicographic normal form of their
+trace (or forbid only adjacent inversions of commuting operators), a symmetry breaking that loses
+no shortest plan.
 """
 
 from __future__ import annotations
