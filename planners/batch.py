@@ -135,15 +135,16 @@ def assumption_findings(backend: Any, loaded: Problem, options: Mapping[str, str
                         result: Result) -> tuple[Result, list[str]]:
     """Issue 14's well-separation and vacuity warnings for a game a backend that explains has decided.
 
-    They run after the answer, in what is left of the limit (at most ``CHECK_SECONDS``); a note
-    says so when they could not finish.
+    They run after the answer, in what is left of the limit and at most ``solve_check_seconds``
+    (in proportion to the answer's time); a note says so when they could not finish.
     """
     if result.status not in (Status.REALIZABLE, Status.UNREALIZABLE) or not isinstance(backend, ExplainingBackend):
         return result, []
-    from .explain.hooks import CHECK_SECONDS, assumption_warnings, finding_text
+    from .explain.hooks import assumption_warnings, finding_text, solve_check_seconds
 
     problem = loaded.model if loaded.model is not None else loaded.spec
-    found, skipped = assumption_warnings(problem, deadline.within(CHECK_SECONDS), backend, options)
+    budget = solve_check_seconds(result.seconds)
+    found, skipped = assumption_warnings(problem, deadline.within(budget), backend, options)
     lines = [finding_text(f) for f in found] + ([f"{result.file}: note: {skipped}"] if skipped else [])
     details = dict(result.details)
     if found:

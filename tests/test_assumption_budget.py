@@ -40,3 +40,11 @@ def test_checks_within_budget_give_the_backend_findings():
     found, note = assumption_warnings(model, Deadline(30.0), GR1Backend())
     assert note == "" and len(found) == 5
     assert found == GR1Backend().check_assumptions(model, None, Deadline(30.0))
+
+
+def test_solve_gives_the_checks_twice_the_answer_time_within_bounds():
+    from planners.explain.hooks import solve_check_seconds
+
+    assert solve_check_seconds(0.01) == 1.0
+    assert solve_check_seconds(1.5) == 3.0
+    assert solve_check_seconds(60.0) == 10.0

@@ -23,6 +23,14 @@ log = logging.getLogger(__name__)
 
 #: How long ``check`` spends on the assumption checks of one file.
 CHECK_SECONDS = 10.0
+#: ``solve`` gives them twice the answer's time, at least 1 s, at most ``CHECK_SECONDS``: warnings
+#: must not cost a multiple of the answer (the vault's 1.5 s answer at N = 40 waited 10 s for them).
+SOLVE_CHECK_FACTOR, SOLVE_CHECK_MIN = 2.0, 1.0
+
+
+def solve_check_seconds(answer_seconds: float) -> float:
+    """The budget of the assumption checks that follow an answer found in ``answer_seconds``."""
+    return min(CHECK_SECONDS, max(SOLVE_CHECK_MIN, SOLVE_CHECK_FACTOR * answer_seconds))
 
 
 def has_assumptions(problem: Model | GR1Spec) -> bool:
@@ -51,7 +59,7 @@ def assumption_warnings(problem: Model | GR1Spec, deadline: Deadline | None = No
         found = bounded(_check, (backend, problem, options, limit), limit, "assumption checks")
         return tuple(found), ""
     except TimeLimitExceeded:
-        return (), f"assumption checks (well-separation, vacuity) not finished within {limit.seconds:g} s"
+        return (), f"assumption checks (well-separation, vacuity) not finished within {limit.seconds:.3g} s"
     except MemoryError:
         return (), "assumption checks (well-separation, vacuity) ran out of memory"
     except PlannersError as exc:
