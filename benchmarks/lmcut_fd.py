@@ -8,6 +8,12 @@ through ``benchmarks.fast_downward`` and writes ``{"task": h_init}`` for each ta
 ``../shared/benchmarks/external/strips`` and the unit- and general-cost tasks of ``ipc-costs``
 without conditional effects. ``tests/test_lmcut_fd.py`` compares our LM-cut on the same tasks
 with these numbers (and runs Fast Downward itself when the file is missing).
+
+    python -m benchmarks.lmcut_fd --probe
+
+prints both values on ``PROBE``, four operators where the two differ: ours is 2, which is what
+Fast Downward's published ``lm_cut_landmarks.cc`` computes by hand (a supporter is only replaced
+by a strictly costlier precondition), the wheel's binary prints 3 (h+ is 3).
 """
 
 from __future__ import annotations
@@ -42,6 +48,36 @@ def tasks() -> Iterator[tuple[str, Path, Path]]:
                            EXTERNAL / "ipc-costs" / row["problem"])
 
 
+#: a four-operator STRIPS task on which Fast Downward's binary and its published algorithm differ:
+#: round 1 cuts {a0, a1} (h_max(f0) = 2 falls to 1, a tie with f1 and f2); the algorithm keeps f0
+#: as the goal's supporter, so round 2 cuts {a2, a3} and LM-cut is 2; the binary gives 3
+PROBE = ("""(define (domain probe) (:requirements :strips) (:predicates (f0) (f1) (f2) (f3) (f4))
+  (:action a0 :parameters () :precondition (f3) :effect (f0))
+  (:action a1 :parameters () :precondition (f4) :effect (f0))
+  (:action a2 :parameters () :precondition (and) :effect (and (f1) (f4)))
+  (:action a3 :parameters () :precondition (and) :effect (and (f2) (f3))))
+""", """(define (problem probe1) (:domain probe) (:init) (:goal (and (f0) (f1) (f2))))
+""")
+
+
+def probe(timeout: float = 10.0) -> tuple[int | float, int | None]:
+    """Our LM-cut and Fast Downward's on ``PROBE``'s initial state."""
+    import tempfile
+
+    from adlne.grounding import ground
+    from adlne.pddl import load_pddl
+    from planners.backends.goap.bitset import BitTask
+    from planners.backends.goap.heuristics import LMCut
+
+    with tempfile.TemporaryDirectory(prefix="lmcut-probe-") as scratch:
+        domain, problem = Path(scratch) / "domain.pddl", Path(scratch) / "problem.pddl"
+        domain.write_text(PROBE[0], encoding="utf-8")
+        problem.write_text(PROBE[1], encoding="utf-8")
+        bt = BitTask.of(ground(load_pddl(domain, problem), relevance=True))
+        ours = LMCut(bt, kernel="python")(bt.initial)
+        return ours, fast_downward.run(domain, problem, "astar(lmcut())", timeout).h_init
+
+
 def record(timeout: float = 10.0) -> dict[str, int]:
     """Fast Downward's h(init) for every task (tasks it could not evaluate are left out)."""
     out: dict[str, int] = {}
@@ -58,7 +94,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--timeout", type=float, default=10.0)
+    ap.add_argument("--probe", action="store_true", help="only compare the values on PROBE")
     args = ap.parse_args()
+    if args.probe:
+        ours, fd = probe(args.timeout)
+        print(f"PROBE: ours {ours}, Fast Downward {fd}")
+        return
     values = record(args.timeout)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(values, indent=1, sort_keys=True) + "\n", encoding="utf-8")

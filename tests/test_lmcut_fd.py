@@ -2,10 +2,17 @@
 
 Fast Downward's ``astar(lmcut())`` values are recorded by ``python -m benchmarks.lmcut_fd`` in
 ``benchmarks/results/lmcut_fd.json``. Our LM-cut selects cuts as Fast Downward does (the
-justification graph's supporter edges, ``LMCut.find_cut``), which pyperplan's does not: pyperplan
-gives 10 on strips/elevators/task01, and so do we. The values still differ on some tasks (``DIFFERENT``: ours,
-Fast Downward's) through the supporters chosen among preconditions of equal h_max; the list
-pins them, so any change shows, and the other tasks must agree exactly.
+justification graph's supporter edges, ``LMCut.find_cut``), which pyperplan's does not. The values
+still differ on some tasks (``DIFFERENT``: ours, Fast Downward's); the list pins them, so any
+change shows, and the other tasks must agree exactly.
+
+Why they differ (round 4): not our grounding. A line-by-line transcription of Fast Downward's
+``lm_cut_landmarks.cc`` (release 24.06, the one the ``up-fast-downward`` wheel builds), run on
+Fast Downward's own translator output for elevators/task01, gives 10 as we do, where the
+wheel's binary prints 13; on ``benchmarks.lmcut_fd.PROBE`` (four operators) the published
+algorithm gives 2 in every order of operators, goals and effects (checked by hand below), the
+binary 3 in every order. So the binary breaks ties among supporters in a way its published
+source does not show, and the ``DIFFERENT`` list is not closed by reordering our task.
 """
 
 from __future__ import annotations
@@ -21,8 +28,6 @@ from benchmarks.lmcut_fd import RESULTS, tasks
 from planners.backends.goap import heuristics as H
 from planners.backends.goap.bitset import BitTask
 from tests.helpers import requires_shared
-
-pytestmark = requires_shared
 
 DIFFERENT = {
     "strips/elevators/task01": (10, 13), "strips/elevators/task02": (7, 8),
@@ -42,6 +47,7 @@ def recorded() -> dict[str, int]:
     return json.loads(Path(RESULTS).read_text(encoding="utf-8"))
 
 
+@requires_shared
 @pytest.mark.parametrize("name, domain, problem", [pytest.param(*t, id=t[0]) for t in tasks()])
 def test_initial_lmcut_value_against_fast_downward(name, domain, problem):
     fd = recorded()[name]
@@ -52,3 +58,19 @@ def test_initial_lmcut_value_against_fast_downward(name, domain, problem):
         assert (ours, fd) == DIFFERENT[name]
     else:
         assert ours == fd
+
+
+def test_probe_value_is_that_of_the_published_algorithm(tmp_path):
+    """Round 1 cuts {a0, a1}; h_max(f0) falls from 2 to 1, a tie with f1 and f2, and the goal
+    keeps f0 as its supporter (only a strictly costlier precondition replaces it), so round 2
+    cuts {a2, a3}: LM-cut 2 (Fast Downward's binary: 3), in both evaluations."""
+    from benchmarks.lmcut_fd import PROBE
+
+    (tmp_path / "d.pddl").write_text(PROBE[0], encoding="utf-8")
+    (tmp_path / "p.pddl").write_text(PROBE[1], encoding="utf-8")
+    bt = BitTask.of(ground(load_pddl(tmp_path / "d.pddl", tmp_path / "p.pddl"), relevance=True))
+    lm = H.LMCut(bt, kernel="python")
+    value, landmarks = lm.landmarks(bt.initial)
+    assert value == 2
+    assert [len(ops) for _, ops in landmarks] == [2, 2]
+    assert H.LMCut(bt, kernel="numba")(bt.initial) == 2

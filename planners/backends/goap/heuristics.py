@@ -262,15 +262,9 @@ class Compiled:
 
     def compile(self) -> None:
         """Flatten the relaxed task and bind the kernel (imports numba, loads the cached code)."""
-        from .kernels import UNREACHED, FlatRelaxed
+        from .kernels import FlatRelaxed
 
-        kernel = getattr(FlatRelaxed.of(self.rt), self.name)
-
-        def value(s: int) -> int | float:
-            v = kernel(s)
-            return INF if v >= UNREACHED else v
-
-        self.compiled = value
+        self.compiled = FlatRelaxed.of(self.rt).bound(self.name, INF)
 
     def __call__(self, s: int) -> int | float:
         """The heuristic value of ``s``."""

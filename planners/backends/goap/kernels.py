@@ -79,26 +79,39 @@ class FlatRelaxed:
 
     def hmax(self, s: int) -> int:
         """h_max of ``s`` (``UNREACHED`` for a dead end)."""
-        st = self.state(s)
-        while True:
-            v = hmax_value(st, self.n_atoms, self.fact_i, self.fact_g, self.goal_op, self.true_atoms,
-                           self.false_atoms, self.pre_ptr, self.add_ptr, self.add_idx, self.preof_ptr,
-                           self.preof_idx, self.cost, self.cap[0])
-            if v != OVERFLOW:
-                return int(v)
-            self.cap[0] *= 2
+        return self.bound("hmax", UNREACHED)(s)
 
     def lmcut(self, s: int) -> int:
         """LM-cut of ``s`` (``UNREACHED`` for a dead end)."""
-        st = self.state(s)
-        while True:
-            v = lmcut_value(st, self.n_atoms, self.fact_i, self.fact_g, self.true_atoms,
-                            self.false_atoms, self.pre_ptr, self.pre_idx, self.add_ptr, self.add_idx,
-                            self.preof_ptr, self.preof_idx, self.ach_ptr, self.ach_idx, self.cost,
-                            self.cap[0])
-            if v != OVERFLOW:
-                return int(v)
-            self.cap[0] *= 2
+        return self.bound("lmcut", UNREACHED)(s)
+
+    def bound(self, name: str, dead_end):
+        """The kernel called ``name`` (``hmax`` or ``lmcut``) as a one-argument function of a state
+        with this task's arrays bound, ``dead_end`` for a dead end: the search calls it once per
+        state, so the arrays are not looked up per call (about a tenth of an evaluation)."""
+        if name == "hmax":
+            kernel = hmax_value
+            args = (self.n_atoms, self.fact_i, self.fact_g, self.goal_op, self.true_atoms,
+                    self.false_atoms, self.pre_ptr, self.add_ptr, self.add_idx, self.preof_ptr,
+                    self.preof_idx, self.cost)
+        elif name == "lmcut":
+            kernel = lmcut_value
+            args = (self.n_atoms, self.fact_i, self.fact_g, self.true_atoms, self.false_atoms,
+                    self.pre_ptr, self.pre_idx, self.add_ptr, self.add_idx, self.preof_ptr,
+                    self.preof_idx, self.ach_ptr, self.ach_idx, self.cost)
+        else:
+            raise ValueError(f"unknown kernel {name!r} (known: hmax, lmcut)")
+        cap, n_bytes, frombuffer, u8 = self.cap, self.n_bytes, np.frombuffer, np.uint8
+
+        def value(s: int):
+            st = frombuffer(s.to_bytes(n_bytes, "little"), dtype=u8)
+            v = kernel(st, *args, cap[0])
+            while v == OVERFLOW:
+                cap[0] *= 2
+                v = kernel(st, *args, cap[0])
+            return dead_end if v >= UNREACHED else int(v)
+
+        return value
 
 
 # -- a binary min-heap of int64 keys (value << 32 | order) with a payload per key -----------------
