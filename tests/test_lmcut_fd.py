@@ -6,13 +6,16 @@ justification graph's supporter edges, ``LMCut.find_cut``), which pyperplan's do
 still differ on some tasks (``DIFFERENT``: ours, Fast Downward's); the list pins them, so any
 change shows, and the other tasks must agree exactly.
 
-Why they differ (round 4): not our grounding. A line-by-line transcription of Fast Downward's
-``lm_cut_landmarks.cc`` (release 24.06, the one the ``up-fast-downward`` wheel builds), run on
-Fast Downward's own translator output for elevators/task01, gives 10 as we do, where the
-wheel's binary prints 13; on ``benchmarks.lmcut_fd.PROBE`` (four operators) the published
-algorithm gives 2 in every order of operators, goals and effects (checked by hand below), the
-binary 3 in every order. So the binary breaks ties among supporters in a way its published
-source does not show, and the ``DIFFERENT`` list is not closed by reordering our task.
+Why they differ (round 4): a line-by-line transcription of Fast Downward's
+``lm_cut_landmarks.cc`` (release 24.06, the one the ``up-fast-downward`` build script names; the binary reports
+revision 7ea275526, not a commit of ``aibasel/downward``), run on
+Fast Downward's own translator output, gives 10, 8, 11, 13, 15 on strips/elevators/task01-05
+and 11 on zenotravel/task05; the binary prints 13, 8, 13, 12, 18, 11, we give 10, 7, 11, 10,
+14, 10. Ties among supporters follow the order of facts and operators (ours is not the
+translator's), and the binary also differs from its published algorithm: on
+``benchmarks.lmcut_fd.PROBE`` (four operators) that algorithm gives 2 in every order of
+operators, goals and effects (by hand below), the binary 3 in every order. So the list is not
+closed by reordering our task.
 """
 
 from __future__ import annotations
