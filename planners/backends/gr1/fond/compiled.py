@@ -14,13 +14,33 @@ run), so two states that agree on their live atoms are bisimilar; ``key`` is tha
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Iterator
 
 from adlne.fond import FondTask
 from adlne.grounding.collector import paused_collection
 
 INF = float("inf")
+
+#: how the relaxed exploration runs: ``auto`` (Python until it has spent ``COMPILE_AFTER`` CPU
+#: seconds, then the numba kernel of ``ff_kernel``, which gives the same answers), ``numba`` (the
+#: kernel from the first state) or ``python``
+KERNELS = ("auto", "numba", "python")
+#: Python analysis seconds after which ``auto`` moves to the kernel: a fresh process pays about
+#: 0.6 s CPU to import numba and load the kernel's cached code (``python -m benchmarks.fond_kernel``)
+COMPILE_AFTER = 0.5
+#: CPU seconds of a first compilation (no cached code yet): the Python budget of ``auto`` then,
+#: and what the deadline must still leave for compiling at all (the compiler cannot be interrupted)
+FRESH_COMPILE = 3.0
+
+
+def kernel_cached() -> bool:
+    """True when numba's cache holds ``ff_kernel.ff_analyse`` newer than ``ff_kernel.py`` (without importing numba)."""
+    source = Path(__file__).with_name("ff_kernel.py")
+    found = source.parent.glob("__pycache__/ff_kernel.ff_analyse-*.nbi")
+    return any(p.stat().st_mtime >= source.stat().st_mtime for p in found)
 
 
 def bits(x: int) -> Iterator[int]:
@@ -69,9 +89,25 @@ class Analysis:
 class Compiled:
     """Masks, the trigger index and the relaxed-exploration tables of one task."""
 
-    def __init__(self, task: FondTask):
+    def __init__(self, task: FondTask, kernel: str = "auto"):
+        if kernel not in KERNELS:
+            raise ValueError(f"unknown kernel {kernel!r} (known: {', '.join(KERNELS)})")
         with paused_collection():
             self._compile(task)
+        self.spent = 0.0                      # CPU seconds of Python analyses so far
+        self.fresh = kernel == "auto" and not kernel_cached()
+        self.budget = {"auto": FRESH_COMPILE if self.fresh else COMPILE_AFTER, "numba": 0.0,
+                       "python": INF}[kernel]
+        self.remaining = lambda: INF          # the search's time left (``auto`` compiles only within it)
+        self.flat = None                      # the ``ff_kernel.FlatAnalysis`` once the kernel is bound
+        if not self.budget:
+            self.bind_kernel()
+
+    def bind_kernel(self) -> None:
+        """Flatten the relaxed tables and load the kernel (imports numba; compiles it if not cached)."""
+        from .ff_kernel import FlatAnalysis
+
+        self.flat = FlatAnalysis.of(self)
 
     def _compile(self, task: FondTask) -> None:
         self.task = task
@@ -178,8 +214,24 @@ class Compiled:
         """FF's heuristic, the helpful operators and (``liveness``) the live atoms of state ``s``.
 
         Without ``liveness`` the exploration stops once a goal clause is reached and every
-        readable atom counts as live.
+        readable atom counts as live. Python or the kernel, as ``KERNELS`` says: the same answer.
         """
+        if self.flat is not None:
+            h, helpful, live = self.flat.analyse(s, liveness)
+            return Analysis(INF if h < 0 else float(h), live if liveness else self.readable,
+                            frozenset(helpful.tolist()))
+        t = time.process_time()
+        found = self.python_analyse(s, liveness)
+        self.spent += time.process_time() - t
+        if self.spent > self.budget:
+            if self.fresh and self.remaining() < 2 * FRESH_COMPILE:
+                self.budget = INF    # compiling now could overrun the deadline
+            else:
+                self.bind_kernel()
+        return found
+
+    def python_analyse(self, s: int, liveness: bool = True) -> Analysis:
+        """``analyse`` in Python (dicts and sets): the formulation the kernel reproduces."""
         n = self.n
         level: dict[int, int] = {}
         achiever: dict[int, int] = {}

@@ -52,7 +52,11 @@ log = logging.getLogger(__name__)
 FRONTIER, EXPANDED, GOAL, DEAD = 0, 1, 2, 3
 LIVENESS_TRIAL = 50       # states analysed before liveness is given up when it never forgets anything
 DIVE_LIMIT = 5000
-EXTEND_BELOW = 4          # fewer frontier nodes under the policy than this: extend greedily (``_extend``)         # greedy steps of one dive
+EXTEND_BELOW = 4          # fewer frontier nodes under the policy than this: extend greedily (``_extend``)
+#: what a frontier node's rank adds to its heuristic: more than any rank through expanded nodes
+#: only, so a policy that reaches the goal without the frontier is always preferred (PRP keeps
+#: the weak plans it found); the fixpoint's sets do not depend on it, only its choice of moves
+FRONTIER_RANK = 1e9
 
 
 @dataclass
@@ -109,8 +113,9 @@ class ExplicitSearch:
     """One search on one compiled task (``strong``: acyclic policies, every outcome adversarial)."""
 
     def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto",
-                 lazy: bool = True, blind: bool = False):
+                 lazy: bool = True, blind: bool = False, prefer_closed: bool = True):
         self.c = c
+        self.frontier_rank = FRONTIER_RANK if prefer_closed else 0.0
         self.deadline = deadline
         self.strong = strong
         self.stats = SearchStats(liveness=liveness != "off")
@@ -284,7 +289,8 @@ class ExplicitSearch:
     def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
         """The least fixpoint inside ``in_z`` as ranks (``ranks``: frontier nodes enter at their heuristic)."""
         g = self.g
-        sources = [0.0 if k == GOAL else (h if k == FRONTIER and z else INF)
+        far = self.frontier_rank
+        sources = [0.0 if k == GOAL else (far + h if k == FRONTIER and z else INF)
                    for k, h, z in zip(g.kind, g.h, in_z)]
         return least_ranks(self.moves, sources, in_z, lambda: self.deadline.check("FOND search (fixpoint)"))
 
@@ -365,7 +371,8 @@ class ExplicitSearch:
                 return rank[t]
             if g.kind[t] == DEAD:
                 return INF
-            return g.h[t] if g.analysed[t] else g.h[t] + 3.0   # a guess: worse than a known value
+            guess = g.h[t] if g.analysed[t] else g.h[t] + 3.0   # a guess: worse than a known value
+            return self.frontier_rank + guess
 
         while queue:
             i = queue.popleft()

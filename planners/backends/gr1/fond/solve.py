@@ -117,6 +117,7 @@ def solve_fond(model: Model, options: Mapping[str, Any], deadline: Deadline, bac
     task = fond_task(model, adversarial=strong, fair_outcomes=not strong)
     deadline.check("grounding the FOND task")
     compiled = Compiled(task)
+    compiled.remaining = deadline.remaining    # no first compilation of the kernel past the limit
     searched = _search(compiled, deadline, strong)
     if searched is None:    # gave up before the time limit, without a proof either way: unknown
         return Result(Status.UNKNOWN, backend, seconds=time.perf_counter() - start, file=model.file,
