@@ -141,8 +141,10 @@ def run_campaign(root: Path, timeout: float, jobs: int, memory_mb: int | None, s
     ``journal``: each record is appended there (one JSON object per line) as it arrives, so an
     interrupted campaign keeps what it has done.
     """
+    from planners.backends.gr1.fond.compiled import warm_kernel
     from planners.runner import Event, Task, run_tasks
 
+    warm_kernel()    # the FF kernel's one-off compilation, before the workers (not in any instance's time)
     todo = instances(root, domains, every)
     check = check_seconds if check_seconds is not None else max(30.0, timeout)
     by_key = {f"fond:{i}": inst for i, inst in enumerate(todo)}

@@ -124,3 +124,10 @@ def test_auto_does_not_start_a_fresh_compilation_the_deadline_would_not_leave_ti
     c.remaining = lambda: 1.0
     c.analyse(0)
     assert c.flat is None and c.budget == float("inf")
+
+
+def test_warm_kernel_compiles_only_when_the_cache_lacks_it(monkeypatch) -> None:
+    monkeypatch.setattr(compiled_module, "kernel_cached", lambda: True)
+    assert compiled_module.warm_kernel() is False
+    monkeypatch.setattr(compiled_module, "kernel_cached", lambda: False)
+    assert compiled_module.warm_kernel() is True

@@ -43,6 +43,19 @@ def kernel_cached() -> bool:
     return any(p.stat().st_mtime >= source.stat().st_mtime for p in found)
 
 
+def warm_kernel() -> bool:
+    """Compile the kernel into numba's cache once, when it is not there (a campaign does it before
+    its workers start, so none of them pays a first compilation); True when it compiled."""
+    if kernel_cached():
+        return False
+    from adlne.fond.task import Effect, FondTask, Literals, Operator
+
+    go = Operator("go", (Literals(),), (Effect(frozenset({0})),))
+    Compiled(FondTask("warm-up", ("a",), (go,), frozenset(), (Literals(frozenset({0})),)),
+             kernel="numba").analyse(0)
+    return True
+
+
 def bits(x: int) -> Iterator[int]:
     """The indices of the set bits of ``x``, lowest first."""
     while x:

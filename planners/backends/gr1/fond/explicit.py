@@ -57,6 +57,8 @@ EXTEND_BELOW = 4          # fewer frontier nodes under the policy than this: ext
 #: only, so a policy that reaches the goal without the frontier is always preferred (PRP keeps
 #: the weak plans it found); the fixpoint's sets do not depend on it, only its choice of moves
 FRONTIER_RANK = 1e9
+#: what a dive's preferred list gains in the alternation when h improves (Fast Downward's ``boost``)
+BOOST = 1000
 
 
 @dataclass
@@ -116,6 +118,7 @@ class ExplicitSearch:
                  lazy: bool = True, blind: bool = False, prefer_closed: bool = True):
         self.c = c
         self.frontier_rank = FRONTIER_RANK if prefer_closed else 0.0
+        self.boost = BOOST
         self.deadline = deadline
         self.strong = strong
         self.stats = SearchStats(liveness=liveness != "off")
@@ -245,12 +248,13 @@ class ExplicitSearch:
         lists: tuple[list, list] = ([], [(g.h[start], 0, start)])
         opened = {start}
         count = 0
-        turn = 0
+        priority = [0, 0]          # Fast Downward's alternation: the list taken least so far, ...
+        best_h = g.h[start]
         for _ in range(DIVE_LIMIT):
             if not lists[0] and not lists[1]:
                 return
-            q = turn if lists[turn] else 1 - turn
-            turn = 1 - turn
+            q = (0 if priority[0] <= priority[1] else 1) if lists[0] and lists[1] else (0 if lists[0] else 1)
+            priority[q] += 1
             _, _, cur = heapq.heappop(lists[q])
             if g.kind[cur] != FRONTIER:
                 continue
@@ -259,6 +263,9 @@ class ExplicitSearch:
             if g.kind[cur] != EXPANDED:
                 continue
             helpful, h = g.helpful[cur], g.h[cur]
+            if h < best_h:         # ... and the preferred list boosted when h improves
+                best_h = h
+                priority[0] -= self.boost
             for o, succ in g.acts[cur]:
                 for t in succ:
                     k = g.kind[t]
