@@ -1,9 +1,11 @@
-"""FF's relaxed exploration as a numba kernel (``ff_kernel``) against its Python formulation.
+"""FF's relaxed exploration and successor generation as numba kernels (``ff_kernel``) against
+their Python formulation.
 
 On every state of random small tasks (DNF preconditions and goals, several outcomes,
 conditional effects, negative literals) and on states of suite instances reached by random
 walks, the kernel must give the same heuristic, helpful operators and live atoms as
-``Compiled.python_analyse``, with and without liveness; the ``auto`` switch must move to the
+``Compiled.python_analyse``, with and without liveness, and the same applicable operators as
+``Compiled.python_applicable``; the ``auto`` switch must move to the
 kernel once its Python budget is spent and keep giving the same answers.
 """
 
@@ -61,6 +63,7 @@ def _same_everywhere(c: Compiled, states) -> int:
             got = kernel.analyse(s, liveness)
             assert (got.h, got.helpful, got.live) == (want.h, want.helpful, want.live), (bin(s), liveness)
             checked += 1
+        assert kernel.applicable(s) == c.python_applicable(s), bin(s)
     return checked
 
 

@@ -160,7 +160,13 @@ class Compiled:
                     self.untriggered.append((o, p, q))
 
     def applicable(self, s: int) -> list[int]:
-        """The operators applicable in ``s``, in task order."""
+        """The operators applicable in ``s``, in task order (the kernel's once it is bound)."""
+        if self.flat is not None:
+            return self.flat.applicable(s)
+        return self.python_applicable(s)
+
+    def python_applicable(self, s: int) -> list[int]:
+        """``applicable`` in Python, through the trigger index."""
         found = set()
         for o, p, q in self.untriggered:
             if not s & q:

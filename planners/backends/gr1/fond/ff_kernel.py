@@ -61,6 +61,15 @@ class FlatAnalysis:
     reads_idx: np.ndarray
     goal_reads: np.ndarray      # the atoms the goal reads
     n_ops: int
+    trig_ptr: np.ndarray        # per atom, the precondition clauses it triggers (``Compiled.trigger``)
+    trig_op: np.ndarray
+    trig_pos_ptr: np.ndarray    # per triggered clause, its positive and negative atoms
+    trig_pos: np.ndarray
+    trig_neg_ptr: np.ndarray
+    trig_neg: np.ndarray
+    free_op: np.ndarray         # the clauses without a positive atom: operator and negative atoms
+    free_neg_ptr: np.ndarray
+    free_neg: np.ndarray
 
     @classmethod
     def of(cls, c) -> "FlatAnalysis":
@@ -71,12 +80,29 @@ class FlatAnalysis:
         pre_ptr, pre_idx = _rows(c.unit_pre)
         goal_ptr, goal_idx = _rows(c.goal_units)
         reads_ptr, reads_idx = _rows([_atoms(r) for r in c.reads])
+        triggered = [c.trigger.get(a, ()) for a in range(n)]
+        trig_ptr = np.zeros(n + 1, dtype=np.int32)
+        trig_ptr[1:] = np.cumsum([len(x) for x in triggered])
+        flat = [x for row in triggered for x in row]
+        trig_pos_ptr, trig_pos = _rows([_atoms(p) for _, p, _ in flat])
+        trig_neg_ptr, trig_neg = _rows([_atoms(q) for _, _, q in flat])
+        free_neg_ptr, free_neg = _rows([_atoms(q) for _, _, q in c.untriggered])
         return cls(n, max(1, (n + 7) // 8),
                    np.array(_atoms(c.pos_used), dtype=np.int32), np.array(_atoms(c.neg_used), dtype=np.int32),
                    np.array(c.unit_need, dtype=np.int32), np.array(c.free_units, dtype=np.int32),
                    wait_ptr, wait_idx, add_ptr, add_idx, pre_ptr, pre_idx,
                    np.array(c.unit_op, dtype=np.int32), goal_ptr, goal_idx, reads_ptr, reads_idx,
-                   np.array(_atoms(c.goal_reads), dtype=np.int32), len(c.reads))
+                   np.array(_atoms(c.goal_reads), dtype=np.int32), len(c.reads),
+                   trig_ptr, np.array([o for o, _, _ in flat], dtype=np.int32), trig_pos_ptr, trig_pos,
+                   trig_neg_ptr, trig_neg, np.array([o for o, _, _ in c.untriggered], dtype=np.int32),
+                   free_neg_ptr, free_neg)
+
+    def applicable(self, s: int) -> list[int]:
+        """The operators applicable in ``s``, in task order (``Compiled.applicable``)."""
+        state = np.frombuffer(s.to_bytes(self.n_bytes, "little"), dtype=np.uint8)
+        return applicable_ops(state, self.n_atoms, self.n_ops, self.trig_ptr, self.trig_op, self.trig_pos_ptr,
+                              self.trig_pos, self.trig_neg_ptr, self.trig_neg, self.free_op,
+                              self.free_neg_ptr, self.free_neg).tolist()
 
     def analyse(self, s: int, liveness: bool) -> tuple[int, np.ndarray, int]:
         """``(h or -1 for a dead end, helpful operators, live atoms as a mask or -1 without liveness)``."""
@@ -235,3 +261,55 @@ def ff_analyse(state, n_atoms, liveness, pos_atoms, neg_atoms, need0, free, wait
     g = _goal_clause(level, goal_ptr, goal_idx)
     h, helpful = _relaxed_plan(g, level, achiever, goal_ptr, goal_idx, pre_ptr, pre_idx, unit_op, n_ops)
     return h, helpful, live
+
+
+@njit(cache=True, inline="always")
+def _all_true(state, ptr, idx, k):
+    for j in range(ptr[k], ptr[k + 1]):
+        a = idx[j]
+        if not state[a >> 3] >> (a & 7) & 1:
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _all_false(state, ptr, idx, k):
+    for j in range(ptr[k], ptr[k + 1]):
+        a = idx[j]
+        if state[a >> 3] >> (a & 7) & 1:
+            return False
+    return True
+
+
+@njit(cache=True)
+def applicable_ops(state, n_atoms, n_ops, trig_ptr, trig_op, trig_pos_ptr, trig_pos, trig_neg_ptr,
+                   trig_neg, free_op, free_neg_ptr, free_neg):
+    """The operators with a precondition clause that holds in ``state``, ascending: each clause is
+    looked at only when its trigger atom is true (or it has no positive atom)."""
+    found = np.zeros(n_ops, dtype=np.uint8)
+    for k in range(free_op.shape[0]):
+        if _all_false(state, free_neg_ptr, free_neg, k):
+            found[free_op[k]] = 1
+    for byte in range(state.shape[0]):
+        bits = np.int64(state[byte])
+        while bits:
+            low = bits & -bits
+            a = byte * 8 + _bit_index(low)
+            bits ^= low
+            if a >= n_atoms:
+                break
+            for k in range(trig_ptr[a], trig_ptr[a + 1]):
+                o = trig_op[k]
+                if not found[o] and _all_true(state, trig_pos_ptr, trig_pos, k) \
+                        and _all_false(state, trig_neg_ptr, trig_neg, k):
+                    found[o] = 1
+    return np.flatnonzero(found).astype(np.int32)
+
+
+@njit(cache=True, inline="always")
+def _bit_index(low):
+    i = 0
+    while low > 1:
+        low >>= 1
+        i += 1
+    return i
