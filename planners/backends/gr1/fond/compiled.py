@@ -51,8 +51,9 @@ def warm_kernel() -> bool:
     from adlne.fond.task import Effect, FondTask, Literals, Operator
 
     go = Operator("go", (Literals(),), (Effect(frozenset({0})),))
-    Compiled(FondTask("warm-up", ("a",), (go,), frozenset(), (Literals(frozenset({0})),)),
-             kernel="numba").analyse(0)
+    c = Compiled(FondTask("warm-up", ("a",), (go,), frozenset(), (Literals(frozenset({0})),)), kernel="numba")
+    c.analyse(0)
+    c.applicable(0)
     return True
 
 
