@@ -13,8 +13,8 @@ the exact fixpoints of the FOND literature on the explored graph:
 The least fixpoint (``mu Y``, as ranks) is computed level by level on arrays of the moves
 (``ranks``); the greatest one (``nu Z``) iterates it.
 
-States not yet expanded (the frontier) count as winning, at their heuristic distance (FF), so
-the fixpoint over-approximates the winning region: an initial state outside it is a proof that
+States not yet expanded (the frontier) count as winning, at their heuristic distance (FF) plus
+``FRONTIER_RANK`` (so that a route closed to the goal is preferred to any open one), so the fixpoint over-approximates the winning region: an initial state outside it is a proof that
 no policy exists (the expanded part is exact; a state whose goal is not even relaxed-reachable
 is a dead end). Inside it, the least fixpoint's ranks give a policy (each state takes an
 operator that leads, through some outcome, to a lower rank; for adversarial operators, through
@@ -294,7 +294,7 @@ class ExplicitSearch:
             in_z = [in_z[i] and y[i] for i in range(n)]
 
     def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
-        """The least fixpoint inside ``in_z`` as ranks (``ranks``: frontier nodes enter at their heuristic)."""
+        """The least fixpoint inside ``in_z`` as ranks (``ranks``: frontier nodes enter at FF + ``frontier_rank``)."""
         g = self.g
         far = self.frontier_rank
         sources = [0.0 if k == GOAL else (far + h if k == FRONTIER and z else INF)

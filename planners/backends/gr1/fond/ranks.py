@@ -2,7 +2,7 @@
 
 ``mu Y. Goal | Pre(Z, Y)`` on the explored AND/OR graph (Cimatti, Pistore, Roveri & Traverso
 2003; the fair predecessor mixing fair and adversarial moves of Banerjee et al. 2022) is a
-Dijkstra run with unit steps from the goal and the frontier (at its heuristic value): a move
+Dijkstra run with unit steps from the goal and the frontier (at its heuristic value, plus the caller's offset): a move
 ``(node, k)`` inside ``Z`` is ready when one successor (a fair move) or every successor (an
 adversarial one) has a rank, and then offers its node the rank of the last of them plus one.
 All nodes of one rank are settled together (a level), so each level is a few array operations
