@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .compiled import bits
+
 
 def _rows(lists) -> tuple[np.ndarray, np.ndarray]:
     """``lists`` as compressed rows: ``ptr`` (one more than rows) and ``idx``."""
@@ -30,12 +32,8 @@ def _rows(lists) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _atoms(m: int) -> list[int]:
-    out = []
-    while m:
-        low = m & -m
-        out.append(low.bit_length() - 1)
-        m ^= low
-    return out
+    """The atoms of mask ``m``, lowest first."""
+    return list(bits(m))
 
 
 @dataclass(frozen=True)
