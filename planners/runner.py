@@ -159,6 +159,9 @@ def _child(conn: Connection, err: Connection, fn: Callable[..., Any], args: tupl
     faulthandler.disable()  # a crash is reported by the parent, not dumped by an inherited handler
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles ^C and stops its workers
     if memory_mb is not None:
+        # numpy's OpenBLAS starts a thread per core at import and complains on stderr when the
+        # address-space limit refuses their stacks; our array work is single-threaded anyway
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
         limit = memory_mb * 1024 * 1024
         try:
             resource.setrlimit(resource.RLIMIT_AS, (limit, limit))

@@ -111,3 +111,17 @@ def write_to_stderr(progress) -> int:
 def exit_one(progress) -> None:
     """Exits with status 1 and no result, saying nothing."""
     os._exit(1)
+
+
+def blas_threads(progress=None):
+    """The worker's OPENBLAS_NUM_THREADS."""
+    import os
+
+    return os.environ.get("OPENBLAS_NUM_THREADS")
+
+
+def fork_a_worker(progress=None):
+    """A worker that starts a worker of its own (``planners.bounded`` does)."""
+    from planners.runner import Task, run_tasks
+
+    return run_tasks([Task("inner", double, (4,))], start_method="fork")["inner"].value

@@ -73,3 +73,16 @@ def test_memory_sizes(text, mb):
 def test_bad_memory_sizes(text):
     with pytest.raises(ValueError):
         parse_memory(text)
+
+
+def test_a_memory_limited_worker_runs_blas_single_threaded(monkeypatch):
+    """OpenBLAS's thread stacks under RLIMIT_AS printed warnings at numpy's import (regression)."""
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    out = run_tasks([Task("limited", h.blas_threads, memory_mb=2000), Task("free", h.blas_threads)])
+    assert out["limited"].value == "1" and out["free"].value is None
+
+
+def test_a_worker_may_start_workers_of_its_own():
+    """Workers are not daemonic: the assumption checks run in a worker of the solving worker (regression)."""
+    out = run_tasks([Task("outer", h.fork_a_worker)])
+    assert out["outer"].ok and out["outer"].value == 8
