@@ -203,3 +203,24 @@ def test_world_choice_by_scan_equals_the_choice_world_by_world(spec):
             del ws.SMALL
         assert scanned == one_by_one
         assert mgr.exist(enc.cur_outputs, scanned) == worlds   # a move at every winning world
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(world_specs(), st.integers(0, 2**32 - 1))
+def test_lift_at_one_world_is_the_lift_cut_there(spec, seed):
+    """``lifter_at`` renames the cut relation instead of priming the sets; it must equal ``lift`` cut at ``x``."""
+    from planners.backends.gr1.game import build_game
+    from planners.backends.gr1.world import world_game
+
+    rng = random.Random(seed)
+    game = build_game(spec, Manager())
+    wg, mgr, enc = world_game(game), game.mgr, game.enc
+    worlds = list(mgr.pick_iter(wg.dom, enc.cur_inputs))
+    some = mgr.false
+    for w in worlds:
+        if rng.random() < 0.5:
+            some |= mgr.cube(w)
+    for x in worlds:
+        expected = mgr.cofactor(wg.lift(some), x)
+        assert wg.lifter_at(x)(some) == expected
+        assert wg.lift_at(some, x) == expected

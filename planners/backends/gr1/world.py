@@ -31,7 +31,7 @@ The strategy picks at each world the lowest action whose successor lies in the l
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from adlne.limits import Deadline
 
@@ -161,10 +161,20 @@ class WorldGame:
 
     def lift_at(self, worlds: Any, x: Mapping[str, bool]) -> Any:
         """``lift(worlds)`` at one world ``x`` (a set of actions; cheap: the relation is cut first)."""
-        g, mgr = self.full, self.mgr
-        rho = mgr.cofactor(g.rho_e, x)
-        after = mgr.and_exists(rho, self.prime(worlds), self.enc.next_inputs)
-        return mgr.cofactor(g.dom & g.safe_pre, x) & (mgr.cofactor(self.stuck_xy, x) | after)
+        return self.lifter_at(x)(worlds)
+
+    def lifter_at(self, x: Mapping[str, bool]) -> Callable[[Any], Any]:
+        """``lift_at(., x)`` for many sets of worlds: the relation cut at ``x`` once, renamed, not the sets.
+
+        Cut at ``x``, ``rho_e`` reads only the action and the next world; renaming its next world
+        to the current one (a small BDD) lets each set of worlds be used as it is, where priming
+        the set would rebuild a layer of tens of thousands of nodes per call.
+        """
+        g, mgr, enc = self.full, self.mgr, self.enc
+        rho = mgr.swap(mgr.cofactor(g.rho_e, x), dict(zip(enc.next_inputs, enc.cur_inputs)))
+        allowed = mgr.cofactor(g.dom & g.safe_pre, x)
+        stuck = mgr.cofactor(self.stuck_xy, x)
+        return lambda worlds: allowed & (stuck | mgr.and_exists(rho, worlds, enc.cur_inputs))
 
 
 def world_game(game: Game) -> WorldGame:
@@ -209,9 +219,10 @@ class LiftedRanks(Sequence[Any]):
         """The layers cut at world ``x`` (every current input fixed), lowest first."""
         mgr = self.mgr
         in_goal = mgr.cofactor(self.goal, x) == mgr.true
-        top = self.wg.lift_at(self.layers[-1], x) if in_goal else mgr.false
+        lift = self.wg.lifter_at(x)
+        top = lift(self.layers[-1]) if in_goal else mgr.false
         for layer in self.layers:
-            yield top | self.wg.lift_at(layer, x)
+            yield top | lift(layer)
 
     @property
     def mgr(self) -> Any:
@@ -250,7 +261,8 @@ class WorldStrategy:
     SMALL = 16      # frontiers up to this many worlds: each world by binary search on the targets
 
     def __init__(self, wg: WorldGame, winning: Any, initial: Any, paths: tuple[tuple[tuple[Any, Any], ...], ...]):
-        self.wg, self.winning_p, self.initial, self.paths = wg, wg.prime(winning), initial, paths
+        self.wg, self.winning, self.initial, self.paths = wg, winning, initial, paths
+        self.winning_p = wg.prime(winning)
         self.monotone = len(wg.fairness) == 1       # then the targets only grow (see ``_one``)
         self.reached: tuple[Any, ...] | None = None  # per goal, the states reached (after a call)
 
@@ -294,7 +306,7 @@ class WorldStrategy:
         enc = wg.enc
         x = {enc.unprime_names[b]: here[b] for b in enc.next_inputs}
         world = wg.dom & _cube(mgr, x)
-        if (world & ~wg.prime(self.winning_p)) != mgr.false:
+        if (world & ~self.winning) != mgr.false:
             return mgr.false
         return mgr.cofactor(wg.prime(self.choose(goal, world)), {enc.prime_pairs[b]: v for b, v in x.items()})
 
