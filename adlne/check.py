@@ -15,7 +15,7 @@ from typing import Mapping
 from .errors import Diagnostic
 from .limits import Deadline
 from .expr import (And, Arith, BoolConst, Cmp, Const, Formula, Iff, Implies, IntExpr, Not, Or, Var,
-                   conj, current_names, disj, has_prime, holds, to_text, unprime, var_refs)
+                   conj, conjuncts, current_names, disj, has_prime, holds, to_text, unprime, var_refs)
 from .model import Model, Variable
 
 ENUMERATION_LIMIT = 20_000
@@ -85,14 +85,7 @@ def _independent_parts(formula: Formula) -> list[Formula]:
     conjunct reads its own, so each is checked alone instead of enumerating (or asking z3 about)
     the product of all their domains.
     """
-    conjuncts: list[Formula] = []
-    stack = [formula]
-    while stack:
-        f = stack.pop()
-        if isinstance(f, And):
-            stack.extend(reversed(f.args))
-        else:
-            conjuncts.append(f)
+    parts = conjuncts(formula)
     parent: dict[str, str] = {}
 
     def find(n: str) -> str:
@@ -101,12 +94,12 @@ def _independent_parts(formula: Formula) -> list[Formula]:
             n = parent[n]
         return n
 
-    reads = [sorted({v.name for v in var_refs(c)}) for c in conjuncts]
+    reads = [sorted({v.name for v in var_refs(c)}) for c in parts]
     for names in reads:
         for n in names[1:]:
             parent[find(n)] = find(names[0])
     groups: dict[str, list[Formula]] = {}
-    for c, names in zip(conjuncts, reads):
+    for c, names in zip(parts, reads):
         groups.setdefault(find(names[0]) if names else "", []).append(c)
     return [g[0] if len(g) == 1 else And(tuple(g)) for g in groups.values()]
 

@@ -127,6 +127,17 @@ def test_the_json_text_is_the_slugs_shape_one_node_per_line():
     assert json.loads(slugs_json_text(empty)) == to_slugs_json(empty)
 
 
+def _random_dnf(mgr, names, rnd, terms: int, fewest_literals: int):
+    """A random disjunction of up to ``terms`` cubes of ``fewest_literals``..6 literals over ``names``."""
+    u = mgr.false
+    for _ in range(rnd.randint(0, terms)):
+        c = mgr.true
+        for n in rnd.sample(names, rnd.randint(fewest_literals, 6)):
+            c &= mgr.var(n) if rnd.random() < 0.5 else ~mgr.var(n)
+        u |= c
+    return u
+
+
 @pytest.mark.parametrize("kind", ["cudd", "autoref"])
 def test_minterm_arrays_are_the_minterms_split_into_parts(kind):
     mgr = Manager(kind)
@@ -134,12 +145,7 @@ def test_minterm_arrays_are_the_minterms_split_into_parts(kind):
     mgr.declare(names)
     rnd = random.Random(7)
     for _ in range(150):
-        u = mgr.false
-        for _ in range(rnd.randint(0, 6)):
-            c = mgr.true
-            for n in rnd.sample(names, rnd.randint(1, 6)):
-                c &= mgr.var(n) if rnd.random() < 0.5 else ~mgr.var(n)
-            u |= c
+        u = _random_dnf(mgr, names, rnd, terms=6, fewest_literals=1)
         care = rnd.sample(names, len(names))
         cut = rnd.randint(0, len(care))
         high, low = mgr.minterm_arrays(u, (care[:cut], care[cut:]))
@@ -156,12 +162,7 @@ def test_minterms_are_the_satisfying_assignments(kind):
     mgr.declare(names)
     rnd = random.Random(5)
     for _ in range(200):
-        u = mgr.false
-        for _ in range(rnd.randint(0, 5)):
-            c = mgr.true
-            for n in rnd.sample(names, rnd.randint(0, 6)):
-                c &= mgr.var(n) if rnd.random() < 0.5 else ~mgr.var(n)
-            u |= c
+        u = _random_dnf(mgr, names, rnd, terms=5, fewest_literals=0)
         u = ~u if rnd.random() < 0.3 else u
         care = rnd.sample(names, len(names))
         expected = sorted(int("".join("1" if a[b] else "0" for b in care), 2) for a in mgr.pick_iter(u, care))
