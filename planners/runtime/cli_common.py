@@ -8,7 +8,7 @@ space (``RLIMIT_AS``) and stops it shortly after the limit, so that a stage with
 (CUDD included: it ends the process itself) gives exit code 22, one stopped at the limit 23. The
 body's output is gathered in the worker and written by the command when it ends. ``play`` reads
 the terminal, so its body runs in the command's own process (``run_command(..., in_worker=False)``)
-and only its explicit export runs in a worker (``bounded``). Errors become a message (a bad input:
+and only its explicit export runs in a worker (``planners.bounded``). Errors become a message (a bad input:
 ``FILE:LINE:COL``) and the exit codes of ``planners.exitcodes``, never a traceback.
 """
 
@@ -29,7 +29,6 @@ from adlne.errors import (BackendError, LoadError, OptionError, PlannersError, T
 from adlne.limits import Deadline
 from adlne.model import Model
 from planners.exitcodes import ExitCode
-from planners.bounded import bounded  # noqa: F401 - re-exported for the runtime commands
 from planners.runner import Failure, Outcome, Task, run_tasks
 
 log = logging.getLogger(__name__)

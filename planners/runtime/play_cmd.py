@@ -16,9 +16,10 @@ import click
 from adlne.errors import OptionError
 from adlne.limits import Deadline
 from adlne.model import Model
+from planners.bounded import bounded
 from planners.exitcodes import ExitCode
 
-from .cli_common import bounded, load_model, run_command
+from .cli_common import load_model, run_command
 from .core import RECOVERY_POLICIES, AssumptionViolation, ControllerError
 from .play import EnvPlay, SysPlay, changes_text, choice_text, goals_text, parse_assignment
 

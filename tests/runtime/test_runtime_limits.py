@@ -14,7 +14,8 @@ import pytest
 
 from adlne.errors import TimeLimitExceeded, TooLargeError, UnsupportedError
 from adlne.limits import Deadline
-from planners.runtime.cli_common import bounded, run_command
+from planners.bounded import bounded
+from planners.runtime.cli_common import run_command
 
 
 def _exit_code(capsys: pytest.CaptureFixture[str], body, timeout: float | None = None,
