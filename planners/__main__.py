@@ -1,6 +1,6 @@
 """``python -m planners``: the same command line as the ``planners`` script."""
 
-from planners.cli import main
+from planners.cli import run
 
 if __name__ == "__main__":
-    main(prog_name="planners")
+    run(prog_name="planners")

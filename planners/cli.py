@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import atexit
 import json
 import logging
 import os
 import sys
+import threading
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any, Callable, Iterator, NoReturn, Sequence
 
 import click
 
@@ -446,5 +448,36 @@ def _diagnostic_text(d: dict[str, Any]) -> str:
                       d.get("expected", "")).format()
 
 
+def run(args: Sequence[str] | None = None, prog_name: str = "planners") -> NoReturn:
+    """The ``planners`` script (and ``python -m planners``): ``main``, then ``exit_now`` with its code."""
+    try:
+        main(args=args, prog_name=prog_name)
+    except SystemExit as exc:
+        exit_now(exc.code)
+    exit_now(0)
+
+
+def exit_now(code: Any) -> NoReturn:
+    """End the process with ``code`` as ``sys.exit`` would, without tearing down its modules.
+
+    The exit functions run (``logging`` flushes its handlers) and the standard streams are
+    flushed; what is skipped is the interpreter's teardown of every module and object (about
+    70 ms of CPU after a ``solve`` with ``dd.cudd`` loaded, most of a small problem's answer).
+    A code that is not a number, or a thread that is still running, takes the ordinary way.
+    """
+    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
+    if not (code is None or isinstance(code, int)) or any(t.is_alive() for t in others):
+        raise SystemExit(code)
+    atexit._run_exitfuncs()
+    status = int(code or 0)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):   # a closed pipe: Python's own exit status for it
+            status = status or 120
+    os._exit(status)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    run()
