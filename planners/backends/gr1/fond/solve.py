@@ -14,7 +14,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import replace
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from adlne.errors import TimeLimitExceeded, TooLargeError, UnsupportedError
 from adlne.fond.model import fond_task
@@ -23,9 +23,10 @@ from adlne.model import Model
 from adlne.pddl.fairness import with_outcome_fairness
 from planners.base import Result, Status
 
-from .compiled import Compiled
-from .explicit import ExplicitSearch, Refutation, Solution
-from .policy import policy_states, write_policy
+if TYPE_CHECKING:   # the engine (numpy arrays, numba kernels) is imported when a FOND task is solved, not when
+    # ``fond_route`` sends a game to the BDDs (every ADLnE model that gr1 solves asks it)
+    from .compiled import Compiled
+    from .explicit import ExplicitSearch, Refutation, Solution
 
 log = logging.getLogger(__name__)
 
@@ -79,6 +80,7 @@ def _search(compiled: Compiled, deadline: Deadline,
     ``MAX_STATES``). Each phase is exact on its own; the heuristic phase runs to the end when
     there is no time limit. None: the last phase gave up (more than ``MAX_STATES`` states), no proof.
     """
+    from .explicit import ExplicitSearch
     first = _blind(compiled, deadline, strong, BLIND_STATES, deadline.within(BLIND_SECONDS))
     if first is not None:
         return first
@@ -100,6 +102,7 @@ def _search(compiled: Compiled, deadline: Deadline,
 def _blind(compiled: Compiled, deadline: Deadline, strong: bool, limit: int,
            budget: Deadline) -> tuple[ExplicitSearch, Solution | Refutation] | None:
     """The exact fixpoint on the whole reachable graph, or None past ``limit`` states or ``budget``."""
+    from .explicit import ExplicitSearch
     blind = ExplicitSearch(compiled, deadline, strong=strong, blind=True)
     try:
         found = blind.explore(limit, budget)
@@ -111,6 +114,9 @@ def _blind(compiled: Compiled, deadline: Deadline, strong: bool, limit: int,
 
 def solve_fond(model: Model, options: Mapping[str, Any], deadline: Deadline, backend: str = "gr1") -> Result:
     """Search a policy of the kind ``options['solution']`` asks for; write it to ``options['policy']``."""
+    from .compiled import Compiled
+    from .explicit import Solution
+    from .policy import policy_states, write_policy
     start = time.perf_counter()
     solution = options.get("solution", "strong-cyclic")
     strong = solution == "strong"
