@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: compare test bench bench-quick clean
+.PHONY: compare test bench bench-quick bytecode clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -13,17 +13,23 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m compileall -q adlne planners comparisons benchmarks  # bytecode once, even with PYTHONDONTWRITEBYTECODE
 	touch $(STAMP)
 
-compare: $(STAMP)
+# With PYTHONDONTWRITEBYTECODE=1 (the developer machines) Python never rewrites a stale .pyc, so
+# every process compiles each module edited since the install again (cli.py: about 10 ms a run);
+# compileall rewrites only those (planners solve's start-up: python -m benchmarks.startup).
+bytecode: $(STAMP)
+	$(BIN)/python -m compileall -q adlne planners comparisons benchmarks
+
+compare: bytecode
 	$(BIN)/planners compare examples/vault.adl
 
-test: $(STAMP)
+test: bytecode
 	$(BIN)/python -m pytest -q -m 'not slow'
 
-bench: $(STAMP)
+bench: bytecode
 	$(BIN)/python -m benchmarks.run
 	$(BIN)/python -m benchmarks.classical_bench
 
-bench-quick: $(STAMP)
+bench-quick: bytecode
 	$(BIN)/python -m benchmarks.run --quick
 
 clean:

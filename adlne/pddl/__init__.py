@@ -46,7 +46,6 @@ from typing import Any
 from ..errors import LoadError, OptionError
 from ..limits import Deadline
 from ..model import Model, Pos
-from .parse import parse_domain, parse_problem
 
 FAIRNESS_CHOICES = ("none", "outcomes", "window")
 
@@ -75,6 +74,7 @@ def load_pddl_text(domain_text: str, problem_text: str, domain_file: str = "<dom
     """Like ``load_pddl`` but from texts (the file names are used in diagnostics)."""
     from .fairness import with_fairness
     from .instantiate import instantiate
+    from .parse import parse_domain, parse_problem   # here: ``planfile`` (every plan's IPC text) needs no parser
     from .resolve import resolve
     from .to_model import to_model
 

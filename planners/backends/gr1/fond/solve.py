@@ -17,10 +17,8 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Mapping
 
 from adlne.errors import TimeLimitExceeded, TooLargeError, UnsupportedError
-from adlne.fond.model import fond_task
 from adlne.limits import Deadline
 from adlne.model import Model
-from adlne.pddl.fairness import with_outcome_fairness
 from planners.base import Result, Status
 
 if TYPE_CHECKING:   # the engine (numpy arrays, numba kernels) is imported when a FOND task is solved, not when
@@ -52,6 +50,7 @@ def fond_route(model: Model, solution: str = "strong-cyclic") -> bool:
     """
     if not is_fond_pddl(model):
         return False
+    from adlne.fond.model import fond_task
     try:
         fond_task(model)
     except UnsupportedError as exc:
@@ -66,6 +65,7 @@ def game_reading(model: Model, solution: str) -> Model:
     if not is_fond_pddl(model):
         return model
     if solution == "strong-cyclic":
+        from adlne.pddl.fairness import with_outcome_fairness
         return with_outcome_fairness(model)
     return replace(model, actions=tuple(replace(a, fair=False) if a.fair else a for a in model.actions))
 
@@ -114,6 +114,8 @@ def _blind(compiled: Compiled, deadline: Deadline, strong: bool, limit: int,
 
 def solve_fond(model: Model, options: Mapping[str, Any], deadline: Deadline, backend: str = "gr1") -> Result:
     """Search a policy of the kind ``options['solution']`` asks for; write it to ``options['policy']``."""
+    from adlne.fond.model import fond_task
+
     from .compiled import Compiled
     from .explicit import Solution
     from .policy import policy_states, write_policy
