@@ -462,7 +462,7 @@ def exit_now(code: Any) -> NoReturn:
 
     The exit functions run (``logging`` flushes its handlers) and the standard streams are
     flushed; what is skipped is the interpreter's teardown of every module and object (about
-    70 ms of CPU after a ``solve`` with ``dd.cudd`` loaded, most of a small problem's answer).
+    70 ms of CPU after the imports of a ``gr1`` solve, a quarter of a small problem's process).
     A code that is not a number, or a thread that is still running, takes the ordinary way.
     """
     others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]

@@ -24,7 +24,7 @@ GROUP = "planners.backends"
 DISTRIBUTION = "planners"
 BUILTIN = {"gr1": "planners.backends.gr1:GR1Backend", "sat": "planners.backends.sat:SATBackend",
            "goap": "planners.backends.goap:GOAPBackend", "symbolic": "planners.backends.symbolic:SymbolicBackend"}
-"""Our own backends: name -> ``MODULE:FACTORY``, as in ``pyproject.toml`` (``tests/test_registry.py``)."""
+"""Our own backends, name -> ``MODULE:FACTORY``, as in ``pyproject.toml`` (``tests/test_startup.py``)."""
 log = logging.getLogger(__name__)
 
 
