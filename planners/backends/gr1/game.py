@@ -46,6 +46,7 @@ from adlne.gr1spec import GR1Spec, Part
 from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
+from .layers import LazyTargets, MirroredPaths, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
 
@@ -396,6 +397,9 @@ def _targets(game: Game, paths: list[tuple[tuple[Any, Any, Any], ...]],
     out = []
     for goal, p in zip(game.goals, paths):
         reach = goal & zp
+        if isinstance(p, MirroredPaths):             # built when read (layers.py)
+            out.append(LazyTargets(reach, p.layers))  # type: ignore[arg-type]
+            continue
         row = []
         for yp, xp, waiting in p:
             live = reach | yp
@@ -426,7 +430,10 @@ def _attractor(game: Game, rnd: _Round, j: int, recycler: _Recycler, stats: Stat
                deadline: Deadline, y: Any, fair: Any = None
                ) -> tuple[Any, tuple[tuple[Any, Any, Any], ...], tuple[Any, ...]]:
     """``mu Y. OR_i nu X. ...`` for goal ``j`` from ``y`` (``FALSE``, or a hint below the fixpoint):
-    the layers ``Y_1 <= Y_2 <= ...`` and each rank's targets."""
+    the layers ``Y_1 <= Y_2 <= ...`` and each rank's targets (made without renaming where
+    ``layers.applies``: ``layers.mirrored_attractor``)."""
+    if applies(game, j, y, fair):
+        return mirrored_attractor(game, rnd, j, stats, deadline)  # type: ignore[return-value]
     paths: list[tuple[Any, Any, Any]] = []
     ranks: list[Any] = []
     while True:

@@ -37,6 +37,7 @@ from adlne.limits import Deadline
 
 from .encoding import disjoin
 from .game import Game, Stats, SysFixpoint, solve_game
+from .layers import LazyTargets
 
 
 def applicability(game: Game, deadline: Deadline) -> str:
@@ -99,6 +100,11 @@ class WorldGame:
     stuck_xy: Any       # dom & ~(exists x'. rho_e), over (x, y)
     init_step: Any      # exists y. theta_s & safe_pre & dom & rho_e, over (x, x')
     init_stuck: Any
+
+    #: ``game.solve_game`` makes the attractor layers alternately as sets of worlds and of next
+    #: worlds, never renaming them while it runs (``layers.mirrored_attractor``); the readers
+    #: here (the binary search of ``WorldStrategy``, ``LiftedRanks.at``) read few layers or either form.
+    mirrored_layers = True
 
     @property
     def mgr(self) -> Any:
@@ -171,10 +177,17 @@ class WorldGame:
         the set would rebuild a layer of tens of thousands of nodes per call.
         """
         g, mgr, enc = self.full, self.mgr, self.enc
-        rho = mgr.swap(mgr.cofactor(g.rho_e, x), dict(zip(enc.next_inputs, enc.cur_inputs)))
+        return self.lifters_at(x)[0]
+
+    def lifters_at(self, x: Mapping[str, bool]) -> tuple[Callable[[Any], Any], Callable[[Any], Any]]:
+        """``lifter_at(x)`` and the same for sets of next worlds (the relation cut at ``x``, unrenamed)."""
+        g, mgr, enc = self.full, self.mgr, self.enc
+        cut = mgr.cofactor(g.rho_e, x)
+        rho = mgr.swap(cut, dict(zip(enc.next_inputs, enc.cur_inputs)))
         allowed = mgr.cofactor(g.dom & g.safe_pre, x)
         stuck = mgr.cofactor(self.stuck_xy, x)
-        return lambda worlds: allowed & (stuck | mgr.and_exists(rho, worlds, enc.cur_inputs))
+        return (lambda worlds: allowed & (stuck | mgr.and_exists(rho, worlds, enc.cur_inputs)),
+                lambda next_worlds: allowed & (stuck | mgr.and_exists(cut, next_worlds, enc.next_inputs)))
 
 
 def world_game(game: Game) -> WorldGame:
@@ -219,10 +232,13 @@ class LiftedRanks(Sequence[Any]):
         """The layers cut at world ``x`` (every current input fixed), lowest first."""
         mgr = self.mgr
         in_goal = mgr.cofactor(self.goal, x) == mgr.true
-        lift = self.wg.lifter_at(x)
-        top = lift(self.layers[-1]) if in_goal else mgr.false
-        for layer in self.layers:
-            yield top | lift(layer)
+        lifts = self.wg.lifters_at(x)
+        known = getattr(self.layers, "known", None)     # layers.LayerView: either form, not renamed
+        form = known if known is not None else (lambda k: (self.layers[k], False))
+        top = lifts[form(len(self) - 1)[1]](form(len(self) - 1)[0]) if in_goal else mgr.false
+        for k in range(len(self)):
+            layer, primed = form(k)
+            yield top | lifts[primed](layer)
 
     @property
     def mgr(self) -> Any:
@@ -335,11 +351,13 @@ class WorldStrategy:
         wg = self.wg
         return worlds & (wg.stuck | wg.mgr.and_exists(wg.step & worlds, target, wg.enc.next_inputs))
 
-    def _into(self, worlds: Any, target: Any) -> Any:
-        """The moves ``(x, y)`` at ``worlds`` whose successor lies in ``target``."""
+    def _into(self, worlds: Any, target: Any, near: Any = None) -> Any:
+        """The moves ``(x, y)`` at ``worlds`` whose successor lies in ``target`` (``near``: ``target``
+        cut to the successors of ``worlds`` already)."""
         wg, mgr = self.wg, self.wg.mgr
         here = worlds & wg.moves
-        near = target & mgr.and_exists(worlds, wg.step, wg.enc.cur_inputs)   # successors of worlds only
+        if near is None:
+            near = target & mgr.and_exists(worlds, wg.step, wg.enc.cur_inputs)   # successors of worlds only
         after = mgr.and_exists(wg.full.rho_e, here & near, wg.enc.next_inputs)
         return after | (here & wg.stuck_xy)
 
@@ -357,15 +375,22 @@ class WorldStrategy:
         if not self.monotone:
             return self._scan(j, world, None)
         lo, hi = 0, len(paths) - 1
+        succ = mgr.and_exists(world, wg.step, wg.enc.cur_inputs)   # its next worlds (a few)
+        if isinstance(paths, LazyTargets):       # layers.py: meet the few next worlds, rename no layer
+            succ_plain = wg.prime(succ)
+            meet = lambda k: world & paths.meet(k, succ, succ_plain)  # noqa: E731
+        else:
+            meet = lambda k: world & succ & paths[k][1]             # noqa: E731
         if (world & wg.stuck) == mgr.false:      # else every target is reached (the environment is stuck)
-            # the world and its next worlds (a few): a target (over x and x') is reached when it meets them
-            moves = world & mgr.and_exists(world, wg.step, wg.enc.cur_inputs)
+            # a target (over x and x') is reached when it meets the world and its next worlds
             while lo < hi:
                 mid = (lo + hi) // 2
-                if (moves & paths[mid][1]) != mgr.false:
+                if meet(mid) != mgr.false:
                     hi = mid
                 else:
                     lo = mid + 1
+        if isinstance(paths, LazyTargets):       # one target each (progress is all: no waiting)
+            return self._into(world, None, meet(lo))
         progress, p = paths[lo]
         return self._pick(world, progress, p)
 

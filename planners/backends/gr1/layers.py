@@ -1,0 +1,167 @@
+"""Attractor layers made without renaming: the mirrored ``mu Y`` of the world form (issue 17, the vault).
+
+Reference: R. Bloem, B. Jobstmann, N. Piterman, A. Pnueli, Y. Sa'ar, "Synthesis of Reactive(1)
+designs", JCSS 78(3), 2012, section 4: with every fairness assumption ``TRUE`` the inner
+``nu X`` is one step, and (in the split form of ``game._rank``, a goal ``J`` on the current
+state) the attractor of a goal is
+
+    mu Y. F(Y),   F(Y) = (J & cpre(Z')) | (~J & Z & safe_pre & cpre(Y'))   (inside Z)
+
+``game._attractor`` renames each layer ``Y_k`` to next bits for the next step; in the vault's
+world form that renaming costs as much as the step's product (CUDD rebuilds layers of 25,000 to
+29,000 nodes). Here, as in ``game._wait_fixpoint``, the steps alternate between the relations
+and their mirror images (``cpre_mirrored``): ``Y_(k+1)`` is computed as a set of next states
+from ``Y_k`` as a set of states, and the step after that maps it back, so no layer is renamed
+while the fixpoint runs. It is the same sequence: from ``Y_0 = FALSE``, ``Y_k <= F(Y_k)`` by
+induction (``F`` is monotone), so ``Y | F(Y)`` (``game._rank``'s ``new_y``) is ``F(Y)``. As the
+layers only grow, ``Y_(k+1) = Y_(k-1)`` (the same form) means ``Y_k = Y_(k-1)``: the fixpoint,
+found one step later than by comparing neighbours.
+
+Each layer is kept in the form it was made in; a reader that wants the other form gets it
+renamed once, when first read (``Layers.get``). The world form's readers (``WorldStrategy``'s
+binary search over the targets, ``LiftedRanks.at``) read few layers, or read either form.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterator, Sequence
+
+
+class Layers:
+    """Attractor layers, each known as a set of states or of next states; the other form renamed on demand."""
+
+    def __init__(self, game: Any):
+        self.game = game
+        self.forms: list[list[Any]] = []      # per layer: [plain or None, primed or None]
+
+    def __len__(self) -> int:
+        return len(self.forms)
+
+    def add(self, u: Any, primed: bool) -> None:
+        """A new top layer, in the form it was made in."""
+        self.forms.append([None, u] if primed else [u, None])
+
+    def drop_last(self) -> None:
+        """Forget the top layer (it repeated the one below)."""
+        self.forms.pop()
+
+    def known(self, k: int) -> tuple[Any, bool]:
+        """Layer ``k`` in a form already built (the plain one when both are), and whether it is primed."""
+        plain, primed = self.forms[k]
+        return (plain, False) if plain is not None else (primed, True)
+
+    def get(self, k: int, primed: bool) -> Any:
+        """Layer ``k`` as a set of states (``primed`` False) or of next states, renamed once if needed."""
+        forms = self.forms[k]
+        i = int(primed)
+        if forms[i] is None:
+            forms[i] = self.game.prime(forms[1 - i])
+        return forms[i]
+
+
+class LayerView(Sequence[Any]):
+    """The layers in one form, as a read-only sequence (the ``ranks`` of a ``SysFixpoint``)."""
+
+    def __init__(self, layers: Layers, primed: bool):
+        self.layers, self.primed = layers, primed
+
+    def __len__(self) -> int:
+        return len(self.layers)
+
+    def __getitem__(self, k: Any) -> Any:
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        return self.layers.get(range(len(self))[k], self.primed)
+
+    def __iter__(self) -> Iterator[Any]:
+        return (self[k] for k in range(len(self)))
+
+    def known(self, k: int) -> tuple[Any, bool]:
+        """Layer ``k`` in a form already built, and whether it is primed (``Layers.known``)."""
+        return self.layers.known(k)
+
+
+class MirroredPaths(Sequence[Any]):
+    """``game._rank``'s step paths ``(Y_k', None, None)`` (no waiting) per layer, renamed when read."""
+
+    def __init__(self, layers: Layers):
+        self.layers = layers
+
+    def __len__(self) -> int:
+        return len(self.layers)
+
+    def __getitem__(self, k: Any) -> Any:
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        return (self.layers.get(range(len(self))[k], True), None, None)
+
+
+class LazyTargets(Sequence[Any]):
+    """``game._targets``' ``(progress, all)`` per layer, ``(J & Z') | Y_k'`` twice, built when read."""
+
+    def __init__(self, reach: Any, layers: Layers):
+        self.reach, self.layers = reach, layers
+        self.cache: dict[int, tuple[Any, Any]] = {}
+
+    def __len__(self) -> int:
+        return len(self.layers)
+
+    def __getitem__(self, k: Any) -> Any:
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        k = range(len(self))[k]
+        if k not in self.cache:
+            live = self.reach | self.layers.get(k, True)
+            self.cache[k] = (live, live)
+        return self.cache[k]
+
+    def meet(self, k: int, few: Any, few_plain: Any) -> Any:
+        """``target_k & few`` for a small set ``few`` over next states (``few_plain`` the same, renamed),
+        without renaming layer ``k``: where it is known as a set of states, ``Y_k' & few`` is
+        ``prime(Y_k & few_plain)``, a renaming of a set no larger than ``few``."""
+        layer, primed = self.layers.known(k)
+        if primed:
+            return (self.reach & few) | (layer & few)
+        return (self.reach & few) | self.layers.game.prime(layer & few_plain)
+
+
+def applies(game: Any, j: int, y: Any, fair: Any) -> bool:
+    """The mirrored attractor serves goal ``j``: a game that asks for it (``mirrored_layers``, the
+    world form), from ``FALSE`` (no hint), no fair groups, a current-state goal, no waiting."""
+    mgr = game.mgr
+    return (getattr(game, "mirrored_layers", False) and y == mgr.false and fair is None
+            and mgr.support(game.goals[j]).isdisjoint(game.enc.next_bits)
+            and all(f == mgr.true for f in game.fairness))
+
+
+def mirrored_attractor(game: Any, rnd: Any, j: int, stats: Any, deadline: Any
+                       ) -> tuple[Any, MirroredPaths, LayerView]:
+    """``mu Y. F(Y)`` for goal ``j`` alternately on the relations and their mirrors (module docstring):
+    the fixpoint (a set of states), the step paths and the layers, lazily renamed."""
+    mgr = game.mgr
+    goal, goal_p = game.goals[j], rnd.goals_p[j]
+    fixed = (goal & rnd.cz, goal_p & rnd.czp)          # plain, primed
+    within = (rnd.zs & ~goal, rnd.zsp & ~goal_p)
+    top = (rnd.z, rnd.zp)
+    layers = Layers(game)
+    last, before = mgr.false, None       # Y_k (in form ``primed``) and Y_(k-1) (the other form)
+    primed = False
+    while True:
+        stats.y += 1
+        stats.x += 1
+        deadline.progress("gr1 fixpoint (Y iterations)", stats.y, None)
+        if primed:                       # Y_k is a set of next states: Y_(k+1) as a set of states
+            new = fixed[0] | game.cpre_within(last, within[0], stats)
+        else:
+            new = fixed[1] | game.cpre_mirrored(last, within[1], stats)
+        primed = not primed
+        if new == (before if before is not None else mgr.false):
+            if before is not None:       # Y_(k+1) = Y_(k-1): Y_k repeated Y_(k-1)
+                layers.drop_last()
+            break
+        layers.add(new, primed)
+        before, last = last, new
+        if new == top[int(primed)]:      # early detection: Y cannot grow past Z
+            break
+    y = layers.get(len(layers) - 1, False) if len(layers) else mgr.false
+    return y, MirroredPaths(layers), LayerView(layers, False)
