@@ -100,6 +100,7 @@ class WorldGame:
     stuck_xy: Any       # dom & ~(exists x'. rho_e), over (x, y)
     init_step: Any      # exists y. theta_s & safe_pre & dom & rho_e, over (x, x')
     init_stuck: Any
+    stuck_mirror: Any = None   # stuck as a set of next worlds (renamed once, for cpre_mirrored)
 
     #: ``game.solve_game`` makes the attractor layers alternately as sets of worlds and of next
     #: worlds, never renaming them while it runs (``layers.mirrored_attractor``); the readers
@@ -150,7 +151,8 @@ class WorldGame:
         """``prime(within & wpre(prime(target)))`` on the mirrored relation: no renaming."""
         stats.cpre += 1
         e = self.mgr.and_exists(self.step_mirror, target, self.enc.cur_inputs)
-        out = within_next & (self.prime(self.stuck) | e)
+        stuck = self.prime(self.stuck) if self.stuck_mirror is None else self.stuck_mirror
+        out = within_next & (stuck | e)
         return out
 
     def initial_ok(self, winning: Any) -> bool:
@@ -199,8 +201,9 @@ def world_game(game: Game) -> WorldGame:
     stuck_xy = game.dom & ~mgr.exist(enc.next_inputs, game.rho_e)
     step = mgr.and_exists(moves, game.rho_e, outs)
     init = game.theta_s & game.safe_pre & game.dom
-    return WorldGame(game, moves, step, game.prime(step), mgr.exist(outs, moves & stuck_xy), stuck_xy,
-                     mgr.and_exists(init, game.rho_e, outs), mgr.exist(outs, init & stuck_xy))
+    stuck = mgr.exist(outs, moves & stuck_xy)
+    return WorldGame(game, moves, step, game.prime(step), stuck, stuck_xy,
+                     mgr.and_exists(init, game.rho_e, outs), mgr.exist(outs, init & stuck_xy), game.prime(stuck))
 
 
 class LiftedRanks(Sequence[Any]):
