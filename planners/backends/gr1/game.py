@@ -248,6 +248,15 @@ class _Round:
     czp: Any
     goals_p: tuple[Any, ...]
     fairness_p: tuple[Any, ...]
+    memo: dict[tuple[Any, ...], Any] = field(default_factory=dict)
+
+    def once(self, key: tuple[Any, ...], make: Any) -> Any:
+        """``make()``, computed once per round: the split form's sets that depend on the round, a
+        goal and an assumption only, not on the rank (``J & cz``, ``Z & safe_pre & ~J & ~A``)."""
+        got = self.memo.get(key)
+        if got is None:
+            got = self.memo[key] = make()
+        return got
 
 
 class _Recycler:
@@ -466,12 +475,13 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
     for i, fair in enumerate(game.fairness):
         split = by_cases and not _reads_next(game, fair)
         if split and cy is None:
-            cy = game.cpre_within(yp, rnd.zs & ~goal, stats)
+            cy = game.cpre_within(yp, rnd.once(("not goal", j), lambda: rnd.zs & ~goal), stats)
         elif not split and live_y is None:           # mixed current and next bits: only when needed
             live_y = (goal & rnd.zp) | yp
         if fair == game.mgr.true:                    # no waiting: one cpre
             stats.x += 1
-            x = (goal & rnd.cz) | cy if split else game.cpre_within(live_y, rnd.zs, stats)
+            x = rnd.once(("goal", j), lambda: (goal & rnd.cz, goal_p & rnd.czp))[0] | cy if split \
+                else game.cpre_within(live_y, rnd.zs, stats)
             step_paths.append((yp, None, None))
         else:
             start = recycler.start(rnd.z, j, i, rank)
@@ -479,9 +489,9 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
                 if cyp is None:
                     cyp = game.prime(cy)
                 fair_p = rnd.fairness_p[i]
-                fixed = ((goal & rnd.cz) | (cy & fair) | y,
-                         (goal_p & rnd.czp) | (cyp & fair_p) | yp)
-                wait = (rnd.zs & ~goal & ~fair, rnd.zsp & ~goal_p & ~fair_p)
+                gcz = rnd.once(("goal", j), lambda: (goal & rnd.cz, goal_p & rnd.czp))
+                fixed = (gcz[0] | (cy & fair) | y, gcz[1] | (cyp & fair_p) | yp)
+                wait = rnd.once(("wait", j, i), lambda: (rnd.zs & ~goal & ~fair, rnd.zsp & ~goal_p & ~fair_p))
                 x, xp = _wait_fixpoint(game, start, fixed, wait, stats, deadline)
             else:
                 x, xp = _wait_transitions(game, rnd, start, live_y, ~fair, stats, deadline)
