@@ -45,6 +45,10 @@ class Layers:
         """Forget the top layer (it repeated the one below)."""
         self.forms.pop()
 
+    def below(self, k: int, primed: bool) -> Any:
+        """Layer ``k - 1`` in the given form (``FALSE`` below the first: the attractor starts there)."""
+        return self.get(k - 1, primed) if k > 0 else self.game.mgr.false
+
     def known(self, k: int) -> tuple[Any, bool]:
         """Layer ``k`` in a form already built (the plain one when both are), and whether it is primed."""
         plain, primed = self.forms[k]
@@ -82,7 +86,8 @@ class LayerView(Sequence[Any]):
 
 
 class MirroredPaths(Sequence[Any]):
-    """``game._rank``'s step paths ``(Y_k', None, None)`` (no waiting) per layer, renamed when read."""
+    """``game._rank``'s step paths ``(Y_(k-1)', None, None)`` (no waiting): the step that made layer
+    ``k`` reaches the layer below it (``Y_(-1) = FALSE``), renamed when read."""
 
     def __init__(self, layers: Layers):
         self.layers = layers
@@ -93,11 +98,11 @@ class MirroredPaths(Sequence[Any]):
     def __getitem__(self, k: Any) -> Any:
         if isinstance(k, slice):
             return [self[i] for i in range(*k.indices(len(self)))]
-        return (self.layers.get(range(len(self))[k], True), None, None)
+        return (self.layers.below(range(len(self))[k], True), None, None)
 
 
 class LazyTargets(Sequence[Any]):
-    """``game._targets``' ``(progress, all)`` per layer, ``(J & Z') | Y_k'`` twice, built when read."""
+    """``game._targets``' ``(progress, all)`` per layer, ``(J & Z') | Y_(k-1)'`` twice, built when read."""
 
     def __init__(self, reach: Any, layers: Layers):
         self.reach, self.layers = reach, layers
@@ -111,18 +116,21 @@ class LazyTargets(Sequence[Any]):
             return [self[i] for i in range(*k.indices(len(self)))]
         k = range(len(self))[k]
         if k not in self.cache:
-            live = self.reach | self.layers.get(k, True)
+            live = self.reach | self.layers.below(k, True)
             self.cache[k] = (live, live)
         return self.cache[k]
 
     def meet(self, k: int, few: Any, few_plain: Any) -> Any:
         """``target_k & few`` for a small set ``few`` over next states (``few_plain`` the same, renamed),
-        without renaming layer ``k``: where it is known as a set of states, ``Y_k' & few`` is
-        ``prime(Y_k & few_plain)``, a renaming of a set no larger than ``few``."""
-        layer, primed = self.layers.known(k)
+        without renaming a layer: where ``Y_(k-1)`` is known as a set of states, ``Y_(k-1)' & few``
+        is ``prime(Y_(k-1) & few_plain)``, a renaming of a set no larger than ``few``."""
+        near = self.reach & few
+        if k == 0:
+            return near
+        layer, primed = self.layers.known(k - 1)
         if primed:
-            return (self.reach & few) | (layer & few)
-        return (self.reach & few) | self.layers.game.prime(layer & few_plain)
+            return near | (layer & few)
+        return near | self.layers.game.prime(layer & few_plain)
 
 
 def applies(game: Any, j: int, y: Any, fair: Any) -> bool:
