@@ -120,6 +120,17 @@ class LazyTargets(Sequence[Any]):
             self.cache[k] = (live, live)
         return self.cache[k]
 
+    def hits(self, k: int, few: Any, few_plain: Any) -> bool:
+        """Whether ``target_k`` meets ``few`` (as ``meet``, with nothing renamed: ``Y' & few`` is empty
+        exactly when ``Y & few_plain`` is)."""
+        false = self.layers.game.mgr.false
+        if (self.reach & few) != false:
+            return True
+        if k == 0:
+            return False
+        layer, primed = self.layers.known(k - 1)
+        return (layer & (few if primed else few_plain)) != false
+
     def meet(self, k: int, few: Any, few_plain: Any) -> Any:
         """``target_k & few`` for a small set ``few`` over next states (``few_plain`` the same, renamed),
         without renaming a layer: where ``Y_(k-1)`` is known as a set of states, ``Y_(k-1)' & few``

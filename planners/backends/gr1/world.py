@@ -379,21 +379,23 @@ class WorldStrategy:
             return self._scan(j, world, None)
         lo, hi = 0, len(paths) - 1
         succ = mgr.and_exists(world, wg.step, wg.enc.cur_inputs)   # its next worlds (a few)
-        if isinstance(paths, LazyTargets):       # layers.py: meet the few next worlds, rename no layer
-            succ_plain = wg.prime(succ)
-            meet = lambda k: world & paths.meet(k, succ, succ_plain)  # noqa: E731
+        lazy = isinstance(paths, LazyTargets)    # layers.py: meet the few next worlds, rename no layer
+        moves = world & succ
+        if lazy:
+            moves_p = wg.prime(moves)            # a few worlds: renaming them is cheap
+            hits = lambda k: paths.hits(k, moves, moves_p)           # noqa: E731
         else:
-            meet = lambda k: world & succ & paths[k][1]             # noqa: E731
+            hits = lambda k: (moves & paths[k][1]) != mgr.false      # noqa: E731
         if (world & wg.stuck) == mgr.false:      # else every target is reached (the environment is stuck)
             # a target (over x and x') is reached when it meets the world and its next worlds
             while lo < hi:
                 mid = (lo + hi) // 2
-                if meet(mid) != mgr.false:
+                if hits(mid):
                     hi = mid
                 else:
                     lo = mid + 1
-        if isinstance(paths, LazyTargets):       # one target each (progress is all: no waiting)
-            return self._into(world, None, meet(lo))
+        if lazy:                                 # one target each (progress is all: no waiting)
+            return self._into(world, None, paths.meet(lo, moves, moves_p))
         progress, p = paths[lo]
         return self._pick(world, progress, p)
 
