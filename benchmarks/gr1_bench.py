@@ -3,6 +3,7 @@
     python -m benchmarks.gr1_bench            # everything (a few minutes)
     python -m benchmarks.gr1_bench --quick    # small sizes only
     python -m benchmarks.gr1_bench --vault --timeout 60   # the vault, world form against full form
+    python -m benchmarks.gr1_bench --navigation 3         # dynamic navigation, 3 runs in process (CPU)
 
 Sections: the grid game (``gr1_families.grid_game``, N x N, one obstacle, two corners) beside
 omega's GR(1) solver on the same ``GR1Spec`` (``omega_peer``; ratio omega / ours, the target is
@@ -234,6 +235,26 @@ def vault_rows(sizes: tuple[int, ...], timeout: float) -> list[dict[str, Any]]:
     return rows
 
 
+NAVIGATION = ROOT / "examples" / "dynamic_navigation.adl"
+NAVIGATION_RESULTS = ROOT / "benchmarks" / "results" / "gr1_navigation.json"
+
+
+def navigation_rows(runs: int, timeout: float) -> list[dict[str, Any]]:
+    """Dynamic navigation in process, ``runs`` times (the first loads nothing more than the others:
+    CUDD is loaded by the caller's warm-up): CPU seconds by ``time.process_time()``, wall, phases."""
+    spec = to_gr1(load_file(NAVIGATION))
+    ours(grid_game(4), timeout)                       # warm-up: load CUDD once
+    rows = []
+    for k in range(runs):
+        cpu = time.process_time()
+        row = ours(spec, timeout)
+        row.update(run=k + 1, cpu_seconds=round(time.process_time() - cpu, 3))
+        rows.append(row)
+        print(f"dynamic navigation run {k + 1}: {row['status']}, {row['seconds']} s wall, "
+              f"{row['cpu_seconds']} s CPU, phases {row['phases']}, {row['cpre_calls']} cpre", flush=True)
+    return rows
+
+
 def vault_markdown(rows: list[dict[str, Any]]) -> str:
     """The vault table: per N, both forms' CPU and wall seconds and their ratio."""
     lines = ["| N | world form: CPU (s) | wall (s) | phases: fixpoint / strategy (s) | strategy states "
@@ -260,7 +281,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=RESULTS)
     ap.add_argument("--vault", action="store_true", help="only the vault, N = 20, 40, 60, 100, with and "
                     "without the world form (results in benchmarks/results/gr1_vault.json)")
+    ap.add_argument("--navigation", type=int, default=0, metavar="RUNS", help="only dynamic navigation, "
+                    "RUNS times in process (results in benchmarks/results/gr1_navigation.json)")
     args = ap.parse_args(argv)
+    if args.navigation:
+        rows = navigation_rows(args.navigation, args.timeout)
+        meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
+        NAVIGATION_RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        NAVIGATION_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
+        return 0
     if args.vault:
         rows = vault_rows(VAULT_SIZES, args.timeout)
         meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
