@@ -218,14 +218,14 @@ VAULT_SIZES = (20, 40, 60, 100)
 VAULT_RESULTS = ROOT / "benchmarks" / "results" / "gr1_vault.json"
 
 
-def vault_rows(sizes: tuple[int, ...], timeout: float) -> list[dict[str, Any]]:
+def vault_rows(sizes: tuple[int, ...], timeout: float, forms: tuple[str, ...] = ("true", "false")) -> list[dict[str, Any]]:
     """The vault in process, the world form (``world.py``, the default) against the sets over
     (world, action) (``--opt world=false``) in the same command: CPU and wall seconds of each run
     (realizability, the strategy and its automaton's size; the plan), the phases, the answer."""
     rows = []
     for n in sizes:
         spec = to_gr1(load_file(ROOT / "examples" / "vault.adl", {"N": n}))
-        for world in ("true", "false"):
+        for world in forms:
             cpu = time.process_time()
             row = ours(spec, timeout, {"world": world})
             row.update(n=n, world=world, cpu_seconds=round(time.process_time() - cpu, 3))
@@ -283,6 +283,10 @@ def main(argv: list[str] | None = None) -> int:
                     "without the world form (results in benchmarks/results/gr1_vault.json)")
     ap.add_argument("--navigation", type=int, default=0, metavar="RUNS", help="only dynamic navigation, "
                     "RUNS times in process (results in benchmarks/results/gr1_navigation.json)")
+    ap.add_argument("--vault-sizes", default="", help="with --vault: the sizes N, comma-separated "
+                    f"(default {','.join(map(str, VAULT_SIZES))})")
+    ap.add_argument("--world-only", action="store_true", help="with --vault: the world form only, "
+                    "printed per run (no table, no results file)")
     args = ap.parse_args(argv)
     if args.navigation:
         rows = navigation_rows(args.navigation, args.timeout)
@@ -291,7 +295,10 @@ def main(argv: list[str] | None = None) -> int:
         NAVIGATION_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
         return 0
     if args.vault:
-        rows = vault_rows(VAULT_SIZES, args.timeout)
+        sizes = tuple(int(t) for t in args.vault_sizes.split(",")) if args.vault_sizes else VAULT_SIZES
+        rows = vault_rows(sizes, args.timeout, ("true",) if args.world_only else ("true", "false"))
+        if args.world_only:
+            return 0                                   # printed per run; the table needs both forms
         meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
         VAULT_RESULTS.parent.mkdir(parents=True, exist_ok=True)
         VAULT_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
