@@ -3,6 +3,7 @@
     python -m benchmarks.gr1_bench            # everything (a few minutes)
     python -m benchmarks.gr1_bench --quick    # small sizes only
     python -m benchmarks.gr1_bench --vault --timeout 60   # the vault, world form against full form
+    python -m benchmarks.gr1_bench --navigation 3         # dynamic navigation, 3 runs in process (CPU)
 
 Sections: the grid game (``gr1_families.grid_game``, N x N, one obstacle, two corners) beside
 omega's GR(1) solver on the same ``GR1Spec`` (``omega_peer``; ratio omega / ours, the target is
@@ -217,20 +218,40 @@ VAULT_SIZES = (20, 40, 60, 100)
 VAULT_RESULTS = ROOT / "benchmarks" / "results" / "gr1_vault.json"
 
 
-def vault_rows(sizes: tuple[int, ...], timeout: float) -> list[dict[str, Any]]:
+def vault_rows(sizes: tuple[int, ...], timeout: float, forms: tuple[str, ...] = ("true", "false")) -> list[dict[str, Any]]:
     """The vault in process, the world form (``world.py``, the default) against the sets over
     (world, action) (``--opt world=false``) in the same command: CPU and wall seconds of each run
     (realizability, the strategy and its automaton's size; the plan), the phases, the answer."""
     rows = []
     for n in sizes:
         spec = to_gr1(load_file(ROOT / "examples" / "vault.adl", {"N": n}))
-        for world in ("true", "false"):
+        for world in forms:
             cpu = time.process_time()
             row = ours(spec, timeout, {"world": world})
             row.update(n=n, world=world, cpu_seconds=round(time.process_time() - cpu, 3))
             rows.append(row)
             print(f"vault {n} world={world}: {row['status']}, {row['seconds']} s wall, "
                   f"{row['cpu_seconds']} s CPU, phases {row['phases']}", flush=True)
+    return rows
+
+
+NAVIGATION = ROOT / "examples" / "dynamic_navigation.adl"
+NAVIGATION_RESULTS = ROOT / "benchmarks" / "results" / "gr1_navigation.json"
+
+
+def navigation_rows(runs: int, timeout: float) -> list[dict[str, Any]]:
+    """Dynamic navigation in process, ``runs`` times (the first loads nothing more than the others:
+    CUDD is loaded by the caller's warm-up): CPU seconds by ``time.process_time()``, wall, phases."""
+    spec = to_gr1(load_file(NAVIGATION))
+    ours(grid_game(4), timeout)                       # warm-up: load CUDD once
+    rows = []
+    for k in range(runs):
+        cpu = time.process_time()
+        row = ours(spec, timeout)
+        row.update(run=k + 1, cpu_seconds=round(time.process_time() - cpu, 3))
+        rows.append(row)
+        print(f"dynamic navigation run {k + 1}: {row['status']}, {row['seconds']} s wall, "
+              f"{row['cpu_seconds']} s CPU, phases {row['phases']}, {row['cpre_calls']} cpre", flush=True)
     return rows
 
 
@@ -260,9 +281,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=RESULTS)
     ap.add_argument("--vault", action="store_true", help="only the vault, N = 20, 40, 60, 100, with and "
                     "without the world form (results in benchmarks/results/gr1_vault.json)")
+    ap.add_argument("--navigation", type=int, default=0, metavar="RUNS", help="only dynamic navigation, "
+                    "RUNS times in process (results in benchmarks/results/gr1_navigation.json)")
+    ap.add_argument("--vault-sizes", default="", help="with --vault: the sizes N, comma-separated "
+                    f"(default {','.join(map(str, VAULT_SIZES))})")
+    ap.add_argument("--world-only", action="store_true", help="with --vault: the world form only, "
+                    "printed per run (no table, no results file)")
     args = ap.parse_args(argv)
+    if args.navigation:
+        rows = navigation_rows(args.navigation, args.timeout)
+        meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
+        NAVIGATION_RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        NAVIGATION_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
+        return 0
     if args.vault:
-        rows = vault_rows(VAULT_SIZES, args.timeout)
+        sizes = tuple(int(t) for t in args.vault_sizes.split(",")) if args.vault_sizes else VAULT_SIZES
+        rows = vault_rows(sizes, args.timeout, ("true",) if args.world_only else ("true", "false"))
+        if args.world_only:
+            return 0                                   # printed per run; the table needs both forms
         meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
         VAULT_RESULTS.parent.mkdir(parents=True, exist_ok=True)
         VAULT_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")

@@ -37,6 +37,7 @@ from adlne.limits import Deadline
 
 from .encoding import disjoin
 from .game import Game, Stats, SysFixpoint, solve_game
+from .layers import LazyTargets
 
 
 def applicability(game: Game, deadline: Deadline) -> str:
@@ -99,6 +100,12 @@ class WorldGame:
     stuck_xy: Any       # dom & ~(exists x'. rho_e), over (x, y)
     init_step: Any      # exists y. theta_s & safe_pre & dom & rho_e, over (x, x')
     init_stuck: Any
+    stuck_mirror: Any = None   # stuck as a set of next worlds (renamed once, for cpre_mirrored)
+
+    #: ``game.solve_game`` makes the attractor layers alternately as sets of worlds and of next
+    #: worlds, never renaming them while it runs (``layers.mirrored_attractor``); the readers
+    #: here (the binary search of ``WorldStrategy``, ``LiftedRanks.at``) read few layers or either form.
+    mirrored_layers = True
 
     @property
     def mgr(self) -> Any:
@@ -144,7 +151,8 @@ class WorldGame:
         """``prime(within & wpre(prime(target)))`` on the mirrored relation: no renaming."""
         stats.cpre += 1
         e = self.mgr.and_exists(self.step_mirror, target, self.enc.cur_inputs)
-        out = within_next & (self.prime(self.stuck) | e)
+        stuck = self.prime(self.stuck) if self.stuck_mirror is None else self.stuck_mirror
+        out = within_next & (stuck | e)
         return out
 
     def initial_ok(self, winning: Any) -> bool:
@@ -171,10 +179,17 @@ class WorldGame:
         the set would rebuild a layer of tens of thousands of nodes per call.
         """
         g, mgr, enc = self.full, self.mgr, self.enc
-        rho = mgr.swap(mgr.cofactor(g.rho_e, x), dict(zip(enc.next_inputs, enc.cur_inputs)))
+        return self.lifters_at(x)[0]
+
+    def lifters_at(self, x: Mapping[str, bool]) -> tuple[Callable[[Any], Any], Callable[[Any], Any]]:
+        """``lifter_at(x)`` and the same for sets of next worlds (the relation cut at ``x``, unrenamed)."""
+        g, mgr, enc = self.full, self.mgr, self.enc
+        cut = mgr.cofactor(g.rho_e, x)
+        rho = mgr.swap(cut, dict(zip(enc.next_inputs, enc.cur_inputs)))
         allowed = mgr.cofactor(g.dom & g.safe_pre, x)
         stuck = mgr.cofactor(self.stuck_xy, x)
-        return lambda worlds: allowed & (stuck | mgr.and_exists(rho, worlds, enc.cur_inputs))
+        return (lambda worlds: allowed & (stuck | mgr.and_exists(rho, worlds, enc.cur_inputs)),
+                lambda next_worlds: allowed & (stuck | mgr.and_exists(cut, next_worlds, enc.next_inputs)))
 
 
 def world_game(game: Game) -> WorldGame:
@@ -186,8 +201,9 @@ def world_game(game: Game) -> WorldGame:
     stuck_xy = game.dom & ~mgr.exist(enc.next_inputs, game.rho_e)
     step = mgr.and_exists(moves, game.rho_e, outs)
     init = game.theta_s & game.safe_pre & game.dom
-    return WorldGame(game, moves, step, game.prime(step), mgr.exist(outs, moves & stuck_xy), stuck_xy,
-                     mgr.and_exists(init, game.rho_e, outs), mgr.exist(outs, init & stuck_xy))
+    stuck = mgr.exist(outs, moves & stuck_xy)
+    return WorldGame(game, moves, step, game.prime(step), stuck, stuck_xy,
+                     mgr.and_exists(init, game.rho_e, outs), mgr.exist(outs, init & stuck_xy), game.prime(stuck))
 
 
 class LiftedRanks(Sequence[Any]):
@@ -219,10 +235,13 @@ class LiftedRanks(Sequence[Any]):
         """The layers cut at world ``x`` (every current input fixed), lowest first."""
         mgr = self.mgr
         in_goal = mgr.cofactor(self.goal, x) == mgr.true
-        lift = self.wg.lifter_at(x)
-        top = lift(self.layers[-1]) if in_goal else mgr.false
-        for layer in self.layers:
-            yield top | lift(layer)
+        lifts = self.wg.lifters_at(x)
+        known = getattr(self.layers, "known", None)     # layers.LayerView: either form, not renamed
+        form = known if known is not None else (lambda k: (self.layers[k], False))
+        top = lifts[form(len(self) - 1)[1]](form(len(self) - 1)[0]) if in_goal else mgr.false
+        for k in range(len(self)):
+            layer, primed = form(k)
+            yield top | lifts[primed](layer)
 
     @property
     def mgr(self) -> Any:
@@ -335,11 +354,13 @@ class WorldStrategy:
         wg = self.wg
         return worlds & (wg.stuck | wg.mgr.and_exists(wg.step & worlds, target, wg.enc.next_inputs))
 
-    def _into(self, worlds: Any, target: Any) -> Any:
-        """The moves ``(x, y)`` at ``worlds`` whose successor lies in ``target``."""
+    def _into(self, worlds: Any, target: Any, near: Any = None) -> Any:
+        """The moves ``(x, y)`` at ``worlds`` whose successor lies in ``target`` (``near``: ``target``
+        cut to the successors of ``worlds`` already)."""
         wg, mgr = self.wg, self.wg.mgr
         here = worlds & wg.moves
-        near = target & mgr.and_exists(worlds, wg.step, wg.enc.cur_inputs)   # successors of worlds only
+        if near is None:
+            near = target & mgr.and_exists(worlds, wg.step, wg.enc.cur_inputs)   # successors of worlds only
         after = mgr.and_exists(wg.full.rho_e, here & near, wg.enc.next_inputs)
         return after | (here & wg.stuck_xy)
 
@@ -357,15 +378,24 @@ class WorldStrategy:
         if not self.monotone:
             return self._scan(j, world, None)
         lo, hi = 0, len(paths) - 1
+        succ = mgr.and_exists(world, wg.step, wg.enc.cur_inputs)   # its next worlds (a few)
+        lazy = isinstance(paths, LazyTargets)    # layers.py: meet the few next worlds, rename no layer
+        moves = world & succ
+        if lazy:
+            moves_p = wg.prime(moves)            # a few worlds: renaming them is cheap
+            hits = lambda k: paths.hits(k, moves, moves_p)           # noqa: E731
+        else:
+            hits = lambda k: (moves & paths[k][1]) != mgr.false      # noqa: E731
         if (world & wg.stuck) == mgr.false:      # else every target is reached (the environment is stuck)
-            # the world and its next worlds (a few): a target (over x and x') is reached when it meets them
-            moves = world & mgr.and_exists(world, wg.step, wg.enc.cur_inputs)
+            # a target (over x and x') is reached when it meets the world and its next worlds
             while lo < hi:
                 mid = (lo + hi) // 2
-                if (moves & paths[mid][1]) != mgr.false:
+                if hits(mid):
                     hi = mid
                 else:
                     lo = mid + 1
+        if lazy:                                 # one target each (progress is all: no waiting)
+            return self._into(world, None, paths.meet(lo, moves, moves_p))
         progress, p = paths[lo]
         return self._pick(world, progress, p)
 
