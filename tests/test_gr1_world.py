@@ -224,3 +224,22 @@ def test_lift_at_one_world_is_the_lift_cut_there(spec, seed):
         expected = mgr.cofactor(wg.lift(some), x)
         assert wg.lifter_at(x)(some) == expected
         assert wg.lift_at(some, x) == expected
+
+
+def test_world_form_starts_where_only_the_environment_is_stuck():
+    """Regression (found by hypothesis): no world wins, but a first action that leaves the
+    environment without a move does; the world form's ranks must still offer it (``lift(false)``)."""
+    x, y = GR1Variable("x0", 0, 1, True), GR1Variable("y0", 0, 2, False)
+    spec = GR1Spec((x,), (y,), env_init=(), sys_init=(),
+                   env_trans=(Part(Cmp("=", Var("x0", True), Var("x0"))), Part(Cmp("=", Var("y0"), Const(0)))),
+                   sys_trans=(Part(Cmp("=", Var("y0", True), Const(0))),),
+                   env_liveness=(), sys_liveness=(Part(Not(Cmp(">=", Var("x0"), Const(0)))),))
+    world = synthesize_spec(spec, OPTS)
+    full = synthesize_spec(spec, OPTS | {"world": False})
+    assert world.details["world_form"] == "used" and world.strategy.realizable
+    expected = {(a, b) for a in (0, 1) for b in (1, 2)}
+    assert as_tuples(spec, world.strategy.winning_valuations()) == expected
+    assert as_tuples(spec, full.strategy.winning_valuations()) == expected
+    assert len(world.strategy.fixpoint.ranks[0]) == len(full.strategy.fixpoint.ranks[0]) == 1
+    for x0 in (0, 1):
+        assert world.strategy.controller().step({"x0": x0})["y0"] in (1, 2)

@@ -210,10 +210,13 @@ class LiftedRanks(Sequence[Any]):
     """The attractor layers of one goal on full states, lifted from the world layers when read.
 
     Layer ``k`` is ``(J & W) | lift(Y_k)`` (a goal state, or a state whose successor is at world
-    rank ``k``); ``at`` gives the layers at one world without lifting whole layers.
+    rank ``k``); ``at`` gives the layers at one world without lifting whole layers. A goal with no
+    world layer (no world wins) still has one full layer, ``lift(false)``: the states after whose
+    action the environment has no move, as the full form's ``cpre(false)`` holds them.
     """
 
     def __init__(self, wg: WorldGame, goal: Any, winning: Any, layers: tuple[Any, ...]):
+        layers = layers if len(layers) else (wg.mgr.false,)
         self.wg, self.goal, self.winning, self.layers = wg, goal, winning, layers
         self._cache: dict[int, Any] = {}
 
