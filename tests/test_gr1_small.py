@@ -183,9 +183,10 @@ def test_time_limit_holds_inside_the_fixpoint_and_reports_progress():
 def test_time_limit_holds_inside_the_world_fixpoint():
     seen = []
     model = load_file(EXAMPLES / "vault.adl", {"N": 100})
-    deadline = Deadline(2.0, observer=lambda phase, done, total: seen.append(phase))
+    # 4 s: past the encoding (about 0.7 s idle, over 2 s at a load of 6-8), inside the fixpoint
+    deadline = Deadline(4.0, observer=lambda phase, done, total: seen.append(phase))
     r = solve(GR1Backend(), model, {}, deadline)
-    assert r.status is Status.TIMEOUT and deadline.elapsed() < 2.0 + 1.0
+    assert r.status is Status.TIMEOUT and deadline.elapsed() < 4.0 + 1.0
     assert "gr1 fixpoint (Y iterations)" in seen or "gr1 encoding" in seen
 
 
