@@ -134,6 +134,7 @@ class ExplicitSearch:
         self.moves = Moves()                  # every move as numbered arrays, for the fixpoint (``ranks``)
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
+        self.closed_ranks: list[float] = []   # the ranks of the last fixpoint followed (``_joins``)
 
     # --- nodes -----------------------------------------------------------------------------------
     def _new(self, raw: int, live: int, h: float, kind: int) -> int:
@@ -256,10 +257,9 @@ class ExplicitSearch:
             q = (0 if priority[0] <= priority[1] else 1) if lists[0] and lists[1] else (0 if lists[0] else 1)
             priority[q] += 1
             _, _, cur = heapq.heappop(lists[q])
-            if g.kind[cur] != FRONTIER:
-                continue
-            self.deadline.check("FOND search (expanding states)")
-            self.expand(cur)
+            if g.kind[cur] == FRONTIER:
+                self.deadline.check("FOND search (expanding states)")
+                self.expand(cur)
             if g.kind[cur] != EXPANDED:
                 continue
             helpful, h = g.helpful[cur], g.h[cur]
@@ -269,13 +269,22 @@ class ExplicitSearch:
             for o, succ in g.acts[cur]:
                 for t in succ:
                     k = g.kind[t]
-                    if k == GOAL or (k == EXPANDED and t not in opened):
+                    if k == GOAL or (k == EXPANDED and t not in opened and self._joins(t)):
                         return
-                    if k == FRONTIER and t not in opened:
+                    if k != DEAD and t not in opened:
                         opened.add(t)
                         count += 1
                         heapq.heappush(lists[0 if o in helpful else 1],
                                        (g.h[t] if g.analysed[t] else h, count, t))
+
+    def _joins(self, t: int) -> bool:
+        """A dive that reaches expanded node ``t`` stops there: ``t`` has a route to the goal through
+        expanded nodes in the last fixpoint (PRP stops where the policy already handles a state);
+        a node off every such route is searched through (its moves, without a new expansion)."""
+        if not self.frontier_rank:
+            return True
+        rank = self.closed_ranks
+        return t < len(rank) and rank[t] < self.frontier_rank
 
     # --- the fixpoint ------------------------------------------------------------------------------
     def fixpoint(self) -> tuple[list[bool], list[float], list[int]]:
@@ -404,6 +413,7 @@ class ExplicitSearch:
     def _follow(self, init: int, rank: list[float], best: list[int]) -> tuple[dict[int, int], list[int], int]:
         """The policy from ``init`` under the ranks: its nodes and operators, and the frontier it reaches."""
         g = self.g
+        self.closed_ranks = rank
         policy: dict[int, int] = {}
         frontier: list[int] = []
         seen = {init}
