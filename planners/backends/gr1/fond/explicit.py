@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 from adlne.limits import Deadline
 
 from .compiled import INF, Compiled
+from .ehc import climb
 from .ranks import Moves, least_ranks
 
 log = logging.getLogger(__name__)
@@ -115,8 +116,9 @@ class ExplicitSearch:
     """One search on one compiled task (``strong``: acyclic policies, every outcome adversarial)."""
 
     def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto",
-                 lazy: bool = True, blind: bool = False, prefer_closed: bool = True):
+                 lazy: bool = True, blind: bool = False, prefer_closed: bool = True, hill_climb: bool = True):
         self.c = c
+        self.hill_climb = hill_climb          # dives try enforced hill-climbing first (``ehc``)
         self.frontier_rank = FRONTIER_RANK if prefer_closed else 0.0
         self.boost = BOOST
         self.deadline = deadline
@@ -191,18 +193,25 @@ class ExplicitSearch:
         self.by_raw[s] = found
         return found
 
-    def expand(self, i: int) -> None:
-        """Generate the operators of frontier node ``i`` and their successor nodes."""
-        g, c = self.g, self.c
-        s = g.raw[i]
-        if not g.analysed[i] and not self.blind:
-            a = c.analyse(s, False)
+    def evaluate(self, i: int) -> bool:
+        """Analyse node ``i`` if it was not yet (deferred evaluation): its h and helpful operators;
+        False when it is a dead end (no goal clause relaxed-reachable) or was one already."""
+        g = self.g
+        if not g.analysed[i]:
+            a = self.c.analyse(g.raw[i], False)
             self.stats.analysed += 1
             g.analysed[i] = True
             g.h[i], g.helpful[i] = a.h, a.helpful
             if a.h == INF:
                 self._dead(i)
-                return
+        return g.kind[i] != DEAD
+
+    def expand(self, i: int) -> None:
+        """Generate the operators of frontier node ``i`` and their successor nodes."""
+        g, c = self.g, self.c
+        s = g.raw[i]
+        if not self.blind and not self.evaluate(i):
+            return
         acts: list[tuple[int, tuple[int, ...]]] = []
         seen: set[tuple[bool, tuple[int, ...]]] = set()
         h = max(0.0, g.h[i] - 1.0)
@@ -245,6 +254,10 @@ class ExplicitSearch:
         """
         g = self.g
         if g.kind[start] != FRONTIER:
+            return
+        if self.hill_climb and climb(self, start, DIVE_LIMIT):
+            return
+        if g.kind[start] != FRONTIER and g.kind[start] != EXPANDED:
             return
         lists: tuple[list, list] = ([], [(g.h[start], 0, start)])
         opened = {start}
