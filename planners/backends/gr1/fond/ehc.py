@@ -44,6 +44,8 @@ def climb(search: "ExplicitSearch", start: int, limit: int) -> bool:
                 spent += 1
             if g.kind[i] != EXPANDED:
                 continue
+            if _joined(search, i):
+                return True
             helpful = g.helpful[i]
             for o, succ in g.acts[i]:
                 if o not in helpful:
@@ -66,3 +68,22 @@ def climb(search: "ExplicitSearch", start: int, limit: int) -> bool:
         if better < 0:
             return False
         cur = better
+
+
+def _joined(search: "ExplicitSearch", i: int) -> bool:
+    """Some successor of expanded node ``i``, through any operator, is the goal, joins a closed
+    route, or satisfies a regressed condition whose replay closes it (``regression``)."""
+    from .explicit import EXPANDED, FRONTIER, GOAL
+
+    g = search.g
+    regression = search.regression
+    for _, succ in g.acts[i]:
+        for t in succ:
+            k = g.kind[t]
+            if k == GOAL or (k == EXPANDED and search._joins(t)):
+                return True
+            if k == FRONTIER and regression is not None:
+                cond = regression.match(g.raw[t])
+                if cond is not None and regression.follow(t, cond):
+                    return True
+    return False

@@ -46,6 +46,7 @@ from adlne.limits import Deadline
 
 from .compiled import INF, Compiled
 from .ehc import climb
+from .regression import Regression
 from .ranks import Moves, least_ranks
 
 log = logging.getLogger(__name__)
@@ -116,7 +117,8 @@ class ExplicitSearch:
     """One search on one compiled task (``strong``: acyclic policies, every outcome adversarial)."""
 
     def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto",
-                 lazy: bool = True, blind: bool = False, prefer_closed: bool = True, hill_climb: bool = True):
+                 lazy: bool = True, blind: bool = False, prefer_closed: bool = True, hill_climb: bool = True,
+                 regress: bool = True):
         self.c = c
         self.hill_climb = hill_climb          # dives try enforced hill-climbing first (``ehc``)
         self.frontier_rank = FRONTIER_RANK if prefer_closed else 0.0
@@ -137,6 +139,7 @@ class ExplicitSearch:
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
         self.closed_ranks: list[float] = []   # the ranks of the last fixpoint followed (``_joins``)
+        self.regression = Regression(self) if regress and not blind else None
 
     # --- nodes -----------------------------------------------------------------------------------
     def _new(self, raw: int, live: int, h: float, kind: int) -> int:
@@ -206,11 +209,12 @@ class ExplicitSearch:
                 self._dead(i)
         return g.kind[i] != DEAD
 
-    def expand(self, i: int) -> None:
-        """Generate the operators of frontier node ``i`` and their successor nodes."""
+    def expand(self, i: int, evaluate: bool = True) -> None:
+        """Generate the operators of frontier node ``i`` and their successor nodes (``evaluate``:
+        its heuristic first, unless blind; a replayed plan, ``regression``, needs none)."""
         g, c = self.g, self.c
         s = g.raw[i]
-        if not self.blind and not self.evaluate(i):
+        if evaluate and not self.blind and not self.evaluate(i):
             return
         acts: list[tuple[int, tuple[int, ...]]] = []
         seen: set[tuple[bool, tuple[int, ...]]] = set()
@@ -255,6 +259,12 @@ class ExplicitSearch:
         g = self.g
         if g.kind[start] != FRONTIER:
             return
+        if self.regression is not None:
+            cond = self.regression.match(g.raw[start])
+            if cond is not None and self.regression.follow(start, cond):
+                return
+            if g.kind[start] != FRONTIER:
+                return
         if self.hill_climb and climb(self, start, DIVE_LIMIT):
             return
         if g.kind[start] != FRONTIER and g.kind[start] != EXPANDED:
@@ -427,6 +437,8 @@ class ExplicitSearch:
         """The policy from ``init`` under the ranks: its nodes and operators, and the frontier it reaches."""
         g = self.g
         self.closed_ranks = rank
+        if self.regression is not None:
+            self.regression.update(rank, best)
         policy: dict[int, int] = {}
         frontier: list[int] = []
         seen = {init}
