@@ -85,5 +85,6 @@ def _joined(search: "ExplicitSearch", i: int) -> bool:
             if k == FRONTIER and regression is not None:
                 cond = regression.match(g.raw[t])
                 if cond is not None and regression.follow(t, cond):
+                    search.stats.replayed += 1
                     return True
     return False

@@ -74,6 +74,7 @@ class SearchStats:
     fixpoints: int = 0
     z_rounds: int = 0
     liveness: bool = True
+    replayed: int = 0        # dives closed by replaying a regressed route (``regression``)
 
     def as_dict(self) -> dict[str, int | bool]:
         """For ``details``."""
@@ -262,6 +263,7 @@ class ExplicitSearch:
         if self.regression is not None:
             cond = self.regression.match(g.raw[start])
             if cond is not None and self.regression.follow(start, cond):
+                self.stats.replayed += 1
                 return
             if g.kind[start] != FRONTIER:
                 return
