@@ -22,7 +22,9 @@ all of them). When the states reachable under that policy contain no frontier st
 solution; otherwise the graph grows from those frontier states (``dive``: a lazy greedy
 best-first search with preferred operators until it joins the explored graph, as PRP finds a
 weak plan for each open state; with few open states, ``_extend`` closes them one after the
-other along a greedy policy before the next fixpoint) and the fixpoint is computed again.
+other along a greedy policy before the next fixpoint) and the fixpoint is computed again. A dive
+first replays a weak plan regressed to partial states (``regression``, PRP) and then climbs
+with FF's enforced hill-climbing (``ehc``) before its greedy search.
 ``explore`` (``blind``) is the same fixpoint on the whole reachable graph, for small tasks.
 
 States are identified up to their live atoms (``compiled``): those that some operator
@@ -248,14 +250,17 @@ class ExplicitSearch:
         self.stats.dead_ends += 1
 
     def dive(self, start: int) -> None:
-        """A weak plan from frontier node ``start``: greedy best-first search until the explored graph.
+        """A weak plan from frontier node ``start``, to the goal or to a closed route of the last fixpoint.
 
-        Lazy greedy best-first search with preferred operators (Richter & Helmert 2009, Fast
-        Downward's ``lazy_greedy``): a node is evaluated when it is expanded; its successors
-        enter an open list at its heuristic value, those of helpful operators in a second list
-        taken in turn with the first. The search stops at the goal or at a node expanded before
-        it (the plan joins the explored graph), or after ``DIVE_LIMIT`` expansions; every node it
-        expands stays in the AND/OR graph, so the next fixpoint judges them all.
+        Three attempts, cheapest first: replaying a regressed route whose condition ``start``
+        satisfies (``regression``, as PRP's partial states); enforced hill-climbing with helpful
+        operators (``ehc``, FF's search); then lazy greedy best-first search with preferred
+        operators (Richter & Helmert 2009, Fast Downward's ``lazy_greedy``): a node is evaluated
+        when it is expanded; its successors enter an open list at its heuristic value, those of
+        helpful operators in a second list taken in turn with the first. The search stops at the
+        goal or at an expanded node the last fixpoint routes to the goal (``_joins``; other
+        expanded nodes are searched through), or after ``DIVE_LIMIT`` expansions; every node any
+        attempt expands stays in the AND/OR graph, so the next fixpoint judges them all.
         """
         g = self.g
         if g.kind[start] != FRONTIER:
