@@ -22,7 +22,9 @@ all of them). When the states reachable under that policy contain no frontier st
 solution; otherwise the graph grows from those frontier states (``dive``: a lazy greedy
 best-first search with preferred operators until it joins the explored graph, as PRP finds a
 weak plan for each open state; with few open states, ``_extend`` closes them one after the
-other along a greedy policy before the next fixpoint) and the fixpoint is computed again.
+other along a greedy policy before the next fixpoint) and the fixpoint is computed again. A dive
+first replays a weak plan regressed to partial states (``regression``, PRP) and then climbs
+with FF's enforced hill-climbing (``ehc``) before its greedy search.
 ``explore`` (``blind``) is the same fixpoint on the whole reachable graph, for small tasks.
 
 States are identified up to their live atoms (``compiled``): those that some operator
@@ -45,6 +47,8 @@ from dataclasses import dataclass, field
 from adlne.limits import Deadline
 
 from .compiled import INF, Compiled
+from .ehc import climb
+from .regression import Regression
 from .ranks import Moves, least_ranks
 
 log = logging.getLogger(__name__)
@@ -72,6 +76,7 @@ class SearchStats:
     fixpoints: int = 0
     z_rounds: int = 0
     liveness: bool = True
+    replayed: int = 0        # dives closed by replaying a regressed route (``regression``)
 
     def as_dict(self) -> dict[str, int | bool]:
         """For ``details``."""
@@ -115,8 +120,10 @@ class ExplicitSearch:
     """One search on one compiled task (``strong``: acyclic policies, every outcome adversarial)."""
 
     def __init__(self, c: Compiled, deadline: Deadline, strong: bool = False, liveness: str = "auto",
-                 lazy: bool = True, blind: bool = False, prefer_closed: bool = True):
+                 lazy: bool = True, blind: bool = False, prefer_closed: bool = True, hill_climb: bool = True,
+                 regress: bool = True):
         self.c = c
+        self.hill_climb = hill_climb          # dives try enforced hill-climbing first (``ehc``)
         self.frontier_rank = FRONTIER_RANK if prefer_closed else 0.0
         self.boost = BOOST
         self.deadline = deadline
@@ -134,6 +141,8 @@ class ExplicitSearch:
         self.moves = Moves()                  # every move as numbered arrays, for the fixpoint (``ranks``)
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
+        self.closed_ranks: list[float] = []   # the ranks of the last fixpoint followed (``_joins``)
+        self.regression = Regression(self) if regress and not blind else None
 
     # --- nodes -----------------------------------------------------------------------------------
     def _new(self, raw: int, live: int, h: float, kind: int) -> int:
@@ -190,18 +199,26 @@ class ExplicitSearch:
         self.by_raw[s] = found
         return found
 
-    def expand(self, i: int) -> None:
-        """Generate the operators of frontier node ``i`` and their successor nodes."""
-        g, c = self.g, self.c
-        s = g.raw[i]
-        if not g.analysed[i] and not self.blind:
-            a = c.analyse(s, False)
+    def evaluate(self, i: int) -> bool:
+        """Analyse node ``i`` if it was not yet (deferred evaluation): its h and helpful operators;
+        False when it is a dead end (no goal clause relaxed-reachable) or was one already."""
+        g = self.g
+        if not g.analysed[i]:
+            a = self.c.analyse(g.raw[i], False)
             self.stats.analysed += 1
             g.analysed[i] = True
             g.h[i], g.helpful[i] = a.h, a.helpful
             if a.h == INF:
                 self._dead(i)
-                return
+        return g.kind[i] != DEAD
+
+    def expand(self, i: int, evaluate: bool = True) -> None:
+        """Generate the operators of frontier node ``i`` and their successor nodes (``evaluate``:
+        its heuristic first, unless blind; a replayed plan, ``regression``, needs none)."""
+        g, c = self.g, self.c
+        s = g.raw[i]
+        if evaluate and not self.blind and not self.evaluate(i):
+            return
         acts: list[tuple[int, tuple[int, ...]]] = []
         seen: set[tuple[bool, tuple[int, ...]]] = set()
         h = max(0.0, g.h[i] - 1.0)
@@ -233,17 +250,31 @@ class ExplicitSearch:
         self.stats.dead_ends += 1
 
     def dive(self, start: int) -> None:
-        """A weak plan from frontier node ``start``: greedy best-first search until the explored graph.
+        """A weak plan from frontier node ``start``, to the goal or to a closed route of the last fixpoint.
 
-        Lazy greedy best-first search with preferred operators (Richter & Helmert 2009, Fast
-        Downward's ``lazy_greedy``): a node is evaluated when it is expanded; its successors
-        enter an open list at its heuristic value, those of helpful operators in a second list
-        taken in turn with the first. The search stops at the goal or at a node expanded before
-        it (the plan joins the explored graph), or after ``DIVE_LIMIT`` expansions; every node it
-        expands stays in the AND/OR graph, so the next fixpoint judges them all.
+        Three attempts, cheapest first: replaying a regressed route whose condition ``start``
+        satisfies (``regression``, as PRP's partial states); enforced hill-climbing with helpful
+        operators (``ehc``, FF's search); then lazy greedy best-first search with preferred
+        operators (Richter & Helmert 2009, Fast Downward's ``lazy_greedy``): a node is evaluated
+        when it is expanded; its successors enter an open list at its heuristic value, those of
+        helpful operators in a second list taken in turn with the first. The search stops at the
+        goal or at an expanded node the last fixpoint routes to the goal (``_joins``; other
+        expanded nodes are searched through), or after ``DIVE_LIMIT`` expansions; every node any
+        attempt expands stays in the AND/OR graph, so the next fixpoint judges them all.
         """
         g = self.g
         if g.kind[start] != FRONTIER:
+            return
+        if self.regression is not None:
+            cond = self.regression.match(g.raw[start])
+            if cond is not None and self.regression.follow(start, cond):
+                self.stats.replayed += 1
+                return
+            if g.kind[start] != FRONTIER:
+                return
+        if self.hill_climb and climb(self, start, DIVE_LIMIT):
+            return
+        if g.kind[start] != FRONTIER and g.kind[start] != EXPANDED:
             return
         lists: tuple[list, list] = ([], [(g.h[start], 0, start)])
         opened = {start}
@@ -256,10 +287,9 @@ class ExplicitSearch:
             q = (0 if priority[0] <= priority[1] else 1) if lists[0] and lists[1] else (0 if lists[0] else 1)
             priority[q] += 1
             _, _, cur = heapq.heappop(lists[q])
-            if g.kind[cur] != FRONTIER:
-                continue
-            self.deadline.check("FOND search (expanding states)")
-            self.expand(cur)
+            if g.kind[cur] == FRONTIER:
+                self.deadline.check("FOND search (expanding states)")
+                self.expand(cur)
             if g.kind[cur] != EXPANDED:
                 continue
             helpful, h = g.helpful[cur], g.h[cur]
@@ -269,13 +299,22 @@ class ExplicitSearch:
             for o, succ in g.acts[cur]:
                 for t in succ:
                     k = g.kind[t]
-                    if k == GOAL or (k == EXPANDED and t not in opened):
+                    if k == GOAL or (k == EXPANDED and t not in opened and self._joins(t)):
                         return
-                    if k == FRONTIER and t not in opened:
+                    if k != DEAD and t not in opened:
                         opened.add(t)
                         count += 1
                         heapq.heappush(lists[0 if o in helpful else 1],
                                        (g.h[t] if g.analysed[t] else h, count, t))
+
+    def _joins(self, t: int) -> bool:
+        """A dive that reaches expanded node ``t`` stops there: ``t`` has a route to the goal through
+        expanded nodes in the last fixpoint (PRP stops where the policy already handles a state);
+        a node off every such route is searched through (its moves, without a new expansion)."""
+        if not self.frontier_rank:
+            return True
+        rank = self.closed_ranks
+        return t < len(rank) and rank[t] < self.frontier_rank
 
     # --- the fixpoint ------------------------------------------------------------------------------
     def fixpoint(self) -> tuple[list[bool], list[float], list[int]]:
@@ -404,6 +443,9 @@ class ExplicitSearch:
     def _follow(self, init: int, rank: list[float], best: list[int]) -> tuple[dict[int, int], list[int], int]:
         """The policy from ``init`` under the ranks: its nodes and operators, and the frontier it reaches."""
         g = self.g
+        self.closed_ranks = rank
+        if self.regression is not None:
+            self.regression.update(rank, best)
         policy: dict[int, int] = {}
         frontier: list[int] = []
         seen = {init}
