@@ -104,6 +104,8 @@ class _Context:
     t: Tables
     init: frozenset[GAtom]
     static: frozenset[str]
+    #: per action schema, its outcomes over the parameters' names (``_effect_template``), or None
+    templates: dict[str, list[GEffect] | None] = field(default_factory=dict)
 
     def fold(self, ga: GAtom) -> bool | None:
         """The constant value of a static atom, None for a fluent."""
@@ -192,7 +194,7 @@ def _ground_action(ctx: _Context, act: A.ActionSchema, env: dict[str, str]) -> G
     if act.effect is None:
         outs = [GEffect()]
     else:
-        outs = _outcomes(act.effect, env, ctx)
+        outs = _templated_outcomes(act, env, ctx)
     if len(outs) > MAX_OUTCOMES:
         raise LoadError.at(act.pos, f"the effect of action '{act.name}' has {len(outs)} outcomes "
                                     f"(more than {MAX_OUTCOMES}); this is not supported")
@@ -433,6 +435,32 @@ def _outcomes(e: A.Effect, env: dict[str, str], ctx: _Context) -> list[GEffect]:
     if isinstance(e, A.EWhen):
         return [_when(e, env, ctx)]
     raise AssertionError(f"unchecked node {e!r}")  # resolve() refuses Unsupported nodes
+
+
+def _templated_outcomes(act: A.ActionSchema, env: dict[str, str], ctx: _Context) -> list[GEffect]:
+    """``_outcomes(act.effect, env)`` from the schema's outcomes over its parameters' names.
+
+    Without ``forall`` and ``when`` an effect's outcomes do not depend on the binding except
+    through the atoms' arguments, so they are built once per schema (``_outcomes`` with every
+    parameter bound to its own name) and each binding only renames them; the renamed list is
+    deduplicated again (two outcomes may meet under a binding), which keeps the first of equal
+    outcomes in the same order as ``_outcomes`` (the first of equals in a product is a product
+    of firsts). Schemas with ``forall`` or ``when``, or over ``MAX_OUTCOMES``, use ``_outcomes``.
+    """
+    if act.name not in ctx.templates:
+        plain = not any(isinstance(x, (A.EForall, A.EWhen)) for x, _ in _walk(act.effect))
+        names = {p.name: p.name for p in act.params}
+        outs = _outcomes(act.effect, names, ctx) if plain else None
+        ctx.templates[act.name] = outs if outs is not None and len(outs) <= MAX_OUTCOMES else None
+    template = ctx.templates[act.name]
+    if template is None:
+        return _outcomes(act.effect, env, ctx)
+
+    def rename(atoms: frozenset[GAtom]) -> frozenset[GAtom]:
+        return frozenset((pred, tuple(env.get(x, x) for x in args)) for pred, args in atoms)
+
+    outs = [GEffect(rename(o.add), rename(o.delete)) for o in template]
+    return outs if len(outs) == 1 else _dedupe_outcomes(outs)
 
 
 def _when(e: A.EWhen, env: dict[str, str], ctx: _Context) -> GEffect:
