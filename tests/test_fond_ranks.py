@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import random
 
+import pytest
+
 from planners.backends.gr1.fond.ranks import INF, Moves, least_ranks
 
 
@@ -29,24 +31,27 @@ def _table(moves):
     return t
 
 
-def test_fair_and_adversarial_moves_by_hand():
+@pytest.mark.parametrize("compiled", [False, True], ids=["levels", "numba"])
+def test_fair_and_adversarial_moves_by_hand(compiled):
     # 0 goal; 1 frontier at 5; node 2: fair {0, 3} -> 1; node 3: adversarial {0, 1} -> 6,
     # fair {2} -> 2; node 4: adversarial {2, 3} -> 3
     moves = [(2, 0, True, (0, 3)), (3, 0, False, (0, 1)), (3, 1, True, (2,)), (4, 0, False, (2, 3))]
-    rank, best = least_ranks(_table(moves), [0.0, 5.0, INF, INF, INF], [True] * 5)
+    rank, best = least_ranks(_table(moves), [0.0, 5.0, INF, INF, INF], [True] * 5, compiled=compiled)
     assert rank == [0.0, 5.0, 1.0, 2.0, 3.0]
     assert best == [-1, -1, 0, 1, 0]
 
 
-def test_a_move_leaving_z_does_not_count():
+@pytest.mark.parametrize("compiled", [False, True], ids=["levels", "numba"])
+def test_a_move_leaving_z_does_not_count(compiled):
     moves = [(1, 0, True, (0, 2)), (1, 1, False, (0,))]
-    rank, best = least_ranks(_table(moves), [0.0, INF, INF], [True, True, False])
+    rank, best = least_ranks(_table(moves), [0.0, INF, INF], [True, True, False], compiled=compiled)
     assert rank[1] == 1.0 and best[1] == 1
-    rank, best = least_ranks(_table(moves[:1]), [0.0, INF, INF], [True, True, False])
+    rank, best = least_ranks(_table(moves[:1]), [0.0, INF, INF], [True, True, False], compiled=compiled)
     assert rank[1] == INF and best[1] == -1
 
 
 def test_random_graphs_agree_with_the_definition():
+    """Both runs (levels and the compiled Dijkstra) against the definition, and with each other."""
     rng = random.Random(13)
     for _ in range(300):
         n = rng.randint(2, 30)
@@ -62,6 +67,7 @@ def test_random_graphs_agree_with_the_definition():
         srcs[0] = 0.0
         rank, best = least_ranks(_table(moves), srcs, in_z)
         assert rank == _reference(n, moves, srcs, in_z)
+        assert least_ranks(_table(moves), srcs, in_z, compiled=True) == (rank, best)
         by_key = {(node, k): (fair, succ) for node, k, fair, succ in moves}
         for i, k in enumerate(best):
             if k >= 0:

@@ -39,13 +39,16 @@ from __future__ import annotations
 
 import heapq
 import logging
+import time
 from collections import deque
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from adlne.limits import Deadline
 
 from .compiled import INF, Compiled
-from .ranks import Moves, least_ranks
+from .ranks import Moves, rank_arrays, ranks_kernel_cached
 
 log = logging.getLogger(__name__)
 
@@ -57,6 +60,11 @@ EXTEND_BELOW = 4          # fewer frontier nodes under the policy than this: ext
 #: only, so a policy that reaches the goal without the frontier is always preferred (PRP keeps
 #: the weak plans it found); the fixpoint's sets do not depend on it, only its choice of moves
 FRONTIER_RANK = 1e9
+#: CPU seconds of fixpoints by levels after which they run compiled (``ranks_kernel``: the same
+#: ranks, ``O(E log N)`` instead of ``O(E)`` per level; about 0.6 s to import numba)
+RANKS_COMPILE_AFTER = 0.5
+#: seconds the deadline must leave for a first compilation of ``ranks_kernel`` (about 2 s CPU)
+RANKS_FRESH_COMPILE = 4.0
 #: what a dive's preferred list gains in the alternation when h improves (Fast Downward's ``boost``)
 BOOST = 1000
 
@@ -132,6 +140,9 @@ class ExplicitSearch:
         self.by_key: dict[int, int] = {}
         self.forgot = False
         self.moves = Moves()                  # every move as numbered arrays, for the fixpoint (``ranks``)
+        self._winning: np.ndarray | None = None   # the last fixpoint's W (``fixpoint`` starts from it)
+        self.fixpoint_seconds = 0.0           # CPU seconds in fixpoints (``_compiled_ranks``)
+        self._ranks_cached = ranks_kernel_cached()
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
 
@@ -279,27 +290,53 @@ class ExplicitSearch:
 
     # --- the fixpoint ------------------------------------------------------------------------------
     def fixpoint(self) -> tuple[list[bool], list[float], list[int]]:
-        """``(in_Z, rank, best operator index)`` of the (strong or strong-cyclic) fixpoint on the graph."""
+        """``(in_Z, rank, best operator index)`` of the (strong or strong-cyclic) fixpoint on the graph.
+
+        The greatest fixpoint ``nu Z`` starts from the last one's ``W`` (on the nodes it knew; a
+        new node starts inside): the graph only grows by expanding frontier nodes, which the last
+        fixpoint counted as winning sinks, and an expanded node keeps its moves, so a node
+        winning now was winning then (a policy now, stopped where it enters the old frontier, was
+        a policy then) and ``W_now`` lies inside that start. The iteration from any superset of
+        the greatest fixpoint ends on it (every set it passes contains it, and it stops on a set
+        that is its own predecessor), so the answer is the same and only the rounds that removed
+        the old losers again are saved.
+        """
         g = self.g
-        n = len(g.raw)
         self.stats.fixpoints += 1
-        in_z = [k != DEAD for k in g.kind]
+        spent = time.process_time()
+        kind = np.array(g.kind, dtype=np.int8)
+        in_z = kind != DEAD
+        last = self._winning
+        if last is not None and not self.strong:
+            in_z[:len(last)] &= last
+        base = np.where(kind == GOAL, 0.0, np.where(kind == FRONTIER, self.frontier_rank + np.array(g.h), INF))
+        compiled = self._compiled_ranks()
         while True:
             self.stats.z_rounds += 1
             self.deadline.check("FOND search (fixpoint)")
-            rank, best = self._ranks(in_z)
-            y = [r < INF for r in rank]
-            if self.strong or all(y[i] or not in_z[i] for i in range(n)):
-                return [in_z[i] and y[i] for i in range(n)], rank, best
-            in_z = [in_z[i] and y[i] for i in range(n)]
+            rank, best = rank_arrays(self.moves, np.where(in_z, base, INF), in_z,
+                                     lambda: self.deadline.check("FOND search (fixpoint)"), compiled)
+            y = rank < INF
+            if self.strong or not (in_z & ~y).any():
+                break
+            in_z &= y
+        in_w = in_z & y
+        self._winning = in_w
+        self.fixpoint_seconds += time.process_time() - spent
+        return in_w.tolist(), rank.tolist(), best.tolist()
 
-    def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
-        """The least fixpoint inside ``in_z`` as ranks (``ranks``: frontier nodes enter at FF + ``frontier_rank``)."""
-        g = self.g
-        far = self.frontier_rank
-        sources = [0.0 if k == GOAL else (far + h if k == FRONTIER and z else INF)
-                   for k, h, z in zip(g.kind, g.h, in_z)]
-        return least_ranks(self.moves, sources, in_z, lambda: self.deadline.check("FOND search (fixpoint)"))
+    def _compiled_ranks(self) -> bool:
+        """Whether the least fixpoint runs compiled (``ranks_kernel``): once the fixpoints by
+        levels have spent ``RANKS_COMPILE_AFTER`` CPU seconds, and a first compilation only when
+        the deadline leaves ``RANKS_FRESH_COMPILE`` seconds for it (the compiler cannot be stopped)."""
+        if self.fixpoint_seconds < RANKS_COMPILE_AFTER:
+            return False
+        if not self._ranks_cached:
+            left = self.deadline.remaining()
+            if left is not None and left < RANKS_FRESH_COMPILE:
+                return False
+            self._ranks_cached = True      # it compiles now, into numba's cache
+        return True
 
     # --- the loop -----------------------------------------------------------------------------------
     def explore(self, limit: int, deadline: Deadline) -> Solution | Refutation | None:

@@ -17,6 +17,7 @@ that give it its rank, the one with the lowest index in its node's list of moves
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -56,20 +57,40 @@ class Moves:
         return old
 
 
+def ranks_kernel_cached() -> bool:
+    """True when numba's cache holds ``ranks_kernel.dijkstra_ranks`` newer than its source (without importing numba)."""
+    source = Path(__file__).with_name("ranks_kernel.py")
+    found = source.parent.glob("__pycache__/ranks_kernel.dijkstra_ranks-*.nbi")
+    return any(p.stat().st_mtime >= source.stat().st_mtime for p in found)
+
+
 def least_ranks(moves: Moves, sources: list[float], in_z: list[bool],
-                check: Callable[[], None] = lambda: None) -> tuple[list[float], list[int]]:
+                check: Callable[[], None] = lambda: None, compiled: bool = False) -> tuple[list[float], list[int]]:
     """``(rank, best move index)`` per node: the least fixpoint inside ``in_z`` from ``sources``.
 
     ``sources[i]`` is the rank node ``i`` starts with (0 for the goal, the heuristic for a
     frontier node inside ``Z``, INF for the others); ``check`` is called once per level (the
-    deadline).
+    deadline). ``compiled``: the same run by ``ranks_kernel`` (numba), one edge at a time.
     """
+    rank, best = rank_arrays(moves, np.array(sources, dtype=float), np.array(in_z, dtype=bool), check, compiled)
+    return rank.tolist(), best.tolist()
+
+
+def rank_arrays(moves: Moves, sources: np.ndarray, z: np.ndarray, check: Callable[[], None] = lambda: None,
+                compiled: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """``least_ranks`` on arrays: ``sources`` (float) and ``z`` (bool) in, ``(rank, best)`` arrays out."""
     n = len(sources)
     rank = np.array(sources, dtype=float)
     best = np.full(n, -1, dtype=np.int64)
     if not moves.node:
-        return rank.tolist(), best.tolist()
-    z = np.array(in_z, dtype=bool)
+        return rank, best
+    if compiled:
+        from .ranks_kernel import dijkstra_ranks
+
+        check()
+        dijkstra_ranks(moves.array("node"), moves.array("index"), moves.array("need"),
+                       moves.array("succ_move"), moves.array("succ_node"), z, rank, best)
+        return rank, best
     src, idx, need = moves.array("node"), moves.array("index"), moves.array("need")
     s_move, s_node = moves.array("succ_move"), moves.array("succ_node")
     m = len(src)
@@ -107,4 +128,4 @@ def least_ranks(moves: Moves, sources: list[float], in_z: list[bool],
         improved = np.unique(nodes)
         rank[improved] = r + 1.0
         best[improved] = choice[improved]
-    return rank.tolist(), best.tolist()
+    return rank, best
