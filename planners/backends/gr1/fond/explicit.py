@@ -42,6 +42,7 @@ import logging
 import time
 from collections import deque
 from dataclasses import dataclass, field
+from operator import itemgetter
 
 import numpy as np
 
@@ -141,6 +142,9 @@ class ExplicitSearch:
         self.forgot = False
         self.moves = Moves()                  # every move as numbered arrays, for the fixpoint (``ranks``)
         self._winning: np.ndarray | None = None   # the last fixpoint's W (``fixpoint`` starts from it)
+        self._kinds = np.zeros(0, dtype=np.int8)  # ``_mirror``: each node's kind, its source rank ...
+        self._sources = np.zeros(0, dtype=float)
+        self._open = np.zeros(0, dtype=np.int64)  # ... and the frontier nodes among them
         self.fixpoint_seconds = 0.0           # CPU seconds in fixpoints (``_compiled_ranks``)
         self._ranks_cached = ranks_kernel_cached()
         self.goal_node = self._new(0, 0, 0.0, GOAL)
@@ -289,7 +293,7 @@ class ExplicitSearch:
                                        (g.h[t] if g.analysed[t] else h, count, t))
 
     # --- the fixpoint ------------------------------------------------------------------------------
-    def fixpoint(self) -> tuple[list[bool], list[float], list[int]]:
+    def fixpoint(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(in_Z, rank, best operator index)`` of the (strong or strong-cyclic) fixpoint on the graph.
 
         The greatest fixpoint ``nu Z`` starts from the last one's ``W`` (on the nodes it knew; a
@@ -304,12 +308,11 @@ class ExplicitSearch:
         g = self.g
         self.stats.fixpoints += 1
         spent = time.process_time()
-        kind = np.array(g.kind, dtype=np.int8)
+        kind, base = self._mirror()
         in_z = kind != DEAD
         last = self._winning
         if last is not None and not self.strong:
             in_z[:len(last)] &= last
-        base = np.where(kind == GOAL, 0.0, np.where(kind == FRONTIER, self.frontier_rank + np.array(g.h), INF))
         compiled = self._compiled_ranks()
         while True:
             self.stats.z_rounds += 1
@@ -323,7 +326,30 @@ class ExplicitSearch:
         in_w = in_z & y
         self._winning = in_w
         self.fixpoint_seconds += time.process_time() - spent
-        return in_w.tolist(), rank.tolist(), best.tolist()
+        return in_w, rank, best
+
+    def _mirror(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(kind, source rank)`` of every node as arrays, updated rather than rebuilt.
+
+        Only the nodes added since the last call and those that were frontier nodes then are
+        read again: a node's kind and heuristic change only while it is on the frontier
+        (``expand`` makes it expanded or dead, for good).
+        """
+        g = self.g
+        kind, base, old = self._kinds, self._sources, len(self._kinds)
+        if len(self._open):
+            at = self._open.tolist() + [0]          # itemgetter of two or more gives a tuple
+            now = np.array(itemgetter(*at)(g.kind)[:-1], dtype=np.int8)
+            kind[self._open] = now
+            base[self._open] = np.where(now == FRONTIER, self.frontier_rank + np.array(itemgetter(*at)(g.h)[:-1]), INF)
+        if len(g.raw) > old:
+            new_kind = np.array(g.kind[old:], dtype=np.int8)
+            new_h = np.array(g.h[old:], dtype=float)
+            new_base = np.where(new_kind == GOAL, 0.0, np.where(new_kind == FRONTIER, self.frontier_rank + new_h, INF))
+            kind = self._kinds = np.concatenate((kind, new_kind))
+            base = self._sources = np.concatenate((base, new_base))
+        self._open = np.flatnonzero(kind == FRONTIER)
+        return kind, base
 
     def _compiled_ranks(self) -> bool:
         """Whether the least fixpoint runs compiled (``ranks_kernel``): once the fixpoints by
@@ -394,7 +420,7 @@ class ExplicitSearch:
             else:   # one open state at a time would cost a fixpoint per state
                 self._extend(init, rank, best)
 
-    def _extend(self, init: int, rank: list[float], best: list[int]) -> None:
+    def _extend(self, init: int, rank: np.ndarray, best: np.ndarray) -> None:
         """Grow the graph along the policy without a new fixpoint, as PRP closes open states one by one.
 
         From ``init``, each ranked node takes its ranked operator, each frontier node is dived
@@ -438,7 +464,7 @@ class ExplicitSearch:
                     seen.add(t)
                     queue.append(t)
 
-    def _follow(self, init: int, rank: list[float], best: list[int]) -> tuple[dict[int, int], list[int], int]:
+    def _follow(self, init: int, rank: np.ndarray, best: np.ndarray) -> tuple[dict[int, int], list[int], int]:
         """The policy from ``init`` under the ranks: its nodes and operators, and the frontier it reaches."""
         g = self.g
         policy: dict[int, int] = {}

@@ -88,8 +88,10 @@ def rank_arrays(moves: Moves, sources: np.ndarray, z: np.ndarray, check: Callabl
         from .ranks_kernel import dijkstra_ranks
 
         check()
+        finite = np.flatnonzero(rank < INF)
+        order = finite[np.argsort(rank[finite], kind="stable")]
         dijkstra_ranks(moves.array("node"), moves.array("index"), moves.array("need"),
-                       moves.array("succ_move"), moves.array("succ_node"), z, rank, best)
+                       moves.array("succ_move"), moves.array("succ_node"), z, order, rank, best)
         return rank, best
     src, idx, need = moves.array("node"), moves.array("index"), moves.array("need")
     s_move, s_node = moves.array("succ_move"), moves.array("succ_node")
