@@ -13,7 +13,7 @@ from adlne.fond.model import fond_task
 from adlne.limits import Deadline
 from adlne.pddl import load_pddl
 from planners.backends.gr1.fond.compiled import Compiled
-from planners.backends.gr1.fond.explicit import ExplicitSearch, Solution
+from planners.backends.gr1.fond.explicit import FRONTIER, GOAL, ExplicitSearch, Solution
 from tests.helpers import SHARED
 
 DATA = Path(__file__).parent / "fond_data"
@@ -38,6 +38,10 @@ class Checked(ExplicitSearch):
         assert np.array_equal(w, fresh_w)
         assert np.array_equal(rank, fresh_rank)
         assert np.array_equal(best, fresh_best)
+        g = self.g                                     # the mirror of kinds and source ranks
+        kind = np.array(g.kind)
+        source = np.where(kind == GOAL, 0.0, np.where(kind == FRONTIER, self.frontier_rank + np.array(g.h), np.inf))
+        assert np.array_equal(self._kinds, kind) and np.array_equal(self._sources, source)
         self.checked += 1
         return w, rank, best
 

@@ -11,7 +11,9 @@ the exact fixpoints of the FOND literature on the explored graph:
 - strong: ``mu Y. Goal | StrongPre(Y)`` (every outcome in ``Y``), an acyclic policy.
 
 The least fixpoint (``mu Y``, as ranks) is computed level by level on arrays of the moves
-(``ranks``); the greatest one (``nu Z``) iterates it.
+(``ranks``), or by the compiled Dijkstra of ``ranks_kernel`` once the fixpoints have cost
+``RANKS_COMPILE_AFTER``; the greatest one (``nu Z``) iterates it, from the last fixpoint's ``W``
+(``fixpoint`` says why that is exact).
 
 States not yet expanded (the frontier) count as winning, at their heuristic distance (FF) plus
 ``FRONTIER_RANK`` (so that a route closed to the goal is preferred to any open one), so the fixpoint over-approximates the winning region: an initial state outside it is a proof that
@@ -331,17 +333,18 @@ class ExplicitSearch:
     def _mirror(self) -> tuple[np.ndarray, np.ndarray]:
         """``(kind, source rank)`` of every node as arrays, updated rather than rebuilt.
 
-        Only the nodes added since the last call and those that were frontier nodes then are
-        read again: a node's kind and heuristic change only while it is on the frontier
-        (``expand`` makes it expanded or dead, for good).
+        Only the nodes added since the last call are read, and the kinds of those that were
+        frontier nodes then: a node's kind changes only while it is on the frontier (``expand``
+        makes it expanded or dead, for good), and its heuristic only when it leaves it (a lazy
+        node is analysed when expanded), after which its source rank is INF
+        (``test_fond_fixpoint`` checks the mirror against the graph).
         """
         g = self.g
         kind, base, old = self._kinds, self._sources, len(self._kinds)
         if len(self._open):
-            at = self._open.tolist() + [0]          # itemgetter of two or more gives a tuple
-            now = np.array(itemgetter(*at)(g.kind)[:-1], dtype=np.int8)
+            now = np.array(itemgetter(*self._open.tolist(), 0)(g.kind)[:-1], dtype=np.int8)   # a tuple
             kind[self._open] = now
-            base[self._open] = np.where(now == FRONTIER, self.frontier_rank + np.array(itemgetter(*at)(g.h)[:-1]), INF)
+            base[self._open[now != FRONTIER]] = INF
         if len(g.raw) > old:
             new_kind = np.array(g.kind[old:], dtype=np.int8)
             new_h = np.array(g.h[old:], dtype=float)
