@@ -64,7 +64,7 @@ EXTEND_BELOW = 4          # fewer frontier nodes under the policy than this: ext
 #: the weak plans it found); the fixpoint's sets do not depend on it, only its choice of moves
 FRONTIER_RANK = 1e9
 #: CPU seconds of fixpoints by levels after which they run compiled (``ranks_kernel``: the same
-#: ranks, ``O(E log N)`` instead of ``O(E)`` per level; about 0.6 s to import numba)
+#: ranks in ``O(E + N log N)`` instead of ``O(E)`` per level; about 0.6 s to import numba)
 RANKS_COMPILE_AFTER = 0.5
 #: seconds the deadline must leave for a first compilation of ``ranks_kernel`` (about 2 s CPU)
 RANKS_FRESH_COMPILE = 4.0

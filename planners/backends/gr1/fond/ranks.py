@@ -12,8 +12,8 @@ FOND suite: 349 fixpoints on a graph of 17,000 nodes).
 
 The ranks are those of a node-by-node Dijkstra; the move chosen for a node is, among the moves
 that give it its rank, the one with the lowest index in its node's list of moves. A level still
-costs ``O(E)``, and the search has as many levels as distinct ranks (spiky-tireworld p03: 1,451
-fixpoints on up to 15,000 nodes), so a search whose fixpoints have cost enough runs the same
+costs ``O(E)``, a fixpoint has as many levels as distinct ranks and a search many fixpoints
+(spiky-tireworld p03: 1,451 on up to 15,000 nodes), so a search whose fixpoints have cost enough runs the same
 Dijkstra compiled (``ranks_kernel``, ``compiled=True``), one edge at a time: the same ranks and moves.
 """
 

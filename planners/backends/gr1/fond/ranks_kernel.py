@@ -8,7 +8,7 @@ queue needs no heap: the sources come sorted, and the ranks offered by moves are
 plus one, so they arrive in order and wait in a first-in first-out queue; the least rank left is
 the smaller of the two heads (a node's first offer is its best one, so it enters that queue once).
 This is the same run as ``ranks.least_ranks`` by levels, one edge at a time in compiled code:
-``O(E log N)`` for the whole fixpoint, where the levels cost ``O(E)`` per level. It gives the
+``O(E)`` for the whole fixpoint after sorting the sources, where the levels cost ``O(E)`` per level. It gives the
 same ranks and the same choice of move (the lowest index among those giving a node its rank:
 all moves offering rank ``r + 1`` become ready while rank ``r`` is being settled, before any
 node of rank ``r + 1`` is).
