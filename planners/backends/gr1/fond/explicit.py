@@ -11,7 +11,9 @@ the exact fixpoints of the FOND literature on the explored graph:
 - strong: ``mu Y. Goal | StrongPre(Y)`` (every outcome in ``Y``), an acyclic policy.
 
 The least fixpoint (``mu Y``, as ranks) is computed level by level on arrays of the moves
-(``ranks``); the greatest one (``nu Z``) iterates it.
+(``ranks``), or by the compiled Dijkstra of ``ranks_kernel`` once the fixpoints have cost
+``RANKS_COMPILE_AFTER``; the greatest one (``nu Z``) iterates it, from the last fixpoint's ``W``
+(``fixpoint`` says why that is exact).
 
 States not yet expanded (the frontier) count as winning, at their heuristic distance (FF) plus
 ``FRONTIER_RANK`` (so that a route closed to the goal is preferred to any open one), so the fixpoint over-approximates the winning region: an initial state outside it is a proof that
@@ -41,15 +43,19 @@ from __future__ import annotations
 
 import heapq
 import logging
+import time
 from collections import deque
 from dataclasses import dataclass, field
+from operator import itemgetter
+
+import numpy as np
 
 from adlne.limits import Deadline
 
 from .compiled import INF, Compiled
 from .ehc import climb
+from .ranks import Moves, rank_arrays, ranks_kernel_cached
 from .regression import Regression
-from .ranks import Moves, least_ranks
 
 log = logging.getLogger(__name__)
 
@@ -61,6 +67,11 @@ EXTEND_BELOW = 4          # fewer frontier nodes under the policy than this: ext
 #: only, so a policy that reaches the goal without the frontier is always preferred (PRP keeps
 #: the weak plans it found); the fixpoint's sets do not depend on it, only its choice of moves
 FRONTIER_RANK = 1e9
+#: CPU seconds of fixpoints by levels after which they run compiled (``ranks_kernel``: the same
+#: ranks in ``O(E + N log N)`` instead of ``O(E)`` per level; about 0.6 s to import numba)
+RANKS_COMPILE_AFTER = 0.5
+#: seconds the deadline must leave for a first compilation of ``ranks_kernel`` (about 2 s CPU)
+RANKS_FRESH_COMPILE = 4.0
 #: what a dive's preferred list gains in the alternation when h improves (Fast Downward's ``boost``)
 BOOST = 1000
 
@@ -139,6 +150,12 @@ class ExplicitSearch:
         self.by_key: dict[int, int] = {}
         self.forgot = False
         self.moves = Moves()                  # every move as numbered arrays, for the fixpoint (``ranks``)
+        self._winning: np.ndarray | None = None   # the last fixpoint's W (``fixpoint`` starts from it)
+        self._kinds = np.zeros(0, dtype=np.int8)  # ``_mirror``: each node's kind, its source rank ...
+        self._sources = np.zeros(0, dtype=float)
+        self._open = np.zeros(0, dtype=np.int64)  # ... and the frontier nodes among them
+        self.fixpoint_seconds = 0.0           # CPU seconds in fixpoints (``_compiled_ranks``)
+        self._ranks_cached = ranks_kernel_cached()
         self.goal_node = self._new(0, 0, 0.0, GOAL)
         self.fair = [f and not strong for f in c.fair]
         self.closed_ranks: list[float] = []   # the ranks of the last fixpoint followed (``_joins``)
@@ -317,28 +334,77 @@ class ExplicitSearch:
         return t < len(rank) and rank[t] < self.frontier_rank
 
     # --- the fixpoint ------------------------------------------------------------------------------
-    def fixpoint(self) -> tuple[list[bool], list[float], list[int]]:
-        """``(in_Z, rank, best operator index)`` of the (strong or strong-cyclic) fixpoint on the graph."""
+    def fixpoint(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(in_Z, rank, best operator index)`` of the (strong or strong-cyclic) fixpoint on the graph.
+
+        The greatest fixpoint ``nu Z`` starts from the last one's ``W`` (on the nodes it knew; a
+        new node starts inside): the graph only grows by expanding frontier nodes, which the last
+        fixpoint counted as winning sinks, and an expanded node keeps its moves, so a node
+        winning now was winning then (a policy now, stopped where it enters the old frontier, was
+        a policy then) and ``W_now`` lies inside that start. The iteration from any superset of
+        the greatest fixpoint ends on it (every set it passes contains it, and it stops on a set
+        that is its own predecessor), so the answer is the same and only the rounds that removed
+        the old losers again are saved.
+        """
         g = self.g
-        n = len(g.raw)
         self.stats.fixpoints += 1
-        in_z = [k != DEAD for k in g.kind]
+        spent = time.process_time()
+        kind, base = self._mirror()
+        in_z = kind != DEAD
+        last = self._winning
+        if last is not None and not self.strong:
+            in_z[:len(last)] &= last
+        compiled = self._compiled_ranks()
         while True:
             self.stats.z_rounds += 1
             self.deadline.check("FOND search (fixpoint)")
-            rank, best = self._ranks(in_z)
-            y = [r < INF for r in rank]
-            if self.strong or all(y[i] or not in_z[i] for i in range(n)):
-                return [in_z[i] and y[i] for i in range(n)], rank, best
-            in_z = [in_z[i] and y[i] for i in range(n)]
+            rank, best = rank_arrays(self.moves, np.where(in_z, base, INF), in_z,
+                                     lambda: self.deadline.check("FOND search (fixpoint)"), compiled)
+            y = rank < INF
+            if self.strong or not (in_z & ~y).any():
+                break
+            in_z &= y
+        in_w = in_z & y
+        self._winning = in_w
+        self.fixpoint_seconds += time.process_time() - spent
+        return in_w, rank, best
 
-    def _ranks(self, in_z: list[bool]) -> tuple[list[float], list[int]]:
-        """The least fixpoint inside ``in_z`` as ranks (``ranks``: frontier nodes enter at FF + ``frontier_rank``)."""
+    def _mirror(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(kind, source rank)`` of every node as arrays, updated rather than rebuilt.
+
+        Only the nodes added since the last call are read, and the kinds of those that were
+        frontier nodes then: a node's kind changes only while it is on the frontier (``expand``
+        makes it expanded or dead, for good), and its heuristic only when it leaves it (a lazy
+        node is analysed when expanded), after which its source rank is INF
+        (``test_fond_fixpoint`` checks the mirror against the graph).
+        """
         g = self.g
-        far = self.frontier_rank
-        sources = [0.0 if k == GOAL else (far + h if k == FRONTIER and z else INF)
-                   for k, h, z in zip(g.kind, g.h, in_z)]
-        return least_ranks(self.moves, sources, in_z, lambda: self.deadline.check("FOND search (fixpoint)"))
+        kind, base, old = self._kinds, self._sources, len(self._kinds)
+        if len(self._open):
+            now = np.array(itemgetter(*self._open.tolist(), 0)(g.kind)[:-1], dtype=np.int8)   # a tuple
+            kind[self._open] = now
+            base[self._open[now != FRONTIER]] = INF
+        if len(g.raw) > old:
+            new_kind = np.array(g.kind[old:], dtype=np.int8)
+            new_h = np.array(g.h[old:], dtype=float)
+            new_base = np.where(new_kind == GOAL, 0.0, np.where(new_kind == FRONTIER, self.frontier_rank + new_h, INF))
+            kind = self._kinds = np.concatenate((kind, new_kind))
+            base = self._sources = np.concatenate((base, new_base))
+        self._open = np.flatnonzero(kind == FRONTIER)
+        return kind, base
+
+    def _compiled_ranks(self) -> bool:
+        """Whether the least fixpoint runs compiled (``ranks_kernel``): once the fixpoints by
+        levels have spent ``RANKS_COMPILE_AFTER`` CPU seconds, and a first compilation only when
+        the deadline leaves ``RANKS_FRESH_COMPILE`` seconds for it (the compiler cannot be stopped)."""
+        if self.fixpoint_seconds < RANKS_COMPILE_AFTER:
+            return False
+        if not self._ranks_cached:
+            left = self.deadline.remaining()
+            if left is not None and left < RANKS_FRESH_COMPILE:
+                return False
+            self._ranks_cached = True      # it compiles now, into numba's cache
+        return True
 
     # --- the loop -----------------------------------------------------------------------------------
     def explore(self, limit: int, deadline: Deadline) -> Solution | Refutation | None:
@@ -396,7 +462,7 @@ class ExplicitSearch:
             else:   # one open state at a time would cost a fixpoint per state
                 self._extend(init, rank, best)
 
-    def _extend(self, init: int, rank: list[float], best: list[int]) -> None:
+    def _extend(self, init: int, rank: np.ndarray, best: np.ndarray) -> None:
         """Grow the graph along the policy without a new fixpoint, as PRP closes open states one by one.
 
         From ``init``, each ranked node takes its ranked operator, each frontier node is dived
@@ -440,7 +506,7 @@ class ExplicitSearch:
                     seen.add(t)
                     queue.append(t)
 
-    def _follow(self, init: int, rank: list[float], best: list[int]) -> tuple[dict[int, int], list[int], int]:
+    def _follow(self, init: int, rank: np.ndarray, best: np.ndarray) -> tuple[dict[int, int], list[int], int]:
         """The policy from ``init`` under the ranks: its nodes and operators, and the frontier it reaches."""
         g = self.g
         self.closed_ranks = rank
