@@ -27,6 +27,9 @@ if TYPE_CHECKING:
 #: the most conditions ``match`` scans (the lowest ranks first: the shortest suffixes)
 MAX_CONDITIONS = 4000
 GOAL_STEP = -1
+#: the conditions are rebuilt when the expanded nodes grew by this share, and by at least REFRESH_MIN
+REFRESH_GROWTH = 0.125
+REFRESH_MIN = 16
 
 
 @dataclass(frozen=True)
@@ -51,9 +54,25 @@ class Regression:
         self.buckets: dict[int, list[tuple[int, Condition]]] = {}
         self.untriggered: list[tuple[int, Condition]] = []
         self.keys = 0
+        self.expanded_at = 0    # the search's expanded nodes at the last rebuild (``update``)
 
     def update(self, rank: list[float], best: list[int]) -> None:
-        """The conditions of every closed node of the fixpoint with ``rank`` and ``best``, lowest rank first."""
+        """The conditions of every closed node of the fixpoint with ``rank`` and ``best``, lowest rank first.
+
+        Rebuilt only once the expanded nodes grew by ``REFRESH_GROWTH`` (at least
+        ``REFRESH_MIN``) since the last rebuild: a rebuild reads every closed node, and a search
+        with a fixpoint every few expansions (spiky-tireworld p03: 1,051 fixpoints for 7,185
+        expansions) spent most of its time here. Older conditions only guide dives (a replay
+        checks every step and the fixpoint judges what it expands), so the engine stays exact.
+        """
+        s = self.search
+        grown = s.stats.expanded - self.expanded_at
+        if self.order and grown < max(REFRESH_MIN, REFRESH_GROWTH * self.expanded_at):
+            return
+        self.expanded_at = s.stats.expanded
+        self._rebuild(rank, best)
+
+    def _rebuild(self, rank: list[float], best: list[int]) -> None:
         from .explicit import EXPANDED, GOAL
 
         s = self.search
