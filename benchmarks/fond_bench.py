@@ -142,9 +142,11 @@ def run_campaign(root: Path, timeout: float, jobs: int, memory_mb: int | None, s
     interrupted campaign keeps what it has done.
     """
     from planners.backends.gr1.fond.compiled import warm_kernel
+    from planners.backends.gr1.fond.ranks import warm_ranks_kernel
     from planners.runner import Event, Task, run_tasks
 
     warm_kernel()    # the FF kernel's one-off compilation, before the workers (not in any instance's time)
+    warm_ranks_kernel()   # and the fixpoint's
     todo = instances(root, domains, every)
     check = check_seconds if check_seconds is not None else max(30.0, timeout)
     by_key = {f"fond:{i}": inst for i, inst in enumerate(todo)}

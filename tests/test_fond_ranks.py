@@ -73,3 +73,12 @@ def test_random_graphs_agree_with_the_definition():
             if k >= 0:
                 fair, succ = by_key[(i, k)]
                 assert (min if fair else max)(rank[t] for t in succ) + 1 == rank[i]
+
+
+def test_warm_ranks_kernel_compiles_only_when_the_cache_lacks_it(monkeypatch):
+    from planners.backends.gr1.fond import ranks as ranks_module
+
+    monkeypatch.setattr(ranks_module, "ranks_kernel_cached", lambda: True)
+    assert ranks_module.warm_ranks_kernel() is False
+    monkeypatch.setattr(ranks_module, "ranks_kernel_cached", lambda: False)
+    assert ranks_module.warm_ranks_kernel() is True

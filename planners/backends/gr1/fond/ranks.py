@@ -67,6 +67,17 @@ def ranks_kernel_cached() -> bool:
     return any(p.stat().st_mtime >= source.stat().st_mtime for p in found)
 
 
+def warm_ranks_kernel() -> bool:
+    """Compile ``ranks_kernel`` into numba's cache once, when it is not there (a campaign does it
+    before its workers start, as ``compiled.warm_kernel``); True when it compiled."""
+    if ranks_kernel_cached():
+        return False
+    moves = Moves()
+    moves.add(1, 0, True, (0,))
+    least_ranks(moves, [0.0, INF], [True, True], compiled=True)
+    return True
+
+
 def least_ranks(moves: Moves, sources: list[float], in_z: list[bool],
                 check: Callable[[], None] = lambda: None, compiled: bool = False) -> tuple[list[float], list[int]]:
     """``(rank, best move index)`` per node: the least fixpoint inside ``in_z`` from ``sources``.
