@@ -51,7 +51,8 @@ class SearchStats:
 
 @dataclass(frozen=True)
 class SearchOutcome:
-    """``status`` is ``plan``, ``no_plan`` or ``timeout``; ``ops`` are operator indices."""
+    """``status`` is ``plan``, ``no_plan``, ``timeout`` or ``handoff`` (see ``best_first``);
+    ``ops`` are operator indices."""
 
     status: str
     ops: tuple[int, ...] | None = None
@@ -94,8 +95,12 @@ def extract(info: dict[int, Node], s: int) -> tuple[int, ...]:
 
 def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float = 1.0,
                deadline: float | None = None, initial: int | None = None,
-               successors: Callable[[int], list[int]] | None = None) -> SearchOutcome:
-    """Search ``bt`` from ``initial`` (default: the task's) with heuristic ``h``."""
+               successors: Callable[[int], list[int]] | None = None,
+               handoff: Callable[[], bool] | None = None) -> SearchOutcome:
+    """Search ``bt`` from ``initial`` (default: the task's) with heuristic ``h``.
+
+    ``handoff`` (checked with the deadline) ends the search with status ``handoff`` when it
+    returns True: the caller continues in the search kernel (``search_kernel``)."""
     if search not in SEARCHES:
         raise ValueError(f"unknown search {search!r} (known: {', '.join(SEARCHES)})")
     succ = successors or SuccessorGenerator(bt)
@@ -136,8 +141,11 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
         if s & gmask == gpos:
             ops = extract(info, s)
             return SearchOutcome("plan", ops, g, stats())
-        if deadline is not None and not expansions & 15 and clock() > deadline:
-            return SearchOutcome("timeout", stats=stats())
+        if not expansions & 15:
+            if deadline is not None and clock() > deadline:
+                return SearchOutcome("timeout", stats=stats())
+            if handoff is not None and handoff():
+                return SearchOutcome("handoff", stats=stats())
         for o in succ(s):
             ce = cond[o]
             t = (s & keep[o]) | add[o] if ce is None else apply_conditional(s, keep[o], add[o], ce)
@@ -157,3 +165,15 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
             counter += 1
             heappush(open_list, OpenEntry(ht if greedy else ng + w * ht, ht, counter, ng, t))
     return SearchOutcome("no_plan", stats=stats())
+
+
+def kernel_best_first(ks, search: str = "astar", weight: float = 1.0, deadline: float | None = None,
+                      initial: int | None = None) -> SearchOutcome:
+    """``best_first`` in the search kernel ``ks`` (a ``search_kernel.KernelSearch``): the same
+    plans, costs and counters."""
+    if search not in SEARCHES:
+        raise ValueError(f"unknown search {search!r} (known: {', '.join(SEARCHES)})")
+    s0 = ks.bt.initial if initial is None else initial
+    w = 1.0 if search == "astar" else float(weight)
+    status, ops, cost, (ex, gen, ev, reo, jump), h0, seconds = ks.search(s0, search == "gbfs", w, deadline)
+    return SearchOutcome(status, ops, cost, SearchStats(ex, gen, ev, reo, h0, seconds, jump))

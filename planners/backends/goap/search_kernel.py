@@ -1,0 +1,414 @@
+"""The A* / weighted A* / greedy best-first loop of ``search.best_first`` as a numba kernel.
+
+The same search as the Python loop (Hart, Nilsson and Raphael 1968; the open list, the lazy
+deletion, the reopening, the tie-breaking on priority, then ``h``, then insertion order), on
+flat arrays so that one expansion costs what its heuristic evaluation costs:
+
+- a state is ``n_words`` uint64 words (bit ``i`` of word ``i // 64`` is atom ``i``) in one
+  growable 2-D array; its best ``g``, parent, operator, ``h`` and closed flag are parallel arrays;
+- an open-addressing hash table (linear probing, a power-of-two size kept at most half full)
+  maps a state's words to its index;
+- the open list is a binary heap of ``(priority, h, order, g, state)`` in parallel arrays;
+- successors come from ``bitset.SuccessorGenerator``'s decision tree flattened to arrays
+  (Helmert 2006, section 5.3.1), sorted into operator order as the Python generator returns them;
+- h_max and LM-cut are ``kernels.hmax_value`` / ``kernels.lmcut_value``, called kernel to kernel
+  (the state's words viewed as the bytes those kernels read); blind and goal count inline.
+
+So plans, costs and expansion counts are those of the Python loop. The kernel returns to Python
+every ``SLICE`` expansions (the caller checks its ``Deadline``) and when an array needs more
+room (the caller doubles it, in Python, so ``--memory`` stays a ``MemoryError``). Tasks with
+conditional effects and the heuristics without a kernel (h_add, h_FF) stay with the Python loop
+(``supports`` says why).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+
+from .bitset import BitTask, SuccessorGenerator
+from .heuristics import INF, KERNEL_COST_LIMIT, RelaxedTask
+from .kernels import OVERFLOW, UNREACHED, FlatRelaxed, hmax_value, lmcut_value
+
+#: expansions per kernel call between two deadline checks in Python
+SLICE = 256
+#: the heuristics this kernel evaluates itself, by code
+KINDS = {"blind": 0, "goalcount": 1, "hmax": 2, "lmcut": 3}
+#: what ``run`` returns
+PLAN, NO_PLAN, SLICE_DONE, GROW = 0, 1, 2, 3
+_M64 = (1 << 64) - 1
+
+
+def supports(bt: BitTask, heuristic: str) -> str | None:
+    """None when the kernel can run this search, else why not."""
+    if bt.has_conditional_effects:
+        return "conditional effects"
+    if heuristic not in KINDS:
+        return f"no kernel for heuristic {heuristic}"
+    if sum(bt.cost) >= KERNEL_COST_LIMIT:
+        return "operator costs too large for the kernels"
+    return None
+
+
+def words(x: int, n_words: int) -> np.ndarray:
+    """Bit set ``x`` (non-negative) as ``n_words`` little-endian uint64 words."""
+    return np.array([(x >> (64 * k)) & _M64 for k in range(n_words)], dtype=np.uint64)
+
+
+def from_words(w: np.ndarray) -> int:
+    """The Python ``int`` of a state's words."""
+    return int.from_bytes(w.tobytes(), "little")
+
+
+def flat_tree(succ: SuccessorGenerator):
+    """The decision tree as arrays: per node its immediate operators (compressed rows), the atom
+    it tests (-1 at a leaf) and its on/off/always children (-1 for none)."""
+    nodes: list[list] = []
+    index: dict[int, int] = {}
+    stack = [succ.root]
+    while stack:
+        node = stack.pop()
+        index[id(node)] = len(nodes)
+        nodes.append(node)
+        for child in node[2:5]:
+            if child is not None:
+                stack.append(child)
+    imm = [n[0] for n in nodes]
+    ptr = np.zeros(len(nodes) + 1, dtype=np.int32)
+    ptr[1:] = np.cumsum([len(x) for x in imm])
+    idx = np.array([o for x in imm for o in x], dtype=np.int32)
+    atom = np.array([n[1].bit_length() - 1 if n[1] else -1 for n in nodes], dtype=np.int32)
+    kids = np.array([[index[id(c)] if c is not None else -1 for c in n[2:5]] for n in nodes],
+                    dtype=np.int32).reshape(len(nodes), 3)
+    return ptr, idx, atom, kids
+
+
+class KernelSearch:
+    """One task's arrays for ``run``; ``search`` runs a best-first search from a state."""
+
+    def __init__(self, bt: BitTask, heuristic: str, succ: SuccessorGenerator | None = None,
+                 rt: RelaxedTask | None = None):
+        why = supports(bt, heuristic)
+        if why:
+            raise ValueError(f"the search kernel cannot run this task: {why}")
+        self.bt = bt
+        self.kind = KINDS[heuristic]
+        nw = max(1, (bt.n_atoms + 63) // 64)
+        self.n_words = nw
+        full = (1 << (64 * nw)) - 1
+        n_ops = len(bt.add)
+        self.n_ops = n_ops
+
+        def rows(masks) -> np.ndarray:
+            out = np.zeros((max(n_ops, 1), nw), dtype=np.uint64)
+            for i, m in enumerate(masks):
+                out[i] = words(m & full, nw)
+            return out
+
+        tree = flat_tree(succ or SuccessorGenerator(bt))
+        self.task = (rows(bt.pre_mask), rows(bt.pre_pos), rows(bt.keep), rows(bt.add),
+                     np.array(bt.cost or (0,), dtype=np.int64), words(bt.goal_mask, nw),
+                     words(bt.goal_pos, nw), *tree, np.int64(min(bt.cost, default=0)))
+        if self.kind >= 2:
+            f = FlatRelaxed.of(rt or RelaxedTask(bt))
+            self.rel = (np.int64(f.n_atoms), np.int64(f.fact_i), np.int64(f.fact_g),
+                        np.int64(f.goal_op), f.true_atoms, f.false_atoms, f.pre_ptr, f.pre_idx,
+                        f.add_ptr, f.add_idx, f.preof_ptr, f.preof_idx, f.ach_ptr, f.ach_idx,
+                        f.cost)
+            self.cap0 = f.cap[0]
+        else:
+            i32, z = np.zeros(1, dtype=np.int32), np.int64(0)
+            self.rel = (z, z, z, z, i32, i32, i32, i32, i32, i32, i32, i32, i32, i32,
+                        np.zeros(1, dtype=np.int64))
+            self.cap0 = 16
+
+    def evaluate(self, s: int) -> int | float:
+        """The heuristic value of state ``s`` as the kernel computes it (``INF`` for a dead end)."""
+        cap = np.array([self.cap0], dtype=np.int64)
+        v = _evaluate(self.kind, words(s, self.n_words), self.task, self.rel, cap)
+        return INF if v >= UNREACHED else int(v)
+
+    def search(self, s0: int, greedy: bool, weight: float, deadline: float | None):
+        """``(status, ops, cost, counters, h0, seconds)``: status ``plan``, ``no_plan`` or
+        ``timeout``; counters ``(expansions, generated, evaluated, reopened, until_last_jump)``."""
+        t0 = time.perf_counter()
+        nw = self.n_words
+        cap = np.array([self.cap0], dtype=np.int64)
+        first = words(s0, nw)
+        h0 = _evaluate(self.kind, first, self.task, self.rel, cap)
+        if h0 >= UNREACHED:
+            return "no_plan", None, None, (0, 0, 1, 0, 0), INF, time.perf_counter() - t0
+        n = 1024
+        mem = _memory(n, nw)
+        mem[0][0] = first
+        mem[1][0], mem[2][0], mem[3][0], mem[4][0] = 0, -1, -1, h0
+        _insert(mem[6], mem[0], 0)
+        heap = _heap(n)
+        heap[0][0] = h0 if greedy else weight * h0
+        heap[1][0], heap[2][0], heap[3][0], heap[4][0] = h0, 0, 0, 0
+        # n_states, heap size, counter, expansions, generated, evaluated, reopened, jump, goal
+        ctr = np.array([1, 1, 0, 0, 0, 1, 0, 0, -1], dtype=np.int64)
+        layer = np.array([heap[0][0]], dtype=np.float64)
+        while True:
+            code = run(self.kind, greedy, float(weight), SLICE, self.n_ops, self.task, self.rel,
+                       mem, heap, ctr, layer, cap)
+            if code == GROW:
+                if ctr[0] + self.n_ops + 1 > mem[0].shape[0]:
+                    mem = _grown_memory(mem)
+                if ctr[1] + self.n_ops + 1 > heap[0].shape[0]:
+                    heap = tuple(np.concatenate([a, np.empty_like(a)]) for a in heap)
+                continue
+            counters = (int(ctr[3]), int(ctr[4]), int(ctr[5]), int(ctr[6]), int(ctr[7]))
+            if code == PLAN:
+                goal = int(ctr[8])
+                ops = []
+                while mem[2][goal] >= 0:
+                    ops.append(int(mem[3][goal]))
+                    goal = int(mem[2][goal])
+                ops.reverse()
+                return ("plan", tuple(ops), int(mem[1][int(ctr[8])]), counters, int(h0),
+                        time.perf_counter() - t0)
+            if code == NO_PLAN:
+                return "no_plan", None, None, counters, int(h0), time.perf_counter() - t0
+            if deadline is not None and time.perf_counter() > deadline:
+                return "timeout", None, None, counters, int(h0), time.perf_counter() - t0
+
+
+def _memory(n: int, nw: int):
+    """State arrays for ``n`` states: words, g, parent, operator, h, closed, hash table."""
+    return (np.zeros((n, nw), dtype=np.uint64), np.zeros(n, dtype=np.int64),
+            np.zeros(n, dtype=np.int32), np.zeros(n, dtype=np.int32), np.zeros(n, dtype=np.int64),
+            np.zeros(n, dtype=np.uint8), np.full(2 * n, -1, dtype=np.int32))
+
+
+def _grown_memory(mem):
+    """``mem`` with twice the room, the hash table rebuilt."""
+    n = mem[0].shape[0]
+    new = _memory(2 * n, mem[0].shape[1])
+    for a, b in zip(mem[:6], new[:6]):
+        b[:n] = a
+    _rehash(new[6], new[0], n)
+    return new
+
+
+def _heap(n: int):
+    """Open-list arrays for ``n`` entries: priority, h, order, g, state."""
+    return (np.zeros(n, dtype=np.float64), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
+            np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int32))
+
+
+@njit(cache=True, inline="always")
+def _hash(w):
+    x = np.uint64(14695981039346656037)
+    for k in range(w.shape[0]):
+        x ^= w[k]
+        x *= np.uint64(1099511628211)
+        x ^= x >> np.uint64(29)
+    return x
+
+
+@njit(cache=True)
+def _find(table, states, w):
+    """The slot of ``w`` in ``table``: holding its index, or -1 where it would go."""
+    mask = np.uint64(table.shape[0] - 1)
+    i = _hash(w) & mask
+    while True:
+        j = table[i]
+        if j < 0:
+            return np.int64(i)
+        same = True
+        for k in range(w.shape[0]):
+            if states[j, k] != w[k]:
+                same = False
+                break
+        if same:
+            return np.int64(i)
+        i = (i + np.uint64(1)) & mask
+
+
+@njit(cache=True)
+def _insert(table, states, j):
+    table[_find(table, states, states[j])] = j
+
+
+@njit(cache=True)
+def _rehash(table, states, n):
+    for j in range(n):
+        _insert(table, states, j)
+
+
+@njit(cache=True)
+def _evaluate(kind, w, task, rel, cap):
+    """The heuristic value of the state with words ``w`` (``UNREACHED`` for a dead end)."""
+    gmask, gpos, step = task[5], task[6], task[11]
+    if kind <= 1:
+        miss = 0
+        for k in range(w.shape[0]):
+            x = (w[k] ^ gpos[k]) & gmask[k]
+            while x:
+                x &= x - np.uint64(1)
+                miss += 1
+        if kind == 1:
+            return np.int64(miss)
+        return np.int64(0) if miss == 0 else step
+    (n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms, pre_ptr, pre_idx, add_ptr,
+     add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, cost) = rel
+    st = w.view(np.uint8)
+    while True:
+        if kind == 2:
+            v = hmax_value(st, n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms, pre_ptr,
+                           add_ptr, add_idx, preof_ptr, preof_idx, cost, cap[0])
+        else:
+            v = lmcut_value(st, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr,
+                            pre_idx, add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx,
+                            cost, cap[0])
+        if v != OVERFLOW:
+            return v
+        cap[0] *= 2
+
+
+@njit(cache=True, inline="always")
+def _less(hp, hh, ho, a, b):
+    if hp[a] != hp[b]:
+        return hp[a] < hp[b]
+    if hh[a] != hh[b]:
+        return hh[a] < hh[b]
+    return ho[a] < ho[b]
+
+
+@njit(cache=True)
+def _heap_push(heap, size, prio, h, order, g, s):
+    hp, hh, ho, hg, hs = heap
+    i = size
+    hp[i], hh[i], ho[i], hg[i], hs[i] = prio, h, order, g, s
+    while i > 0:
+        parent = (i - 1) >> 1
+        if not _less(hp, hh, ho, i, parent):
+            break
+        hp[i], hp[parent] = hp[parent], hp[i]
+        hh[i], hh[parent] = hh[parent], hh[i]
+        ho[i], ho[parent] = ho[parent], ho[i]
+        hg[i], hg[parent] = hg[parent], hg[i]
+        hs[i], hs[parent] = hs[parent], hs[i]
+        i = parent
+
+
+@njit(cache=True)
+def _heap_pop(heap, size):
+    """Remove the least entry (the caller read it at index 0); ``size`` is the size before."""
+    hp, hh, ho, hg, hs = heap
+    last = size - 1
+    hp[0], hh[0], ho[0], hg[0], hs[0] = hp[last], hh[last], ho[last], hg[last], hs[last]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= last:
+            break
+        if c + 1 < last and _less(hp, hh, ho, c + 1, c):
+            c += 1
+        if not _less(hp, hh, ho, c, i):
+            break
+        hp[i], hp[c] = hp[c], hp[i]
+        hh[i], hh[c] = hh[c], hh[i]
+        ho[i], ho[c] = ho[c], ho[i]
+        hg[i], hg[c] = hg[c], hg[i]
+        hs[i], hs[c] = hs[c], hs[i]
+        i = c
+
+
+@njit(cache=True)
+def _successors(w, tree_ptr, tree_idx, tree_atom, tree_kids, out, stack):
+    """The operators applicable in ``w`` written to ``out`` in operator order; their number."""
+    n = 0
+    top = 1
+    stack[0] = 0
+    while top:
+        top -= 1
+        node = stack[top]
+        while node >= 0:
+            for j in range(tree_ptr[node], tree_ptr[node + 1]):
+                out[n] = tree_idx[j]
+                n += 1
+            a = tree_atom[node]
+            if a < 0:
+                break
+            on = (w[a >> 6] >> np.uint64(a & 63)) & np.uint64(1)
+            child = tree_kids[node, 0] if on else tree_kids[node, 1]
+            if child >= 0:
+                stack[top] = child
+                top += 1
+            node = tree_kids[node, 2]
+    out[:n].sort()
+    return n
+
+
+@njit(cache=True)
+def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, cap):
+    """Up to ``budget`` expansions of the search in ``mem``/``heap``/``ctr`` (see ``KernelSearch``):
+    ``PLAN`` (goal index in ``ctr[8]``), ``NO_PLAN``, ``SLICE_DONE`` or ``GROW``."""
+    pre_mask, pre_pos, keep, add, cost, gmask, gpos = task[:7]
+    tree_ptr, tree_idx, tree_atom, tree_kids = task[7:11]
+    states, g_of, parent, op_of, h_of, closed, table = mem
+    nw = states.shape[1]
+    ops = np.empty(max(n_ops, 1), dtype=np.int32)
+    stack = np.empty(tree_atom.shape[0] + 1, dtype=np.int32)
+    for _ in range(budget):
+        if ctr[1] == 0:
+            return NO_PLAN
+        if ctr[0] + n_ops + 1 > states.shape[0] or ctr[1] + n_ops + 1 > heap[0].shape[0]:
+            return GROW
+        prio, g, s = heap[0][0], heap[3][0], heap[4][0]
+        _heap_pop(heap, ctr[1])
+        ctr[1] -= 1
+        if g_of[s] != g:
+            continue
+        if prio > layer[0]:
+            layer[0] = prio
+            ctr[7] = ctr[3]
+        if closed[s]:
+            ctr[6] += 1
+        else:
+            closed[s] = 1
+        ctr[3] += 1
+        w = states[s]
+        goal = True
+        for k in range(nw):
+            if w[k] & gmask[k] != gpos[k]:
+                goal = False
+                break
+        if goal:
+            ctr[8] = s
+            return PLAN
+        n = _successors(w, tree_ptr, tree_idx, tree_atom, tree_kids, ops, stack)
+        for i in range(n):
+            o = ops[i]
+            t = ctr[0]
+            for k in range(nw):
+                states[t, k] = (w[k] & keep[o, k]) | add[o, k]
+            ctr[4] += 1
+            ng = g + cost[o]
+            slot = _find(table, states, states[t])
+            old = table[slot]
+            if old < 0:
+                ht = _evaluate(kind, states[t], task, rel, cap)
+                ctr[5] += 1
+                table[slot] = t
+                ctr[0] += 1
+                if 2 * ctr[0] > table.shape[0]:
+                    return GROW     # (unreachable while the table is twice the state room)
+                target = t
+            elif ng < g_of[old]:
+                ht = h_of[old]
+                target = old
+            else:
+                continue
+            g_of[target], parent[target], op_of[target], h_of[target] = ng, s, o, ht
+            if ht >= UNREACHED:
+                continue
+            ctr[2] += 1
+            p = np.float64(ht) if greedy else ng + weight * ht
+            _heap_push(heap, ctr[1], p, ht, ctr[2], ng, target)
+            ctr[1] += 1
+    return SLICE_DONE
