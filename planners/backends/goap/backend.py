@@ -38,7 +38,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool, run_
 from . import heuristics
 from .bitset import BitTask, SuccessorGenerator, mask
 from .replanning import GroundingCache
-from .search import SEARCHES, SearchOutcome, best_first
+from .search import SEARCHES, SearchOutcome, best_first, kernel_best_first, kernel_unsupported, loop_cached
 from .task_planning import task_planning_search
 
 MODES = ("standard", "task_planning")
@@ -173,8 +173,8 @@ class GOAPBackend:
                            action_costs="model" if declares_costs(model)
                            else "0 (no COST or Penalty declared)", optimal=False)
         else:
-            outcome = best_first(bt, h, options["search"], options["weight"], deadline, s0, succ)
             used = heuristics.effective_name(options["heuristic"], bt)
+            outcome, details["loop"] = self._best_first(bt, h, succ, used, options, limit, s0, prepared)
             optimal = options["search"] == "astar" and used in heuristics.ADMISSIBLE
             details.update(search=options["search"], heuristic=used, optimal=optimal)
             if used != options["heuristic"]:
@@ -183,6 +183,38 @@ class GOAPBackend:
             if options["search"] == "wastar":
                 details["weight"] = options["weight"]
         return self._result(model, task, outcome, details, start)
+
+    @staticmethod
+    def _best_first(bt: BitTask, h, succ, used: str, options: Mapping[str, Any], limit: Deadline,
+                    s0: int, prepared: dict) -> tuple[SearchOutcome, str]:
+        """The search in the Python loop or the search kernel (``kernel``: ``numba`` from the
+        start; ``auto`` after ``COMPILE_AFTER`` CPU seconds of Python search, or ``FRESH_COMPILE``
+        when the kernel is not compiled yet and the deadline leaves time for compiling; the
+        kernel then searches again from the start); the outcome and which loop gave it."""
+        kernel, search, weight = options["kernel"], options["search"], options["weight"]
+        why = kernel_unsupported(bt, used) if kernel != "python" else "kernel=python"
+        if why:
+            return best_first(bt, h, search, weight, limit.at, s0, succ), f"python ({why})"
+        if kernel == "auto":
+            fresh = not loop_cached()
+            budget = heuristics.FRESH_COMPILE if fresh else heuristics.COMPILE_AFTER
+            t0 = time.process_time()
+
+            def handoff() -> bool:
+                return (time.process_time() - t0 > budget
+                        and (not fresh or limit.remaining() > heuristics.FRESH_COMPILE))
+
+            outcome = best_first(bt, h, search, weight, limit.at, s0, succ, handoff)
+            if outcome.status != "handoff":
+                return outcome, "python"
+        key = ("kernel_search", used, id(bt))
+        if key not in prepared:
+            from .search_kernel import KernelSearch
+
+            rt = getattr(h, "rt", None)
+            prepared[key] = KernelSearch(bt, used, succ, rt)
+        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0)
+        return outcome, "numba" if kernel == "numba" else f"numba (after {budget:g} s of Python search)"
 
     def _result(self, model: Model, task: GroundTask, outcome: SearchOutcome,
                 details: dict[str, Any], start: float) -> Result:

@@ -18,13 +18,36 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from heapq import heappop, heappush
 from typing import Callable, NamedTuple
 
 from .bitset import BitTask, SuccessorGenerator, apply_conditional
-from .heuristics import INF, Heuristic
+from .heuristics import INF, KERNEL_COST_LIMIT, Heuristic
 
 SEARCHES = ("astar", "gbfs", "wastar")
+#: the heuristics that the search kernel (``search_kernel``) evaluates itself
+KERNEL_HEURISTICS = ("blind", "goalcount", "hmax", "lmcut")
+
+
+def kernel_unsupported(bt: BitTask, heuristic: str) -> str | None:
+    """None when the search kernel can run A*/GBFS/wA* on ``bt`` with ``heuristic``, else why not
+    (then the Python loop runs; checked without importing numba)."""
+    if bt.has_conditional_effects:
+        return "conditional effects"
+    if heuristic not in KERNEL_HEURISTICS:
+        return f"no kernel for heuristic {heuristic}"
+    if sum(bt.cost) >= KERNEL_COST_LIMIT:
+        return "operator costs too large for the kernels"
+    return None
+
+
+def loop_cached() -> bool:
+    """True when numba's cache holds the search kernel newer than ``search_kernel.py`` and
+    ``kernels.py`` (whose code it contains), looked up without importing numba."""
+    here = Path(__file__).parent
+    newest = max((here / f).stat().st_mtime for f in ("search_kernel.py", "kernels.py"))
+    return any(p.stat().st_mtime >= newest for p in here.glob("__pycache__/search_kernel.run-*.nbi"))
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,10 @@ So plans, costs and expansion counts are those of the Python loop. The kernel re
 every ``SLICE`` expansions (the caller checks its ``Deadline``) and when an array needs more
 room (the caller doubles it, in Python, so ``--memory`` stays a ``MemoryError``). Tasks with
 conditional effects and the heuristics without a kernel (h_add, h_FF) stay with the Python loop
-(``supports`` says why).
+(``search.kernel_unsupported`` says why).
+
+numba's cache is keyed to this file only: after a change to ``kernels.py`` touch this file too
+(``search.loop_cached`` then reports the cache stale and ``auto`` waits as for a first compile).
 """
 
 from __future__ import annotations
@@ -29,27 +32,19 @@ import numpy as np
 from numba import njit
 
 from .bitset import BitTask, SuccessorGenerator
-from .heuristics import INF, KERNEL_COST_LIMIT, RelaxedTask
+from .heuristics import INF, RelaxedTask
+from .search import kernel_unsupported
 from .kernels import OVERFLOW, UNREACHED, FlatRelaxed, hmax_value, lmcut_value
 
-#: expansions per kernel call between two deadline checks in Python
-SLICE = 256
+#: expansions of the first kernel call; later calls double or halve it so that one call takes
+#: about ``SLICE_SECONDS`` (the deadline is checked in Python between calls)
+SLICE = 16
+SLICE_SECONDS = 0.05
 #: the heuristics this kernel evaluates itself, by code
 KINDS = {"blind": 0, "goalcount": 1, "hmax": 2, "lmcut": 3}
 #: what ``run`` returns
 PLAN, NO_PLAN, SLICE_DONE, GROW = 0, 1, 2, 3
 _M64 = (1 << 64) - 1
-
-
-def supports(bt: BitTask, heuristic: str) -> str | None:
-    """None when the kernel can run this search, else why not."""
-    if bt.has_conditional_effects:
-        return "conditional effects"
-    if heuristic not in KINDS:
-        return f"no kernel for heuristic {heuristic}"
-    if sum(bt.cost) >= KERNEL_COST_LIMIT:
-        return "operator costs too large for the kernels"
-    return None
 
 
 def words(x: int, n_words: int) -> np.ndarray:
@@ -90,7 +85,7 @@ class KernelSearch:
 
     def __init__(self, bt: BitTask, heuristic: str, succ: SuccessorGenerator | None = None,
                  rt: RelaxedTask | None = None):
-        why = supports(bt, heuristic)
+        why = kernel_unsupported(bt, heuristic)
         if why:
             raise ValueError(f"the search kernel cannot run this task: {why}")
         self.bt = bt
@@ -151,9 +146,17 @@ class KernelSearch:
         # n_states, heap size, counter, expansions, generated, evaluated, reopened, jump, goal
         ctr = np.array([1, 1, 0, 0, 0, 1, 0, 0, -1], dtype=np.int64)
         layer = np.array([heap[0][0]], dtype=np.float64)
+        budget = SLICE
         while True:
-            code = run(self.kind, greedy, float(weight), SLICE, self.n_ops, self.task, self.rel,
+            t = time.perf_counter()
+            code = run(self.kind, greedy, float(weight), budget, self.n_ops, self.task, self.rel,
                        mem, heap, ctr, layer, cap)
+            took = time.perf_counter() - t
+            if code == SLICE_DONE:
+                if took < SLICE_SECONDS / 2 and budget < 1 << 20:
+                    budget *= 2
+                elif took > 2 * SLICE_SECONDS and budget > 1:
+                    budget //= 2
             if code == GROW:
                 if ctr[0] + self.n_ops + 1 > mem[0].shape[0]:
                     mem = _grown_memory(mem)
