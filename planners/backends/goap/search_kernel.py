@@ -159,7 +159,7 @@ class KernelSearch:
                     budget //= 2
             if code == GROW:
                 if ctr[0] + self.n_ops + 1 > mem[0].shape[0]:
-                    mem = _grown_memory(mem)
+                    mem = _grown_memory(mem, int(ctr[0]))
                 if ctr[1] + self.n_ops + 1 > heap[0].shape[0]:
                     heap = tuple(np.concatenate([a, np.empty_like(a)]) for a in heap)
                 continue
@@ -186,13 +186,14 @@ def _memory(n: int, nw: int):
             np.zeros(n, dtype=np.uint8), np.full(2 * n, -1, dtype=np.int32))
 
 
-def _grown_memory(mem):
-    """``mem`` with twice the room, the hash table rebuilt."""
+def _grown_memory(mem, used: int):
+    """``mem`` with twice the room, the hash table rebuilt from its first ``used`` states (the
+    row after them is scratch)."""
     n = mem[0].shape[0]
     new = _memory(2 * n, mem[0].shape[1])
     for a, b in zip(mem[:6], new[:6]):
         b[:n] = a
-    _rehash(new[6], new[0], n)
+    _rehash(new[6], new[0], used)
     return new
 
 
