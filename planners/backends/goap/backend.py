@@ -87,8 +87,9 @@ class GOAPBackend:
                          SEARCHES),
         "heuristic": Option("lmcut", str, "blind, goalcount, hmax, lmcut (admissible: blind, "
                             "hmax, lmcut), hadd or hff", heuristics.NAMES),
-        "kernel": Option("auto", str, "how h_max and LM-cut are evaluated: auto (Python until it "
-                         "has spent 0.4 s, then the numba kernels, same values), numba or python",
+        "kernel": Option("auto", str, "how h_max, LM-cut and the search loop run: auto (Python until "
+                         "the heuristic has spent 0.4 s, then the numba kernels, same values and "
+                         "plans), numba or python",
                          heuristics.KERNELS),
         "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
         "determinisation": Option("first", _determinisation, "first (the first outcome of each "
@@ -188,9 +189,11 @@ class GOAPBackend:
     def _best_first(bt: BitTask, h, succ, used: str, options: Mapping[str, Any], limit: Deadline,
                     s0: int, prepared: dict) -> tuple[SearchOutcome, str]:
         """The search in the Python loop or the search kernel (``kernel``: ``numba`` from the
-        start; ``auto`` after ``COMPILE_AFTER`` CPU seconds of Python search, or ``FRESH_COMPILE``
-        when the kernel is not compiled yet and the deadline leaves time for compiling; the
-        kernel then searches again from the start); the outcome and which loop gave it."""
+        start; ``auto`` once h_max / LM-cut move to their kernels (``heuristics.Compiled``: numba
+        is then imported anyway), after ``COMPILE_AFTER`` CPU seconds of Python search for the
+        other heuristics, or after ``FRESH_COMPILE`` when the search kernel is not compiled yet
+        and the deadline leaves time for compiling; the kernel then searches again from the
+        start); the outcome and which loop gave it."""
         kernel, search, weight = options["kernel"], options["search"], options["weight"]
         why = kernel_unsupported(bt, used) if kernel != "python" else "kernel=python"
         if why:
@@ -198,11 +201,16 @@ class GOAPBackend:
         if kernel == "auto":
             fresh = not loop_cached()
             budget = heuristics.FRESH_COMPILE if fresh else heuristics.COMPILE_AFTER
+            compiled = getattr(h, "value", None)
             t0 = time.process_time()
 
             def handoff() -> bool:
-                return (time.process_time() - t0 > budget
-                        and (not fresh or limit.remaining() > heuristics.FRESH_COMPILE))
+                if fresh:
+                    return (time.process_time() - t0 > budget
+                            and limit.remaining() > heuristics.FRESH_COMPILE)
+                if isinstance(compiled, heuristics.Compiled):   # when numba is paid for anyway
+                    return compiled.compiled is not None
+                return time.process_time() - t0 > budget
 
             outcome = best_first(bt, h, search, weight, limit.at, s0, succ, handoff)
             if outcome.status != "handoff":
@@ -214,7 +222,7 @@ class GOAPBackend:
             rt = getattr(h, "rt", None)
             prepared[key] = KernelSearch(bt, used, succ, rt)
         outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0)
-        return outcome, "numba" if kernel == "numba" else f"numba (after {budget:g} s of Python search)"
+        return outcome, "numba" if kernel == "numba" else "numba (after a Python start, searched again)"
 
     def _result(self, model: Model, task: GroundTask, outcome: SearchOutcome,
                 details: dict[str, Any], start: float) -> Result:
