@@ -38,7 +38,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool, run_
 from . import heuristics
 from .bitset import BitTask, SuccessorGenerator, mask
 from .replanning import GroundingCache
-from .search import SEARCHES, SearchOutcome, best_first
+from .search import SEARCHES, SearchOutcome, best_first, kernel_best_first, kernel_unsupported, loop_cached
 from .task_planning import task_planning_search
 
 MODES = ("standard", "task_planning")
@@ -87,8 +87,9 @@ class GOAPBackend:
                          SEARCHES),
         "heuristic": Option("lmcut", str, "blind, goalcount, hmax, lmcut (admissible: blind, "
                             "hmax, lmcut), hadd or hff", heuristics.NAMES),
-        "kernel": Option("auto", str, "how h_max and LM-cut are evaluated: auto (Python until it "
-                         "has spent 0.4 s, then the numba kernels, same values), numba or python",
+        "kernel": Option("auto", str, "how h_max, LM-cut and the search loop run: auto (Python until "
+                         "the heuristic has spent 0.4 s, then the numba kernels, same values and "
+                         "plans), numba or python",
                          heuristics.KERNELS),
         "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
         "determinisation": Option("first", _determinisation, "first (the first outcome of each "
@@ -173,8 +174,8 @@ class GOAPBackend:
                            action_costs="model" if declares_costs(model)
                            else "0 (no COST or Penalty declared)", optimal=False)
         else:
-            outcome = best_first(bt, h, options["search"], options["weight"], deadline, s0, succ)
             used = heuristics.effective_name(options["heuristic"], bt)
+            outcome, details["loop"] = self._best_first(bt, h, succ, used, options, limit, s0, prepared)
             optimal = options["search"] == "astar" and used in heuristics.ADMISSIBLE
             details.update(search=options["search"], heuristic=used, optimal=optimal)
             if used != options["heuristic"]:
@@ -183,6 +184,45 @@ class GOAPBackend:
             if options["search"] == "wastar":
                 details["weight"] = options["weight"]
         return self._result(model, task, outcome, details, start)
+
+    @staticmethod
+    def _best_first(bt: BitTask, h, succ, used: str, options: Mapping[str, Any], limit: Deadline,
+                    s0: int, prepared: dict) -> tuple[SearchOutcome, str]:
+        """The search in the Python loop or the search kernel (``kernel``: ``numba`` from the
+        start; ``auto`` once h_max / LM-cut move to their kernels (``heuristics.Compiled``: numba
+        is then imported anyway), after ``COMPILE_AFTER`` CPU seconds of Python search for the
+        other heuristics, or after ``FRESH_COMPILE`` when the search kernel is not compiled yet
+        and the deadline leaves time for compiling; the kernel then searches again from the
+        start); the outcome and which loop gave it."""
+        kernel, search, weight = options["kernel"], options["search"], options["weight"]
+        why = kernel_unsupported(bt, used) if kernel != "python" else "kernel=python"
+        if why:
+            return best_first(bt, h, search, weight, limit.at, s0, succ), f"python ({why})"
+        if kernel == "auto":
+            fresh = not loop_cached()
+            budget = heuristics.FRESH_COMPILE if fresh else heuristics.COMPILE_AFTER
+            compiled = getattr(h, "value", None)
+            t0 = time.process_time()
+
+            def handoff() -> bool:
+                if fresh:
+                    return (time.process_time() - t0 > budget
+                            and limit.remaining() > heuristics.FRESH_COMPILE)
+                if isinstance(compiled, heuristics.Compiled):   # when numba is paid for anyway
+                    return compiled.compiled is not None
+                return time.process_time() - t0 > budget
+
+            outcome = best_first(bt, h, search, weight, limit.at, s0, succ, handoff)
+            if outcome.status != "handoff":
+                return outcome, "python"
+        key = ("kernel_search", used, id(bt))
+        if key not in prepared:
+            from .search_kernel import KernelSearch
+
+            rt = getattr(h, "rt", None)
+            prepared[key] = KernelSearch(bt, used, succ, rt)
+        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0)
+        return outcome, "numba" if kernel == "numba" else "numba (after a Python start, searched again)"
 
     def _result(self, model: Model, task: GroundTask, outcome: SearchOutcome,
                 details: dict[str, Any], start: float) -> Result:
