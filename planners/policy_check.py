@@ -106,7 +106,29 @@ class _Judge:
         self.proven: set[tuple[tuple[str, int], ...]] = set()  # projections of explored states
         self.edges: dict[Hashable, tuple[Hashable, ...]] = {}
         self.goals: set[Hashable] = set()
+        self.canon: dict[Hashable, Hashable] = {}   # every key seen, to itself (edges share one key object)
+        # a representative state per projection (partial rules only: a full state is its own key)
         self.rep: dict[Hashable, tuple[dict[str, int], frozenset[str] | None]] = {}
+
+    def _remember(self, key: Hashable, s: dict[str, int], within: frozenset[str] | None) -> tuple[Hashable, bool]:
+        """The canonical object of ``key``, and whether it is new (then ``s`` represents it).
+
+        Full states are not kept beside their keys (``state_of`` rebuilds them): a policy of
+        8,191 states over 4,097 atoms (beam-walk p11 of the FOND suite) took 4 GB that way.
+        """
+        old = self.canon.get(key)
+        if old is not None:
+            return old, False
+        self.canon[key] = key
+        if self.relevance is not None:
+            self.rep[key] = (s, within)
+        return key, True
+
+    def state_of(self, key: Hashable) -> dict[str, int]:
+        """The (representative) full state of an explored key."""
+        if self.relevance is None:
+            return dict(zip(self.names, key))  # type: ignore[call-overload]
+        return self.rep[key][0]
 
     def key_of(self, s: Mapping[str, int]) -> tuple[Hashable, frozenset[str] | None]:
         """The state projected on its live atoms (every atom for full-state rules), and the live atoms."""
@@ -134,12 +156,13 @@ class _Judge:
             outcomes.setdefault(ca.action.name, []).append(ca)
         init = dict(classical_initial_state(model)[0])
         k0, within0 = self.key_of(init)
-        rep, edges = self.rep, self.edges
-        rep[k0] = (init, within0)
+        edges = self.edges
+        self._remember(k0, init, within0)
         queue = deque([k0])
         while queue:
             key = queue.popleft()
-            s, within = rep[key]
+            s = self.state_of(key)
+            within = self.rep[key][1] if self.relevance is not None else None
             if goal is not None and holds(goal, s):
                 self.goals.add(key)
                 continue
@@ -160,8 +183,8 @@ class _Judge:
                 if t is None:
                     return self.bad(f"the action {name} does not apply", s)
                 kt, wt = self.key_of(t)
-                if kt not in rep:
-                    rep[kt] = (t, wt)
+                kt, new = self._remember(kt, t, wt)
+                if new:
                     queue.append(kt)
                 succ.append(kt)
             edges[key] = tuple(dict.fromkeys(succ))
@@ -189,11 +212,11 @@ class _Judge:
         """Proper (and acyclic for strong) on the explored graph."""
         dead = _dead_end(self.edges, self.goals)
         if dead is not None:
-            return self.bad("dead end: no goal state is reachable under the policy", self.rep[dead][0])
+            return self.bad("dead end: no goal state is reachable under the policy", self.state_of(dead))
         if self.solution == "strong":
             loop = _on_cycle(self.edges)
             if loop is not None:
-                return self.bad("a cycle (a strong policy must be acyclic)", self.rep[loop][0])
+                return self.bad("a cycle (a strong policy must be acyclic)", self.state_of(loop))
         return PolicyVerdict(True, self.solution, len(self.edges), len(self.goals),
                              partial=self.relevance is not None, rules=len(self.table))
 
@@ -321,6 +344,7 @@ def _read_text(path: str, model: Model) -> tuple[PolicyTable, str]:
     tag = model.sys_tags[0] if model.sys_tags else ""
     rules: list[PolicyRule] = []
     seen: dict[tuple[tuple[str, int], ...], int] = {}
+    pairs: dict[tuple[str, int], tuple[str, int]] = {}   # one object per (variable, value): rules share them
     true: set[str] | None = None
     false: set[str] | None = None
     start = 0
@@ -354,8 +378,8 @@ def _read_text(path: str, model: Model) -> tuple[PolicyTable, str]:
             if action not in model.action:
                 raise LoadError.at(Pos(path, no, line.index(action) + 1 if action else 1),
                                    f"{action!r} is not an action of {model.file}")
-            named = tuple((v.name, 1 if v.name in true else 0) for v in model.variables
-                          if false is None or v.name in true or v.name in false)
+            named = tuple(pairs.setdefault(x, x) for x in ((v.name, 1 if v.name in true else 0) for v in model.variables
+                                                          if false is None or v.name in true or v.name in false))
             rule = PolicyRule(named, ((tag, action),), f"line {start}")
             j = seen.setdefault(named, len(rules))
             if j < len(rules) and rules[j].actions != rule.actions:

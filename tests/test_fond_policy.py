@@ -14,6 +14,7 @@ import pytest
 from click.testing import CliRunner
 
 from adlne.errors import LoadError
+from adlne.limits import Deadline
 from adlne.pddl import load_pddl
 from planners.base import Status, solve
 from planners.cli import main
@@ -141,3 +142,22 @@ def test_policy_flag_refuses_other_backends_and_several_inputs(tmp_path):
     out = CliRunner().invoke(main, ["solve", str(DOMAIN), str(PROBLEM), str(DOMAIN), str(PROBLEM),
                                     "--policy", "x.txt"])
     assert out.exit_code != 0 and "--policy: one input at a time" in out.output
+
+
+@pytest.mark.parametrize("suffix", [".txt", ".json"])
+def test_full_state_rules_share_their_pairs_and_the_judge_keeps_no_full_state(tmp_path, model, suffix):
+    """Regression (beam-walk p11 of the FOND suite: 8,191 full-state rules over 4,097 atoms took
+    4 GB in the judge): every (variable, value) pair is one object across rules, and a full-state
+    check rebuilds states from their keys instead of keeping them."""
+    from planners.policy_check import _Judge
+
+    path = tmp_path / f"policy{suffix}"
+    assert solve(get("gr1"), model, {"policy": str(path)}, deadline=30).status is Status.REALIZABLE
+    rules, kind = read_policy_file(str(path), model)
+    a, b = rules.rules
+    shared = {x for x in a.named} & {x for x in b.named}
+    assert shared and all(any(x is y for y in b.named) for x in a.named if x in shared)
+    judge = _Judge(model, rules, kind, Deadline.of(30))
+    assert judge.explore() is None and judge.verdict().valid
+    assert not judge.rep and len(judge.canon) == 3          # the two states and the goal state
+    assert all(judge.canon[k] is k for succ in judge.edges.values() for k in succ)

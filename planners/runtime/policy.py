@@ -127,11 +127,12 @@ def read_policy(path: str | Path, model: Model | None = None,
         raise _error(p, text, ["rules"], "missing", "a list of {'holds': [ATOMS], 'not': [ATOMS], 'action': NAME} objects")
     out: list[PolicyRule] = []
     seen: dict[tuple, int] = {}
+    pairs: dict[tuple[str, int], tuple[str, int]] = {}   # one object per (variable, value): rules share them
     for i, rule in enumerate(rules):
         where: list[str | int] = ["rules", i]
         if not isinstance(rule, dict) or not ("state" in rule or "holds" in rule or "not" in rule):
             raise _error(p, text, where, "not a rule", "{'holds': [ATOMS], 'not': [ATOMS], 'action': NAME or null}")
-        named = _rule_values(rule, model, p, text, where)
+        named = tuple(pairs.setdefault(x, x) for x in _rule_values(rule, model, p, text, where))
         r = PolicyRule(named, tuple(_rule_actions(rule, model, p, text, where).items()), f"rules[{i}]")
         j = seen.setdefault(named, len(out))
         if j < len(out):
