@@ -29,6 +29,7 @@ values with different actions are refused when the file is read.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import itemgetter
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -72,8 +73,9 @@ class PolicyTable:
         self.variables = tuple(variables)
         self.rules: tuple[PolicyRule, ...] = tuple(rules)
         groups: dict[tuple[str, ...], dict[tuple[int, ...], list[int]]] = {}
+        first, second = itemgetter(0), itemgetter(1)
         for i, r in enumerate(self.rules):
-            groups.setdefault(tuple(n for n, _ in r.named), {}).setdefault(tuple(x for _, x in r.named), []).append(i)
+            groups.setdefault(tuple(map(first, r.named)), {}).setdefault(tuple(map(second, r.named)), []).append(i)
         self._groups = groups
         self._patterns = sorted(((frozenset(p), p) for p in groups), key=lambda fp: -len(fp[1]))
         self.full = all(len(p) == len(self.variables) for p in groups)
@@ -127,12 +129,12 @@ def read_policy(path: str | Path, model: Model | None = None,
         raise _error(p, text, ["rules"], "missing", "a list of {'holds': [ATOMS], 'not': [ATOMS], 'action': NAME} objects")
     out: list[PolicyRule] = []
     seen: dict[tuple, int] = {}
-    pairs: dict[tuple[str, int], tuple[str, int]] = {}   # one object per (variable, value): rules share them
+    vocab = _Vocabulary(model)
     for i, rule in enumerate(rules):
         where: list[str | int] = ["rules", i]
         if not isinstance(rule, dict) or not ("state" in rule or "holds" in rule or "not" in rule):
             raise _error(p, text, where, "not a rule", "{'holds': [ATOMS], 'not': [ATOMS], 'action': NAME or null}")
-        named = tuple(pairs.setdefault(x, x) for x in _rule_values(rule, model, p, text, where))
+        named = _rule_values(rule, model, vocab, p, text, where)
         r = PolicyRule(named, tuple(_rule_actions(rule, model, p, text, where).items()), f"rules[{i}]")
         j = seen.setdefault(named, len(out))
         if j < len(out):
@@ -144,10 +146,25 @@ def read_policy(path: str | Path, model: Model | None = None,
     return model, PolicyTable(tuple(v.name for v in model.variables), out)
 
 
-def _rule_values(rule: Mapping[str, Any], model: Model, p: str, text: str,
+class _Vocabulary:
+    """What reading every rule of one model needs, made once: the variables by kind, and one
+    ``(variable, value)`` pair object per Boolean value that every rule shares (a policy of 8,191
+    full states over 4,097 atoms made 33 million pairs, 2 GB, and a set of names per rule)."""
+
+    def __init__(self, model: Model):
+        self.variables = model.variables
+        self.bools = frozenset(v.name for v in model.variables if v.is_bool)
+        self.ints = tuple(v for v in model.variables if not v.is_bool)
+        self.int_names = frozenset(v.name for v in self.ints)
+        self.pairs = {v.name: ((v.name, 0), (v.name, 1)) for v in model.variables if v.is_bool}
+        self.all_bool = not self.ints
+        self.triples = tuple((v.name, *self.pairs[v.name]) for v in model.variables if v.is_bool)
+
+
+def _rule_values(rule: Mapping[str, Any], model: Model, vocab: _Vocabulary, p: str, text: str,
                  where: list[str | int]) -> tuple[tuple[str, int], ...]:
     """The (variable, value) pairs a rule names, in declaration order."""
-    bools = {v.name for v in model.variables if v.is_bool}
+    bools = vocab.bools
     full = "state" in rule
     if full and ("holds" in rule or "not" in rule):
         raise _error(p, text, where, "both 'state' and 'holds'/'not'", "a full state or a partial one")
@@ -155,7 +172,7 @@ def _rule_values(rule: Mapping[str, Any], model: Model, p: str, text: str,
     for k, atoms in lists.items():
         if not isinstance(atoms, list):
             raise _error(p, text, where + [k], "not a list", "[ATOMS]")
-        unknown = [a for a in atoms if a not in bools]
+        unknown = [a for a in atoms if not isinstance(a, str) or a not in bools]
         if unknown:
             raise _error(p, text, where + [k], f"{unknown[0]!r} is not a Boolean variable of {model.file}")
     true = set(lists.get("state", lists.get("holds", [])))
@@ -165,19 +182,21 @@ def _rule_values(rule: Mapping[str, Any], model: Model, p: str, text: str,
     values = rule.get("values") or {}
     if not isinstance(values, dict):
         raise _error(p, text, where, "'values' is not an object", "{NAME: INT}")
-    ints = [v for v in model.variables if not v.is_bool]
-    missing = [v.name for v in ints if v.name not in values]
+    missing = [v.name for v in vocab.ints if v.name not in values]
     if full and missing:
         raise _error(p, text, where, f"no value for the integer variable {missing[0]}",
                      "'values': {NAME: INT} for every integer variable")
-    odd = [n for n in values if n not in {v.name for v in ints}]
+    odd = [n for n in values if n not in vocab.int_names]
     if odd:
         raise _error(p, text, where + ["values"], f"{odd[0]!r} is not an integer variable of {model.file}")
+    if full and vocab.all_bool:      # the common full state: one comprehension over the variables
+        return tuple([one if n in true else zero for n, zero, one in vocab.triples])
     named = []
-    for v in model.variables:
+    pairs = vocab.pairs
+    for v in vocab.variables:
         if v.is_bool:
             if full or v.name in true or v.name in false:
-                named.append((v.name, 1 if v.name in true else 0))
+                named.append(pairs[v.name][v.name in true])
         elif v.name in values:
             x = values[v.name]
             if not isinstance(x, int) or isinstance(x, bool) or not v.lo <= x <= v.hi:
