@@ -283,6 +283,17 @@ def _less(hp, hh, ho, a, b):
 
 
 @njit(cache=True)
+def _swap(heap, i, j):
+    """Exchange entries ``i`` and ``j`` of the heap's five parallel arrays."""
+    hp, hh, ho, hg, hs = heap
+    hp[i], hp[j] = hp[j], hp[i]
+    hh[i], hh[j] = hh[j], hh[i]
+    ho[i], ho[j] = ho[j], ho[i]
+    hg[i], hg[j] = hg[j], hg[i]
+    hs[i], hs[j] = hs[j], hs[i]
+
+
+@njit(cache=True)
 def _heap_push(heap, size, prio, h, order, g, s):
     hp, hh, ho, hg, hs = heap
     i = size
@@ -291,11 +302,7 @@ def _heap_push(heap, size, prio, h, order, g, s):
         parent = (i - 1) >> 1
         if not _less(hp, hh, ho, i, parent):
             break
-        hp[i], hp[parent] = hp[parent], hp[i]
-        hh[i], hh[parent] = hh[parent], hh[i]
-        ho[i], ho[parent] = ho[parent], ho[i]
-        hg[i], hg[parent] = hg[parent], hg[i]
-        hs[i], hs[parent] = hs[parent], hs[i]
+        _swap(heap, i, parent)
         i = parent
 
 
@@ -314,11 +321,7 @@ def _heap_pop(heap, size):
             c += 1
         if not _less(hp, hh, ho, c, i):
             break
-        hp[i], hp[c] = hp[c], hp[i]
-        hh[i], hh[c] = hh[c], hh[i]
-        ho[i], ho[c] = ho[c], ho[i]
-        hg[i], hg[c] = hg[c], hg[i]
-        hs[i], hs[c] = hs[c], hs[i]
+        _swap(heap, i, c)
         i = c
 
 

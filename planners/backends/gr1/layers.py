@@ -63,58 +63,64 @@ class Layers:
         return forms[i]
 
 
-class LayerView(Sequence[Any]):
-    """The layers in one form, as a read-only sequence (the ``ranks`` of a ``SysFixpoint``)."""
+class LazySequence(Sequence[Any]):
+    """A read-only sequence, one item per layer of ``self.layers``, made by ``item`` when read
+    (indices and slices as a list's)."""
 
-    def __init__(self, layers: Layers, primed: bool):
-        self.layers, self.primed = layers, primed
+    layers: Any
 
     def __len__(self) -> int:
         return len(self.layers)
 
     def __getitem__(self, k: Any) -> Any:
         if isinstance(k, slice):
-            return [self[i] for i in range(*k.indices(len(self)))]
-        return self.layers.get(range(len(self))[k], self.primed)
+            return [self.item(i) for i in range(*k.indices(len(self)))]
+        return self.item(range(len(self))[k])
 
     def __iter__(self) -> Iterator[Any]:
-        return (self[k] for k in range(len(self)))
+        return (self.item(k) for k in range(len(self)))
+
+    def item(self, k: int) -> Any:
+        """Item ``k`` (``0 <= k < len(self)``)."""
+        raise NotImplementedError
+
+
+class LayerView(LazySequence):
+    """The layers in one form, as a read-only sequence (the ``ranks`` of a ``SysFixpoint``)."""
+
+    def __init__(self, layers: Layers, primed: bool):
+        self.layers, self.primed = layers, primed
+
+    def item(self, k: int) -> Any:
+        """Layer ``k`` in this view's form."""
+        return self.layers.get(k, self.primed)
 
     def known(self, k: int) -> tuple[Any, bool]:
         """Layer ``k`` in a form already built, and whether it is primed (``Layers.known``)."""
         return self.layers.known(k)
 
 
-class MirroredPaths(Sequence[Any]):
+class MirroredPaths(LazySequence):
     """``game._rank``'s step paths ``(Y_(k-1)', None, None)`` (no waiting): the step that made layer
     ``k`` reaches the layer below it (``Y_(-1) = FALSE``), renamed when read."""
 
     def __init__(self, layers: Layers):
         self.layers = layers
 
-    def __len__(self) -> int:
-        return len(self.layers)
-
-    def __getitem__(self, k: Any) -> Any:
-        if isinstance(k, slice):
-            return [self[i] for i in range(*k.indices(len(self)))]
-        return (self.layers.below(range(len(self))[k], True), None, None)
+    def item(self, k: int) -> Any:
+        """The step path of layer ``k``."""
+        return (self.layers.below(k, True), None, None)
 
 
-class LazyTargets(Sequence[Any]):
+class LazyTargets(LazySequence):
     """``game._targets``' ``(progress, all)`` per layer, ``(J & Z') | Y_(k-1)'`` twice, built when read."""
 
     def __init__(self, reach: Any, layers: Layers):
         self.reach, self.layers = reach, layers
         self.cache: dict[int, tuple[Any, Any]] = {}
 
-    def __len__(self) -> int:
-        return len(self.layers)
-
-    def __getitem__(self, k: Any) -> Any:
-        if isinstance(k, slice):
-            return [self[i] for i in range(*k.indices(len(self)))]
-        k = range(len(self))[k]
+    def item(self, k: int) -> Any:
+        """The targets of layer ``k`` (made once)."""
         if k not in self.cache:
             live = self.reach | self.layers.below(k, True)
             self.cache[k] = (live, live)

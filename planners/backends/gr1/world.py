@@ -37,7 +37,7 @@ from adlne.limits import Deadline
 
 from .encoding import disjoin
 from .game import Game, Stats, SysFixpoint, solve_game
-from .layers import LazyTargets
+from .layers import LazySequence, LazyTargets
 
 
 def applicability(game: Game, deadline: Deadline) -> str:
@@ -206,7 +206,7 @@ def world_game(game: Game) -> WorldGame:
                      mgr.and_exists(init, game.rho_e, outs), mgr.exist(outs, init & stuck_xy), game.prime(stuck))
 
 
-class LiftedRanks(Sequence[Any]):
+class LiftedRanks(LazySequence):
     """The attractor layers of one goal on full states, lifted from the world layers when read.
 
     Layer ``k`` is ``(J & W) | lift(Y_k)`` (a goal state, or a state whose successor is at world
@@ -220,19 +220,11 @@ class LiftedRanks(Sequence[Any]):
         self.wg, self.goal, self.winning, self.layers = wg, goal, winning, layers
         self._cache: dict[int, Any] = {}
 
-    def __len__(self) -> int:
-        return len(self.layers)
-
-    def __getitem__(self, k: Any) -> Any:
-        if isinstance(k, slice):
-            return [self[i] for i in range(*k.indices(len(self)))]
-        k = range(len(self))[k]
+    def item(self, k: int) -> Any:
+        """Full layer ``k``, lifted once."""
         if k not in self._cache:
             self._cache[k] = (self.goal & self.winning) | self.wg.lift(self.layers[k])
         return self._cache[k]
-
-    def __iter__(self) -> Iterator[Any]:
-        return (self[k] for k in range(len(self)))
 
     def at(self, x: Mapping[str, bool]) -> Iterator[Any]:
         """The layers cut at world ``x`` (every current input fixed), lowest first."""
