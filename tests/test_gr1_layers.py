@@ -7,7 +7,6 @@ either form (``LazyTargets.meet``, ``WorldGame.lifters_at``) must agree with the
 
 from __future__ import annotations
 
-import random
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -18,10 +17,10 @@ from adlne.load import load_file
 from adlne.translate_gr1 import to_gr1
 from planners.backends.gr1.game import Stats, build_game
 from planners.backends.gr1.layers import LayerView, LazyTargets
-from planners.backends.gr1.world import WorldGame, solve_world, world_game
+from planners.backends.gr1.world import WorldGame, solve_world
 from planners.bdd import Manager
 from tests.helpers import EXAMPLES
-from tests.test_gr1_world import world_specs
+from tests.test_gr1_world import random_worlds, world_specs
 
 
 def _both(spec):
@@ -67,15 +66,9 @@ def test_mirrored_layers_of_the_vault(n):
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(world_specs(), st.integers(0, 2**32 - 1))
 def test_readers_of_either_form_agree_with_the_renamed_sets(spec, seed):
-    rng = random.Random(seed)
-    game = build_game(spec, Manager())
-    wg, mgr, enc = world_game(game), game.mgr, game.enc
+    game, wg, worlds, some = random_worlds(spec, seed)
+    mgr, enc = game.mgr, game.enc
     fix = solve_world(game, Stats(), Deadline.never())
-    worlds = list(mgr.pick_iter(wg.dom, enc.cur_inputs))
-    some = mgr.false
-    for w in worlds:
-        if rng.random() < 0.5:
-            some |= mgr.cube(w)
     for x in worlds:                                               # the lift of next worlds, unrenamed
         plain, primed = wg.lifters_at(x)
         assert primed(wg.prime(some)) == plain(some) == wg.lift_at(some, x)
@@ -87,3 +80,23 @@ def test_readers_of_either_form_agree_with_the_renamed_sets(spec, seed):
             met = row.meet(k, few, some)
             assert met == row[k][0] & few
             assert row.meet(k, few, some) == met
+
+
+def test_mirrored_paths_repeat_per_true_assumption():
+    """Regression (found by hypothesis): two environment assumptions that are both TRUE give the
+    renaming attractor two step paths per rank; the mirrored ones must count (and read) the same."""
+    from adlne.expr import And, Cmp, Const, Implies, Not, Or, Var
+    from adlne.gr1spec import GR1Spec, GR1Variable, Part
+
+    stay = And((Cmp("=", Var("y0"), Const(0)), Cmp("=", Var("x0"), Const(0))))
+    spec = GR1Spec((GR1Variable("x0", 0, 1, True),), (GR1Variable("y0", 0, 2, False),), env_init=(), sys_init=(),
+                   env_trans=(Part(Implies(stay, Cmp("=", Var("x0", True), Const(0)))),
+                              Part(Implies(Not(stay), Cmp("=", Var("x0", True), Var("x0"))))),
+                   sys_trans=(),
+                   env_liveness=(Part(Not(And((Var("x0"), Cmp("=", Var("x0"), Const(0)))))),
+                                 Part(Or((Cmp("=", Var("x0"), Const(1)), Not(Var("x0")))))),
+                   sys_liveness=())
+    game, (mirrored, renamed) = _both(spec)
+    assert isinstance(mirrored.ranks[0].layers, LayerView) and len(game.fairness) == 2
+    assert [len(p) for p in mirrored.paths] == [len(p) for p in renamed.paths] == [2]
+    _assert_same(game, mirrored, renamed)

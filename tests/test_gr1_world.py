@@ -83,6 +83,22 @@ def world_specs(draw):
                    sys_liveness=tuple(Part(formula(ins)) for _ in range(draw(st.integers(0, 2)))))
 
 
+def random_worlds(spec, seed):
+    """The game of ``spec``, its world form, every world, and a random set of them (``seed``)."""
+    from planners.backends.gr1.game import build_game
+    from planners.backends.gr1.world import world_game
+
+    rng = random.Random(seed)
+    game = build_game(spec, Manager())
+    wg, mgr = world_game(game), game.mgr
+    worlds = list(mgr.pick_iter(wg.dom, game.enc.cur_inputs))
+    some = mgr.false
+    for w in worlds:
+        if rng.random() < 0.5:
+            some |= mgr.cube(w)
+    return game, wg, worlds, some
+
+
 def as_tuples(spec, states):
     names = [v.name for v in spec.variables]
     return {tuple(s[n] for n in names) for s in states}
@@ -209,17 +225,8 @@ def test_world_choice_by_scan_equals_the_choice_world_by_world(spec):
 @given(world_specs(), st.integers(0, 2**32 - 1))
 def test_lift_at_one_world_is_the_lift_cut_there(spec, seed):
     """``lifter_at`` renames the cut relation instead of priming the sets; it must equal ``lift`` cut at ``x``."""
-    from planners.backends.gr1.game import build_game
-    from planners.backends.gr1.world import world_game
-
-    rng = random.Random(seed)
-    game = build_game(spec, Manager())
-    wg, mgr, enc = world_game(game), game.mgr, game.enc
-    worlds = list(mgr.pick_iter(wg.dom, enc.cur_inputs))
-    some = mgr.false
-    for w in worlds:
-        if rng.random() < 0.5:
-            some |= mgr.cube(w)
+    game, wg, worlds, some = random_worlds(spec, seed)
+    mgr, enc = game.mgr, game.enc
     for x in worlds:
         expected = mgr.cofactor(wg.lift(some), x)
         assert wg.lifter_at(x)(some) == expected

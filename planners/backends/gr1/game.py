@@ -407,7 +407,7 @@ def _targets(game: Game, paths: list[tuple[tuple[Any, Any, Any], ...]],
     for goal, p in zip(game.goals, paths):
         reach = goal & zp
         if isinstance(p, MirroredPaths):             # built when read (layers.py)
-            out.append(LazyTargets(reach, p.layers))  # type: ignore[arg-type]
+            out.append(LazyTargets(reach, p.layers, p.per))  # type: ignore[arg-type]
             continue
         row = []
         for yp, xp, waiting in p:

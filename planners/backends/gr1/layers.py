@@ -24,6 +24,7 @@ binary search over the targets, ``LiftedRanks.at``) read few layers, or read eit
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from typing import Any, Iterator, Sequence
 
 
@@ -63,7 +64,7 @@ class Layers:
         return forms[i]
 
 
-class LazySequence(Sequence[Any]):
+class LazySequence(Sequence[Any], ABC):
     """A read-only sequence, one item per layer of ``self.layers``, made by ``item`` when read
     (indices and slices as a list's)."""
 
@@ -80,9 +81,9 @@ class LazySequence(Sequence[Any]):
     def __iter__(self) -> Iterator[Any]:
         return (self.item(k) for k in range(len(self)))
 
+    @abstractmethod
     def item(self, k: int) -> Any:
         """Item ``k`` (``0 <= k < len(self)``)."""
-        raise NotImplementedError
 
 
 class LayerView(LazySequence):
@@ -100,27 +101,40 @@ class LayerView(LazySequence):
         return self.layers.known(k)
 
 
-class MirroredPaths(LazySequence):
-    """``game._rank``'s step paths ``(Y_(k-1)', None, None)`` (no waiting): the step that made layer
-    ``k`` reaches the layer below it (``Y_(-1) = FALSE``), renamed when read."""
+class _PerAssumption(LazySequence):
+    """A sequence with ``per`` equal items per layer, as ``game._rank`` makes one step path per
+    fairness assumption (every one TRUE where the mirrored attractor runs, so the paths repeat)."""
 
-    def __init__(self, layers: Layers):
-        self.layers = layers
+    per: int
+
+    def __len__(self) -> int:
+        return len(self.layers) * self.per
+
+
+class MirroredPaths(_PerAssumption):
+    """``game._rank``'s step paths ``(Y_(k-1)', None, None)`` (no waiting): the step that made layer
+    ``k`` reaches the layer below it (``Y_(-1) = FALSE``), renamed when read; ``per`` of them per
+    layer, one per (TRUE) fairness assumption."""
+
+    def __init__(self, layers: Layers, per: int = 1):
+        self.layers, self.per = layers, per
 
     def item(self, k: int) -> Any:
-        """The step path of layer ``k``."""
-        return (self.layers.below(k, True), None, None)
+        """Step path ``k``: of layer ``k // per``."""
+        return (self.layers.below(k // self.per, True), None, None)
 
 
-class LazyTargets(LazySequence):
-    """``game._targets``' ``(progress, all)`` per layer, ``(J & Z') | Y_(k-1)'`` twice, built when read."""
+class LazyTargets(_PerAssumption):
+    """``game._targets``' ``(progress, all)`` per step path, ``(J & Z') | Y_(k-1)'`` twice for layer
+    ``k``, built when read (``per`` step paths per layer, as ``MirroredPaths``)."""
 
-    def __init__(self, reach: Any, layers: Layers):
-        self.reach, self.layers = reach, layers
+    def __init__(self, reach: Any, layers: Layers, per: int = 1):
+        self.reach, self.layers, self.per = reach, layers, per
         self.cache: dict[int, tuple[Any, Any]] = {}
 
     def item(self, k: int) -> Any:
-        """The targets of layer ``k`` (made once)."""
+        """Target ``k``: of layer ``k // per`` (made once per layer)."""
+        k //= self.per
         if k not in self.cache:
             live = self.reach | self.layers.below(k, True)
             self.cache[k] = (live, live)
@@ -132,6 +146,7 @@ class LazyTargets(LazySequence):
         false = self.layers.game.mgr.false
         if (self.reach & few) != false:
             return True
+        k //= self.per
         if k == 0:
             return False
         layer, primed = self.layers.known(k - 1)
@@ -142,6 +157,7 @@ class LazyTargets(LazySequence):
         without renaming a layer: where ``Y_(k-1)`` is known as a set of states, ``Y_(k-1)' & few``
         is ``prime(Y_(k-1) & few_plain)``, a renaming of a set no larger than ``few``."""
         near = self.reach & few
+        k //= self.per
         if k == 0:
             return near
         layer, primed = self.layers.known(k - 1)
@@ -189,4 +205,4 @@ def mirrored_attractor(game: Any, rnd: Any, j: int, stats: Any, deadline: Any
         if new == top[int(primed)]:      # early detection: Y cannot grow past Z
             break
     y = layers.get(len(layers) - 1, False) if len(layers) else mgr.false
-    return y, MirroredPaths(layers), LayerView(layers, False)
+    return y, MirroredPaths(layers, max(1, len(game.fairness))), LayerView(layers, False)
