@@ -13,12 +13,11 @@ Written to ``benchmarks/results/fond_kernel.json``.
 
 from __future__ import annotations
 
-import json
 import random
-import subprocess
 import sys
-import time
 from pathlib import Path
+
+from benchmarks import kernel_timing
 
 ROOT = Path(__file__).resolve().parents[1]
 SUITE = ROOT.parent / "shared" / "benchmarks" / "external" / "fond-suite"
@@ -41,8 +40,7 @@ print(json.dumps({"import_numba": a, "import_kernel": b, "first_call": d}))
 
 def startup() -> dict:
     """CPU seconds of the one-off steps in a fresh interpreter."""
-    out = subprocess.run([sys.executable, "-c", PROBE], cwd=ROOT, capture_output=True, text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return kernel_timing.startup(PROBE)
 
 
 def _states(c, walks: int = 10, steps: int = 30) -> list[int]:
@@ -75,28 +73,18 @@ def per_analysis(name: str) -> dict:
     python.analyse(task_init)
     row: dict = {"instance": name, "atoms": python.n, "units": len(python.unit_pre), "states": len(states)}
     for liveness in (True, False):
-        label = "live" if liveness else "plain"
-        answers = {}
-        for tag, c in (("python", python), ("numba", kernel)):
-            t = time.process_time()
-            found = [c.analyse(s, liveness) for s in states]
-            row[f"{label}_{tag}_us"] = round((time.process_time() - t) / len(states) * 1e6, 1)
-            answers[tag] = [(a.h, a.helpful, a.live) for a in found]
-        assert answers["python"] == answers["numba"], name
-        row[f"{label}_speedup"] = round(row[f"{label}_python_us"] / row[f"{label}_numba_us"], 1)
+        def of(c):
+            def fn(s):
+                a = c.analyse(s, liveness)
+                return a.h, a.helpful, a.live
+            return fn
+        kernel_timing.python_against_numba(row, "live" if liveness else "plain",
+                                           {"python": of(python), "numba": of(kernel)}, states, name)
     return row
 
 
 def main() -> None:
-    names = sys.argv[1:] or list(INSTANCES)
-    once = startup()
-    print("fresh process, CPU s: " + ", ".join(f"{k} {v:.3f}" for k, v in once.items()), flush=True)
-    rows = []
-    for name in names:
-        rows.append(per_analysis(name))
-        print(rows[-1], flush=True)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps({"startup": once, "instances": rows}, indent=1) + "\n", encoding="utf-8")
+    kernel_timing.report(PROBE, sys.argv[1:] or list(INSTANCES), per_analysis, "instances", RESULTS)
 
 
 if __name__ == "__main__":

@@ -12,12 +12,11 @@ the values agree. Written to ``benchmarks/results/goap_kernels.json``.
 
 from __future__ import annotations
 
-import json
 import random
-import subprocess
 import sys
-import time
 from pathlib import Path
+
+from benchmarks import kernel_timing
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIPS = ROOT.parent / "shared" / "benchmarks" / "external" / "strips"
@@ -40,8 +39,7 @@ print(json.dumps({"import_numba": a, "import_kernels": b, "first_call": d}))
 
 def startup() -> dict:
     """CPU seconds of the one-off steps in a fresh interpreter."""
-    out = subprocess.run([sys.executable, "-c", PROBE], cwd=ROOT, capture_output=True, text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return kernel_timing.startup(PROBE)
 
 
 def per_evaluation(name: str) -> dict:
@@ -66,28 +64,15 @@ def per_evaluation(name: str) -> dict:
     rt = H.RelaxedTask(bt)
     row: dict = {"task": name, "states": len(states)}
     for label, cls in (("lmcut", H.LMCut), ("hmax", H.HMax)):
-        values = {}
-        for kernel in ("python", "numba"):
-            h = cls(bt, rt, kernel=kernel)
-            h(bt.initial)
-            t = time.process_time()
-            values[kernel] = [h(s) for s in states]
-            row[f"{label}_{kernel}_us"] = round((time.process_time() - t) / len(states) * 1e6, 1)
-        assert values["python"] == values["numba"], name
-        row[f"{label}_speedup"] = round(row[f"{label}_python_us"] / row[f"{label}_numba_us"], 1)
+        evaluate = {kernel: cls(bt, rt, kernel=kernel) for kernel in ("python", "numba")}
+        for h in evaluate.values():
+            h(bt.initial)       # the numba one loads its cached code here (its cost is ``startup``'s)
+        kernel_timing.python_against_numba(row, label, evaluate, states, name)
     return row
 
 
 def main() -> None:
-    names = sys.argv[1:] or list(TASKS)
-    once = startup()
-    print("fresh process, CPU s: " + ", ".join(f"{k} {v:.3f}" for k, v in once.items()), flush=True)
-    rows = []
-    for name in names:
-        rows.append(per_evaluation(name))
-        print(rows[-1], flush=True)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps({"startup": once, "tasks": rows}, indent=1) + "\n", encoding="utf-8")
+    kernel_timing.report(PROBE, sys.argv[1:] or list(TASKS), per_evaluation, "tasks", RESULTS)
 
 
 if __name__ == "__main__":

@@ -8,13 +8,11 @@ import random
 
 import pytest
 
-from adlne.grounding import ground
 from adlne.limits import Deadline
-from adlne.pddl import load_pddl
 from planners.backends.goap import heuristics as H
 from planners.backends.goap.bitset import BitTask, SuccessorGenerator
 from planners.backends.goap.search import best_first
-from tests.helpers import SHARED, requires_shared
+from tests.helpers import requires_shared, strips_bittask
 from tests.test_goap import perfect, random_task, vault_task, with_counter
 
 
@@ -92,9 +90,7 @@ STRIPS = ["blocks/task03", "elevators/task01", "gripper/task02", "logistics/task
 @requires_shared
 @pytest.mark.parametrize("name", STRIPS)
 def test_kernels_agree_with_python_on_random_walks_of_strips_tasks(name):
-    domain, task = name.split("/")
-    folder = SHARED / "benchmarks" / "external" / "strips" / domain
-    bt = BitTask.of(ground(load_pddl(folder / "domain.pddl", folder / f"{task}.pddl"), relevance=True))
+    bt = strips_bittask(name)
     succ, rng = SuccessorGenerator(bt), random.Random(7)
     states = []
     for _ in range(10):

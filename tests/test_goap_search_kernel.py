@@ -10,9 +10,7 @@ import time
 
 import pytest
 
-from adlne.grounding import ground
 from adlne.grounding.task import GroundTask
-from adlne.pddl import load_pddl
 from adlne import load
 from planners.backends.goap import GOAPBackend
 from planners.backends.goap import heuristics as H
@@ -21,7 +19,7 @@ from planners.backends.goap.search import best_first, kernel_best_first, kernel_
 from planners.backends.goap.search_kernel import KernelSearch, flat_tree
 from planners.backends.goap.bitset import SuccessorGenerator
 from planners.base import parse_options, solve
-from tests.helpers import SHARED, requires_shared
+from tests.helpers import requires_shared, strips_bittask
 from tests.test_goap import VAULT, op, random_task, with_counter
 
 SEARCHES = (("astar", 1.0), ("gbfs", 1.0), ("wastar", 2.5))
@@ -129,7 +127,5 @@ STRIPS = ["blocks/task03", "gripper/task02", "logistics/task01", "miconic/task03
 @requires_shared
 @pytest.mark.parametrize("name", STRIPS)
 def test_the_kernel_searches_as_the_python_loop_on_strips_tasks(name):
-    domain, task = name.split("/")
-    folder = SHARED / "benchmarks" / "external" / "strips" / domain
-    bt = BitTask.of(ground(load_pddl(folder / "domain.pddl", folder / f"{task}.pddl"), relevance=True))
+    bt = strips_bittask(name)
     agree(bt, ("lmcut",), (("astar", 1.0),))
