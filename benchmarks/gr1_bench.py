@@ -4,6 +4,7 @@
     python -m benchmarks.gr1_bench --quick    # small sizes only
     python -m benchmarks.gr1_bench --vault --timeout 60   # the vault, world form against full form
     python -m benchmarks.gr1_bench --navigation 3         # dynamic navigation, 3 runs in process (CPU)
+    python -m benchmarks.gr1_bench --grid-sizes 128,256   # grid realizability in process (CPU), N = 128, 256
 
 Sections: the grid game (``gr1_families.grid_game``, N x N, one obstacle, two corners) beside
 omega's GR(1) solver on the same ``GR1Spec`` (``omega_peer``; ratio omega / ours, the target is
@@ -255,6 +256,32 @@ def navigation_rows(runs: int, timeout: float) -> list[dict[str, Any]]:
     return rows
 
 
+GRID_RESULTS = ROOT / "benchmarks" / "results" / "gr1_grid.json"
+GRID_TARGET = {256: 60.0}   # issue 17: grid N = 256 realizability under 60 s
+
+
+def grid_rows(sizes: tuple[int, ...], timeout: float) -> list[dict[str, Any]]:
+    """The grid game's realizability in process (``realizability_only``: no strategy's targets),
+    one run per size after a warm-up that loads CUDD: CPU seconds by ``time.process_time()``
+    beside wall (the machine is shared), the phases and the fixpoint's iterations."""
+    ours(grid_game(4), timeout)                       # warm-up: load CUDD once
+    rows = []
+    for n in sizes:
+        spec = grid_game(n)
+        cpu = time.process_time()
+        row = ours(spec, timeout, {"realizability_only": "true"})
+        row.update(n=n, cpu_seconds=round(time.process_time() - cpu, 3))
+        if n in GRID_TARGET:
+            row["target_seconds"] = GRID_TARGET[n]
+            row["meets_target_cpu"] = row["status"] == "realizable" and row["cpu_seconds"] <= GRID_TARGET[n]
+        rows.append(row)
+        print(f"grid {n}: {row['status']}, {row['seconds']} s wall, {row['cpu_seconds']} s CPU, "
+              f"{row['cpre_calls']} cpre, phases {row['phases']}"
+              + (f", target {GRID_TARGET[n]} s (CPU): {'met' if row['meets_target_cpu'] else 'MISSED'}"
+                 if n in GRID_TARGET else ""), flush=True)
+    return rows
+
+
 def vault_markdown(rows: list[dict[str, Any]]) -> str:
     """The vault table: per N, both forms' CPU and wall seconds and their ratio."""
     lines = ["| N | world form: CPU (s) | wall (s) | phases: fixpoint / strategy (s) | strategy states "
@@ -283,6 +310,8 @@ def main(argv: list[str] | None = None) -> int:
                     "without the world form (results in benchmarks/results/gr1_vault.json)")
     ap.add_argument("--navigation", type=int, default=0, metavar="RUNS", help="only dynamic navigation, "
                     "RUNS times in process (results in benchmarks/results/gr1_navigation.json)")
+    ap.add_argument("--grid-sizes", default="", metavar="N,N,...", help="only the grid game's "
+                    "realizability at these sizes, in process, CPU and wall (results in benchmarks/results/gr1_grid.json)")
     ap.add_argument("--vault-sizes", default="", help="with --vault: the sizes N, comma-separated "
                     f"(default {','.join(map(str, VAULT_SIZES))})")
     ap.add_argument("--world-only", action="store_true", help="with --vault: the world form only, "
@@ -293,6 +322,12 @@ def main(argv: list[str] | None = None) -> int:
         meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
         NAVIGATION_RESULTS.parent.mkdir(parents=True, exist_ok=True)
         NAVIGATION_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
+        return 0
+    if args.grid_sizes:
+        rows = grid_rows(tuple(int(t) for t in args.grid_sizes.split(",")), args.timeout)
+        meta = {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "load_average": os.getloadavg()[0]}
+        GRID_RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        GRID_RESULTS.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n", encoding="utf-8")
         return 0
     if args.vault:
         sizes = tuple(int(t) for t in args.vault_sizes.split(",")) if args.vault_sizes else VAULT_SIZES

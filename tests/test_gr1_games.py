@@ -80,3 +80,12 @@ def test_basic_evasion_is_realizable():
                            / "basicEvasion.structuredslugs")
     r = GR1Backend().solve_spec(spec, {"realizability_only": "true"}, deadline=300)
     assert r.status is Status.REALIZABLE
+
+
+def test_grid_bench_rows_measure_realizability_with_cpu_and_the_256_target():
+    from benchmarks.gr1_bench import GRID_TARGET, grid_rows
+    rows = grid_rows((5, 8), 60.0)
+    assert [r["n"] for r in rows] == [5, 8]
+    assert all(r["status"] == "realizable" and r["cpu_seconds"] > 0 and r["cpre_calls"] > 0 for r in rows)
+    assert all("target_seconds" not in r for r in rows)      # the target is for N = 256 only
+    assert GRID_TARGET == {256: 60.0}
