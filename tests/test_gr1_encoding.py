@@ -112,3 +112,17 @@ def test_deep_formula_needs_no_recursion():
         f = And((Var("p", True), f))
     enc = encoding()
     assert enc.formula(f) == enc.mgr.var("p@0") & enc.mgr.var("p@0'")
+
+
+def test_loose_flags_go_right_below_the_hub_outputs():
+    """Dynamic navigation's task flags meet the robot only through the action: they go right
+    below it (before the position, which the other formulas link); the grid keeps its order."""
+    from adlne.load import load_file
+    from adlne.translate_gr1 import to_gr1
+    from benchmarks.gr1_families import grid_game
+    from planners.backends.gr1.order import variable_order
+    from tests.helpers import EXAMPLES
+    order = variable_order(to_gr1(load_file(EXAMPLES / "dynamic_navigation.adl")))
+    assert order[:5] == ["act_SYS_1", "task1Done", "task2Done", "task3Done", "task4Done"]
+    assert order.index("a_x") < order.index("o1_x") and order.index("step") > 4
+    assert variable_order(grid_game(8))[:3] == ["ry", "rx", "oy"]     # no flag: FORCE's order

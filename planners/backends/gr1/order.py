@@ -9,7 +9,8 @@ sets must remember at its bits every state bit some precondition reads). The oth
 by FORCE (F. A. Aloul, I. L. Markov, K. A. Sakallah, "FORCE: a fast and easy-to-implement
 variable-ordering heuristic", GLSVLSI 2003): variables move to the mean centre of gravity of
 their hyperedges until the total span stops shrinking. Finally integer variables with the same
-domain that share a formula become one block with interleaved bits. Measured on the benchmarks
+domain that share a formula become one block with interleaved bits. Booleans that share no
+hyperedge with the others (``_loose_flags``) go right below the hub outputs. Measured on the benchmarks
 (``benchmarks/gr1_bench.py``): with the action variable last the vault needs a million nodes
 where this order needs thousands; the grid game runs five times faster with its three
 coordinates interleaved.
@@ -191,6 +192,7 @@ def variable_order(spec: GR1Spec, heuristic: bool = True,
                   key=lambda v: -degree[v])
     inner = [e - set(hubs) for e in hyper]
     inner = [e for e in inner if len(e) >= 2]
+    outputs_hubs = list(hubs)
     hubs += _global_variables(inner, known - set(hubs))
     inner = [e - set(hubs) for e in inner]
     inner = [e for e in inner if len(e) >= 2]
@@ -199,4 +201,23 @@ def variable_order(spec: GR1Spec, heuristic: bool = True,
     starts = [rest, [v for v in names if v in rest]]
     results = [force_order(st, inner) for st in starts]
     best = min(results, key=lambda o: _span(inner, {v: i for i, v in enumerate(o)}) if inner else 0)
-    return hubs + best + constants
+    flags = _loose_flags(spec, best, inner)
+    globals_ = [v for v in hubs if v not in outputs_hubs]
+    return outputs_hubs + flags + globals_ + [v for v in best if v not in flags] + constants
+
+
+def _loose_flags(spec: GR1Spec, order: list[str], inner: list[frozenset[str]]) -> list[str]:
+    """The booleans in no hyperedge with another non-hub variable (in ``order``'s order).
+
+    Such a flag (dynamic navigation's ``taskNDone``, a door) meets the other variables only
+    through a hub: its preconditions and effects read the action. FORCE has nothing to place
+    it by and leaves it where it started, often below the variables whose sets it splits.
+    Right below the hub outputs, each valuation of the flags selects its own sub-diagram over
+    the coupled variables, as the action's valuations do. Measured (CPU in process, the
+    warm-up on): dynamic navigation 3.8-3.9 -> 3.2-3.4 s, 5.6-5.7 -> 2.2 s with ``reorder=off``;
+    the vault (N = 100) 4.2 / 3.8 s and basicEvasion 8.8 / 8.1 s (no loss, the same
+    strategies); the grid and the switching cases have no such flag (their order is unchanged).
+    """
+    linked = set().union(*inner) if inner else set()
+    two_valued = {v.name for v in spec.variables if v.hi - v.lo == 1}
+    return [v for v in order if v in two_valued and v not in linked]
