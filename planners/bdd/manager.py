@@ -103,18 +103,20 @@ class Manager:
         self._warm_left = 0
         self._warm_budget = 0.0
         self._pending = False
+        self._min_gain = 0.0
         self._ticks = 0
         self._next_check = 4
 
     def start_reordering(self, pairs: Mapping[str, str], warmup_steps: int = 200,
-                         warmup_seconds: float = 0.5) -> None:
+                         warmup_seconds: float = 0.5, min_gain: float = 0.0) -> None:
         """Keep each bit next to its primed copy (a CUDD group) and enable sifting as configured.
 
         ``warmup``: once the diagrams pass ``WARMUP_NODES`` live nodes (looked at every 4th product,
         later every ``ticks // 8``; small specifications
         never do: sifting them costs more than it saves), sift once and then while the next
         ``warmup_steps`` products run or ``warmup_seconds`` of reordering time last, then keep
-        that order; ``on``: sift throughout.
+        that order; ``on``: sift throughout. With ``min_gain``, a first sift that removes less
+        than that share of the live nodes ends the warm-up at once (the static order was good).
         """
         if self.kind != "cudd":
             self._bdd.configure(reordering=self.reorder_mode == "on")   # dd.autoref: no groups
@@ -129,6 +131,7 @@ class Manager:
         self._pending = True
         self._warm_left = warmup_steps
         self._warm_budget = warmup_seconds
+        self._min_gain = min_gain
 
     def tick(self) -> None:
         """One relational product done: start the warm-up when the diagrams grew, end it when its budget is spent."""
@@ -141,15 +144,27 @@ class Manager:
             # CUDD's statistics scan the unique table and the cache (about 1 ms), more than a small
             # product: look at every 4th product at first, then at intervals of 1/8 of those done
             self._next_check = self._ticks + max(4, self._ticks // 8)
-            if self.nodes()["live"] < WARMUP_NODES:
+            live = self.nodes()["live"]
+            if live < WARMUP_NODES:
                 return
             self._pending = False
             self._bdd.reorder()
+            if self._min_gain and self.nodes()["live"] > (1 - self._min_gain) * live:
+                self._warm_left = 0                  # the first sift gained little: keep the order
+                return
             self._bdd.configure(reordering=True)
         self._warm_left -= 1
         if self._warm_left == 0 or (self._warm_left % 8 == 0 and self.reordering_seconds() > self._warm_budget):
             self._warm_left = 0
             self._bdd.configure(reordering=False)
+
+    def end_warmup(self) -> None:
+        """End the ``warmup`` mode's sifting now, if it started, and keep the order found (a warm-up
+        still waiting for big diagrams goes on waiting)."""
+        if self.reorder_mode != "warmup" or self._warm_left <= 0 or self._pending:
+            return
+        self._warm_left = 0
+        self._bdd.configure(reordering=False)
 
     def reordering_seconds(self) -> float:
         """Time CUDD spent reordering so far."""

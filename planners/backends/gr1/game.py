@@ -50,6 +50,13 @@ from .layers import LazyTargets, MirroredPaths, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
 
+#: The reordering warm-up goes on only when its first sift removed at least this share of the
+#: live nodes: on dynamic navigation (with ``order._loose_flags``) the first sift removes 11 %
+#: and the warm-up then costs 0.7-1.0 s of CPU for a slower fixpoint; on the switching cases and
+#: basicEvasion it removes 55-80 % and the warm-up runs as before.
+WARMUP_MIN_GAIN = 0.25
+
+
 @dataclass
 class Stats:
     """Counters of one synthesis run."""
@@ -189,7 +196,7 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
                   or ("Fairness: TRUE",))
     enc.clear_cache()
     mirror = (mgr.swap(rho_s_out, enc.prime_pairs), mgr.swap(~rho_e, enc.prime_pairs))
-    mgr.start_reordering(enc.prime_pairs)
+    mgr.start_reordering(enc.prime_pairs, min_gain=WARMUP_MIN_GAIN)
     return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, mirror, theta_e, theta_s,
                 dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names)
 
@@ -320,7 +327,21 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
 
     ``fair`` (``fair.FairGroups``, issue 13): the fair outcomes' predecessor joins each ``Y``
     step; the confirming round is never skipped then (the fair predecessor reads ``Z``).
+
+    The BDD manager's reordering warm-up ends with the fixpoint (``Manager.end_warmup``): it
+    counts the fixpoint's products, and one shorter than its 200 left sifting on through the
+    strategy's (switching case 9: strategy 1.0 s, or 6.8-7.5 s when the warm-up's time budget
+    was not spent before the fixpoint ended).
     """
+    try:
+        return _solve_game(game, stats, deadline, recycle, stop_early, start, hints, record, targets, fair)
+    finally:
+        game.mgr.end_warmup()
+
+
+def _solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool, stop_early: bool, start: Any,
+                hints: Any, record: list[list[Any]] | None, targets: bool, fair: Any) -> SysFixpoint:
+    """``solve_game``'s fixpoint."""
     recycler = _Recycler(recycle)
     state_goals = any(not _reads_next(game, g) for g in game.goals)
     if start is not None:
