@@ -27,6 +27,10 @@ KINDS = ("cudd", "autoref")
 REORDER_MODES = ("off", "warmup", "on")
 #: Default memory estimate for CUDD: its unique table and cache grow up to this.
 DEFAULT_MEMORY = 1 << 30
+#: What CUDD is started with (``_start_cudd``); the estimate's loose limit is set afterwards.
+START_MEMORY = 64 << 20
+DD_NODE_BYTES = 40
+"""``sizeof(DdNode)`` on a 64-bit build (CUDD 3)."""
 #: Live nodes from which the ``warmup`` mode starts sifting.
 WARMUP_NODES = 20_000
 #: Initial computed-table slots (CUDD grows the cache when it helps; a big one costs start-up).
@@ -72,6 +76,28 @@ def _lazy_networkx() -> None:
     dd_utils._nx = module
 
 
+def _start_cudd(cudd: Any, memory_bytes: int) -> Any:
+    """A CUDD manager that behaves as one started with ``memory_bytes``, without reserving it at the start.
+
+    CUDD derives from its memory estimate the unique table's loose limit (``loose_up_to``: the
+    nodes up to which it grows the table before it collects garbage), and reserves address
+    space in proportion at ``Cudd_Init`` (1 GB: about 17 MB, 7 ms of CPU and 15 ms of wall for
+    its pages). A manager started with ``START_MEMORY`` and given the full estimate's loose limit
+    grows and collects as the full one (``dd`` lifts the hard memory and cache limits of both)
+    and starts in under 1 ms; so a small specification does not pay for a big one's tables.
+    """
+    start = min(memory_bytes, START_MEMORY)
+    bdd = cudd.BDD(memory_estimate=start, initial_cache_size=INITIAL_CACHE_SLOTS)
+    if start < memory_bytes:
+        bdd.configure(loose_up_to=_loose_up_to(memory_bytes))
+    return bdd
+
+
+def _loose_up_to(memory_bytes: int) -> int:
+    """CUDD's ``looseUpTo`` for an estimate (``Cudd_Init``: the estimate / sizeof(DdNode) / 4)."""
+    return memory_bytes // DD_NODE_BYTES // 4
+
+
 class Manager:
     """One BDD manager (``dd.cudd`` or ``dd.autoref``) with the operations the solver needs."""
 
@@ -86,7 +112,7 @@ class Manager:
                 log.warning("dd.cudd is not available; falling back to dd.autoref (pure Python, slower)")
                 self.kind = "autoref"
             else:
-                self._bdd: Any = cudd.BDD(memory_estimate=memory_bytes, initial_cache_size=INITIAL_CACHE_SLOTS)
+                self._bdd: Any = _start_cudd(cudd, memory_bytes)
                 self._and_exists = cudd.and_exists
                 self._or_forall = cudd.or_forall
         if self.kind == "autoref":
@@ -236,6 +262,28 @@ class Manager:
     def pick_iter(self, u: Any, care: Iterable[str]) -> Iterable[dict[str, bool]]:
         """Every full assignment of ``care`` (which includes the support of ``u``) satisfying ``u``, lazily."""
         return self._bdd.pick_iter(u, care_vars=set(care))
+
+    def pick_one(self, u: Any, care: Iterable[str]) -> dict[str, bool] | None:
+        """One assignment of ``care`` (a superset of the support of ``u``) satisfying ``u``, None if none.
+
+        One walk from the root, to the low child unless it is FALSE, the bits it skips False: a
+        forced run decodes its one next state per step this way (``dd``'s ``pick_iter`` reads the
+        support and recurses through a generator per node, about 1 ms on 200 bits).
+        """
+        if u == self.false:
+            return None
+        out = dict.fromkeys(care, False)
+        if self.kind != "cudd":
+            return next(iter(self.pick_iter(u, out)), None)
+        false, v = self.false, u
+        while v.var is not None:
+            low = v.low if not v.negated else ~v.low
+            if low != false:
+                v = low
+            else:
+                out[v.var] = True
+                v = v.high if not v.negated else ~v.high
+        return out
 
     def minterms(self, u: Any, bits: Sequence[str]) -> list[int]:
         """Every assignment of ``bits`` (a superset of the support of ``u``) satisfying ``u``, as integers.

@@ -97,11 +97,13 @@ def test_the_memory_limit_holds_for_the_whole_command(tmp_path: Path) -> None:
     import sys
 
     planners = str(Path(sys.executable).parent / "planners")
-    case1 = str(EXAMPLES / "switching" / "case1.adl")
-    proc = subprocess.run([planners, "synthesize", case1, "--memory", "40M", "-o", str(tmp_path / "c.json")],
+    # case 4 needs about 100 MB (case 1, 30 MB, fits since CUDD no longer reserves its estimate at
+    # the start); CUDD's refused allocation is a MemoryError or the worker's end, both out of memory
+    case4 = str(EXAMPLES / "switching" / "case4.adl")
+    proc = subprocess.run([planners, "synthesize", case4, "--memory", "40M", "-o", str(tmp_path / "c.json")],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 22, proc.stderr
-    assert "planners: out of memory (--memory 40M; CUDD could not allocate)" in proc.stderr
+    assert "planners: out of memory (--memory" in proc.stderr
     proc = subprocess.run([planners, "synthesize", TGRID, "--memory", "2G", "-o", str(tmp_path / "t.json")],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0 and proc.stdout.startswith(f"wrote {tmp_path / 't.json'}: explicit controller")

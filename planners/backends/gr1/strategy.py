@@ -324,7 +324,7 @@ class Strategy:
         n = mgr.count(init_x, len(enc.cur_inputs))
         if n != 1:
             return Run((), f"{n} initial states: the run is not forced")
-        x0 = enc.decode(next(iter(mgr.pick_iter(init_x, enc.cur_inputs))), enc.inputs)
+        x0 = enc.decode(mgr.pick_one(init_x, enc.cur_inputs), enc.inputs)
         ctl = self.controller()
         states = [dict(x0, **ctl.step(x0))]
         seen = {(tuple(sorted(states[0].items())), ctl.goal)}
@@ -338,7 +338,7 @@ class Strategy:
             if k != 1:
                 return Run(tuple(states), f"the environment has {k} moves at step {len(states)}: "
                                           f"the run is not forced")
-            nxt = enc.decode(next(iter(mgr.pick_iter(options, enc.next_inputs))), enc.inputs, primed=True)
+            nxt = enc.decode(mgr.pick_one(options, enc.next_inputs), enc.inputs, primed=True)
             states.append(dict(nxt, **ctl.step(nxt)))
             key = (tuple(sorted(states[-1].items())), ctl.goal)
             if key in seen:
@@ -427,13 +427,21 @@ class Controller:
         mgr = g.mgr
         order = choice_order(g, primed=False)
         ranks = s.fixpoint.ranks[0]
-        cut = ranks.at(xbits) if hasattr(ranks, "at") else (mgr.cofactor(r, xbits) for r in ranks)
+        cut = ranks.cut_at(xbits) if hasattr(ranks, "cut_at") else (lambda k: mgr.cofactor(ranks[k], xbits))
         theta_s = mgr.cofactor(g.theta_s, xbits)
-        for layer in cut:
-            options = layer & theta_s
-            if options != mgr.false:
-                options = determinize(g, options, order)
-                return next(iter(mgr.pick_iter(options, g.enc.cur_outputs)))
+        # the layers grow (Y_1 <= Y_2 <= ..., ``game.SysFixpoint``): the lowest one with an initial
+        # choice by binary search, not a scan (the vault's initial state is at rank 203 of 207)
+        options: dict[int, Any] = {}
+        hit = lambda k: options.setdefault(k, cut(k) & theta_s) != mgr.false      # noqa: E731
+        lo, hi = 0, len(ranks)
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if hit(mid):
+                hi = mid
+            else:
+                lo = mid + 1
+        if lo < len(ranks):
+            return next(iter(mgr.pick_iter(determinize(g, options[lo], order), g.enc.cur_outputs)))
         raise StrategyError(f"initial state {g.enc.decode(xbits, g.enc.inputs)} is outside the winning region")
 
     def move(self, state: Mapping[str, int]) -> dict[str, str | None]:

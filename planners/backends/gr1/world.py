@@ -228,15 +228,23 @@ class LiftedRanks(LazySequence):
 
     def at(self, x: Mapping[str, bool]) -> Iterator[Any]:
         """The layers cut at world ``x`` (every current input fixed), lowest first."""
+        cut = self.cut_at(x)
+        for k in range(len(self)):
+            yield cut(k)
+
+    def cut_at(self, x: Mapping[str, bool]) -> Callable[[int], Any]:
+        """Layer ``k`` cut at world ``x``, for any ``k`` (``at`` in any order: a binary search)."""
         mgr = self.mgr
         in_goal = mgr.cofactor(self.goal, x) == mgr.true
         lifts = self.wg.lifters_at(x)
         known = getattr(self.layers, "known", None)     # layers.LayerView: either form, not renamed
         form = known if known is not None else (lambda k: (self.layers[k], False))
         top = lifts[form(len(self) - 1)[1]](form(len(self) - 1)[0]) if in_goal else mgr.false
-        for k in range(len(self)):
+
+        def cut(k: int) -> Any:
             layer, primed = form(k)
-            yield top | lifts[primed](layer)
+            return top | lifts[primed](layer)
+        return cut
 
     @property
     def mgr(self) -> Any:
