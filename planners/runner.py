@@ -17,17 +17,20 @@ from __future__ import annotations
 import codecs
 import faulthandler
 import logging
-import multiprocessing
 import os
+import pickle
 import resource
+import select
 import signal
+import struct
 import sys
 import time
 import traceback
 from dataclasses import dataclass, field
 from enum import Enum
-from multiprocessing.connection import Connection, wait
 from typing import Any, Callable
+
+Connection = Any   # a ``_Pipe`` end (fork) or a ``multiprocessing`` connection (another start method)
 
 log = logging.getLogger(__name__)
 
@@ -141,9 +144,171 @@ def parse_memory(text: str | int | None) -> int | None:
 
 
 def _context(start_method: str | None) -> Any:
+    """Workers by ``os.fork`` (``_Fork``: no ``multiprocessing`` to import), else ``multiprocessing``'s."""
     if start_method is None:
         start_method = "fork" if sys.platform.startswith("linux") else "spawn"
+    if start_method == "fork":
+        return _Fork
+    import multiprocessing
     return multiprocessing.get_context(start_method)
+
+
+class _Pipe:
+    """One end of a one-way pipe carrying pickled messages (a length, then the pickle), as ``Connection``."""
+
+    _HEADER = struct.Struct("!Q")
+
+    def __init__(self, fd: int):
+        self.fd: int | None = fd
+
+    def fileno(self) -> int:
+        """The descriptor (for ``select``)."""
+        if self.fd is None:
+            raise OSError("the pipe is closed")
+        return self.fd
+
+    def close(self) -> None:
+        """Close this end (once)."""
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+    def send(self, message: Any) -> None:
+        """Write one message whole."""
+        data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+        view = memoryview(self._HEADER.pack(len(data)) + data)
+        while view:
+            view = view[os.write(self.fileno(), view):]
+
+    def poll(self) -> bool:
+        """True when there is something to read (a message or the end)."""
+        return bool(select.select([self.fileno()], [], [], 0)[0])
+
+    def recv(self) -> Any:
+        """The next message; ``EOFError`` at the end."""
+        (size,) = self._HEADER.unpack(self._read(self._HEADER.size))
+        return pickle.loads(self._read(size))
+
+    def _read(self, size: int) -> bytes:
+        chunks, left = [], size
+        while left:
+            chunk = os.read(self.fileno(), min(left, 1 << 20))
+            if not chunk:
+                raise EOFError("the worker closed its pipe")
+            chunks.append(chunk)
+            left -= len(chunk)
+        return b"".join(chunks)
+
+
+class _ForkProcess:
+    """A worker started by ``os.fork`` with the few ``multiprocessing.Process`` members the runner uses."""
+
+    def __init__(self, target: Callable[..., Any], args: tuple[Any, ...], name: str = "", daemon: bool = False):
+        self.target, self.args, self.name = target, args, name
+        self.pid: int | None = None
+        self.exitcode: int | None = None
+        self.sentinel: int = -1      # readable once the worker has ended (the write end dies with it)
+
+    def start(self) -> None:
+        """Fork; the child runs the target and ends by ``os._exit`` (no exit functions, no teardown)."""
+        ready, alive = os.pipe()
+        for stream in (sys.stdout, sys.stderr):
+            stream.flush()
+        pid = os.fork()
+        if pid == 0:                     # the worker
+            code = 1
+            try:
+                os.close(ready)
+                _quiet_stdin()
+                self.target(*self.args)
+                code = 0
+            except BaseException:        # noqa: BLE001 - a worker never returns into the parent's code
+                traceback.print_exc()
+            finally:
+                for stream in (sys.stdout, sys.stderr):
+                    try:
+                        stream.flush()
+                    except Exception:  # noqa: BLE001
+                        pass
+                os._exit(code)
+        os.close(alive)
+        self.pid, self.sentinel = pid, ready
+
+    def _reap(self, block: bool) -> None:
+        if self.exitcode is not None or self.pid is None:
+            return
+        try:
+            pid, status = os.waitpid(self.pid, 0 if block else os.WNOHANG)
+        except ChildProcessError:
+            self.exitcode = -signal.SIGKILL if self.exitcode is None else self.exitcode
+            return
+        if pid:
+            self.exitcode = os.waitstatus_to_exitcode(status)
+            os.close(self.sentinel)
+            self.sentinel = -1
+
+    def is_alive(self) -> bool:
+        """True until the worker has ended (it is reaped here)."""
+        self._reap(False)
+        return self.pid is not None and self.exitcode is None
+
+    def join(self, timeout: float | None = None) -> None:
+        """Wait until the worker ends, at most ``timeout`` seconds (its own workers may outlive it)."""
+        if timeout is None:
+            self._reap(True)
+            return
+        end = time.perf_counter() + timeout
+        self._reap(False)
+        while self.exitcode is None and self.pid is not None:
+            left = end - time.perf_counter()
+            if left <= 0:
+                return
+            if self.sentinel >= 0:
+                select.select([self.sentinel], [], [], min(left, 0.05))
+            else:
+                time.sleep(min(left, 0.05))
+            self._reap(False)
+
+    def kill(self) -> None:
+        """SIGKILL the worker."""
+        if self.pid is not None and self.exitcode is None:
+            try:
+                os.kill(self.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+class _Fork:
+    """The start method ``fork`` without ``multiprocessing`` (its import: about 20 ms of a solve's start)."""
+
+    Process = _ForkProcess
+
+    @staticmethod
+    def Pipe(duplex: bool = False) -> tuple[_Pipe, _Pipe]:   # noqa: N802 - as multiprocessing's
+        """``(read end, write end)``."""
+        assert not duplex
+        r, w = os.pipe()
+        return _Pipe(r), _Pipe(w)
+
+
+def _quiet_stdin() -> None:
+    """A worker reads nothing from the terminal (as ``multiprocessing`` does in its children)."""
+    try:
+        sys.stdin.close()
+        sys.stdin = open(os.devnull)
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def wait(handles: list[Any], timeout: float | None = None) -> list[Any]:
+    """The handles (pipe ends, connections, descriptors) ready to read or ended, within ``timeout``."""
+    fds = {(h if isinstance(h, int) else h.fileno()): h for h in handles}
+    fds.pop(-1, None)                    # a reaped worker's sentinel
+    try:
+        ready = select.select(list(fds), [], [], timeout)[0]
+    except InterruptedError:
+        return []
+    return [fds[fd] for fd in ready]
 
 
 def _child(conn: Connection, err: Connection, fn: Callable[..., Any], args: tuple[Any, ...],
