@@ -55,7 +55,8 @@ grant
 
 #: Not needed to solve a game with gr1 (numpy: the explicit automaton's arrays, only on request).
 NOT_ON_THE_GR1_PATH = ("numpy", "rich", "z3", "pysat", "numba", "matplotlib", "hypothesis", "comparisons",
-                       "benchmarks", "importlib.metadata", "planners.backends.sat", "planners.backends.goap")
+                       "benchmarks", "importlib.metadata", "planners.backends.sat", "planners.backends.goap",
+                       "multiprocessing")   # workers by os.fork (planners.runner._Fork)
 
 # A command run with a hook: the parent's modules when it exits (``exit_now`` runs the exit
 # functions) and each worker's when its body returns, one JSON line each, into a file.
@@ -183,3 +184,17 @@ def test_python_m_planners_keeps_exit_codes_and_output(tmp_path: Path) -> None:
     bad = subprocess.run([sys.executable, "-m", "planners", "solve", str(tmp_path / "absent.adl")],
                          capture_output=True, text=True, timeout=60, cwd=str(tmp_path))
     assert bad.returncode == 33 and "absent.adl" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_workers_by_fork_and_by_spawn_give_the_same_outcomes() -> None:
+    """The fork workers (``runner._Fork``, no multiprocessing) and multiprocessing's spawn: same values and failures."""
+    from planners.runner import Failure, Task, run_tasks
+    from tests import compare_helpers as h
+
+    for method in ("fork", "spawn"):
+        events: list[str] = []
+        tasks = [Task("two", h.double, (4,)), Task("dies", h.exit_one), Task("slow", h.sleep_forever, timeout=0.5)]
+        out = run_tasks(tasks, on_event=lambda e: events.append(e.kind), start_method=method)
+        assert out["two"].value == 8 and events.count("progress") == 3, method
+        assert (out["dies"].failure, out["dies"].exitcode) == (Failure.CRASH, 1), method
+        assert out["slow"].failure is Failure.TIMEOUT, method
