@@ -138,6 +138,7 @@ class Strategy:
         self._moves: tuple[Any, ...] | None = None
         self._adv: tuple[tuple[Any, ...], ...] | None = None
         self._steps: tuple[tuple[Any, ...], ...] | None = None
+        self._round_hint: dict[int, int] = {}     # per goal, where ``_choice_by_round`` looks first
 
     # --- symbolic parts ----------------------------------------------------------------------
     @property
@@ -162,10 +163,31 @@ class Strategy:
     def choice_at(self, goal: int, here: Mapping[str, bool]) -> Any:
         """The strategy's next outputs at ``here`` (current bits and next inputs), as a BDD over them."""
         mgr = self.game.mgr
-        choice = mgr.cofactor(self.moves[goal], here)
+        moves = self.moves[goal]
+        rounds = getattr(self.fixpoint.moves, "rounds", None)
+        rounds = rounds[goal] if rounds is not None else None
+        choice = self._choice_by_round(goal, here, rounds) if rounds else mgr.cofactor(moves, here)
         if choice == mgr.false and self.fixpoint.moves is not None:    # world form: off the reached worlds
             choice = self.fixpoint.moves.at(goal, here)
         return choice
+
+    def _choice_by_round(self, goal: int, here: Mapping[str, bool], rounds: list[Any]) -> Any:
+        """``moves[goal]`` cut at ``here`` from the one breadth-first round whose worlds hold it (world form).
+
+        The rounds' moves are at disjoint worlds and their disjunction is ``moves[goal]``, so the
+        cut of the one round that meets ``here`` is the cut of the whole, on a diagram of a few
+        worlds (the whole one's next outputs come first in the order: cutting it walks a branch
+        per action, 6 ms a step on the vault at N = 100). A run goes round by round: the search
+        starts after the last round found.
+        """
+        mgr = self.game.mgr
+        cube = mgr.cube(here)
+        start = self._round_hint.get(goal, 0) % len(rounds)
+        for i in (*range(start, len(rounds)), *range(start)):
+            if (rounds[i] & cube) != mgr.false:
+                self._round_hint[goal] = i + 1
+                return mgr.cofactor(rounds[i], here)
+        return mgr.false
 
     @property
     def advance(self) -> tuple[tuple[Any, ...], ...]:

@@ -287,6 +287,7 @@ class WorldStrategy:
         self.winning_p = wg.prime(winning)
         self.monotone = len(wg.fairness) == 1       # then the targets only grow (see ``_one``)
         self.reached: tuple[Any, ...] | None = None  # per goal, the states reached (after a call)
+        self.rounds: tuple[list[Any], ...] | None = None  # per goal, the moves chosen in each round
 
     def __call__(self, deadline: Deadline | None = None) -> tuple[Any, ...]:
         """Per goal: the determinized moves over (next inputs, next outputs) on the reachable worlds."""
@@ -302,6 +303,7 @@ class WorldStrategy:
         reached = [mgr.false] * m
         reached[0] = self.initial
         frontier = list(reached)
+        by_round: tuple[list[Any], ...] = tuple([] for _ in range(m))   # disjoint worlds, their OR is chosen
         rounds = 0
         while any(f != mgr.false for f in frontier):
             rounds += 1
@@ -313,13 +315,14 @@ class WorldStrategy:
                 after = [mgr.and_exists(frontier[j] & a, g.rho_e, enc.cur_bits) for a in adv[j]]
                 todo = g.prime(disjoin(mgr, list(after))) & ~done[j]      # worlds, current form
                 if todo != mgr.false:
-                    chosen[j] |= g.prime(self.choose(j, todo, deadline))
+                    by_round[j].append(g.prime(self.choose(j, todo, deadline)))
+                    chosen[j] |= by_round[j][-1]
                     done[j] |= todo
                 for k in range(m):
                     new[k] |= g.prime(after[k] & chosen[j])
             frontier = [new[k] & ~reached[k] for k in range(m)]
             reached = [reached[k] | new[k] for k in range(m)]
-        self.reached = tuple(reached)
+        self.reached, self.rounds = tuple(reached), by_round
         return tuple(chosen)
 
     def at(self, goal: int, here: Mapping[str, bool]) -> Any:
