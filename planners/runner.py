@@ -10,6 +10,9 @@ limit gives an ``Outcome`` with a ``Failure`` and a reason; the other tasks go o
 writes to its standard error (file descriptor 2, C libraries included) is passed on to the
 parent's ``sys.stderr`` as it comes, and its end is kept: CUDD ends a process that cannot
 allocate (it prints ``CUDD: out of memory`` and exits with status 1), which is a memory failure.
+On Linux a worker is forked by ``os.fork`` and sends its pickled messages over a pipe (``_Fork``,
+so a ``planners solve`` process does not import ``multiprocessing``); elsewhere, or with another
+``start_method``, ``multiprocessing`` starts it.
 """
 
 from __future__ import annotations
