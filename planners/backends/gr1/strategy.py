@@ -138,6 +138,7 @@ class Strategy:
         self._moves: tuple[Any, ...] | None = None
         self._adv: tuple[tuple[Any, ...], ...] | None = None
         self._steps: tuple[tuple[Any, ...], ...] | None = None
+        self._round_hint: dict[int, int] = {}     # per goal, where ``_choice_by_round`` looks first
 
     # --- symbolic parts ----------------------------------------------------------------------
     @property
@@ -162,10 +163,31 @@ class Strategy:
     def choice_at(self, goal: int, here: Mapping[str, bool]) -> Any:
         """The strategy's next outputs at ``here`` (current bits and next inputs), as a BDD over them."""
         mgr = self.game.mgr
-        choice = mgr.cofactor(self.moves[goal], here)
+        moves = self.moves[goal]
+        rounds = getattr(self.fixpoint.moves, "rounds", None)
+        rounds = rounds[goal] if rounds is not None else None
+        choice = self._choice_by_round(goal, here, rounds) if rounds else mgr.cofactor(moves, here)
         if choice == mgr.false and self.fixpoint.moves is not None:    # world form: off the reached worlds
             choice = self.fixpoint.moves.at(goal, here)
         return choice
+
+    def _choice_by_round(self, goal: int, here: Mapping[str, bool], rounds: list[Any]) -> Any:
+        """``moves[goal]`` cut at ``here`` from the one breadth-first round whose worlds hold it (world form).
+
+        The rounds' moves are at disjoint worlds and their disjunction is ``moves[goal]``, so the
+        cut of the one round that meets ``here`` is the cut of the whole, on a diagram of a few
+        worlds (the whole one's next outputs come first in the order: cutting it walks a branch
+        per action, 6 ms a step on the vault at N = 100). A run goes round by round: the search
+        starts after the last round found.
+        """
+        mgr = self.game.mgr
+        cube = mgr.cube(here)
+        start = self._round_hint.get(goal, 0) % len(rounds)
+        for i in (*range(start, len(rounds)), *range(start)):
+            if (rounds[i] & cube) != mgr.false:
+                self._round_hint[goal] = i + 1
+                return mgr.cofactor(rounds[i], here)
+        return mgr.false
 
     @property
     def advance(self) -> tuple[tuple[Any, ...], ...]:
@@ -324,7 +346,7 @@ class Strategy:
         n = mgr.count(init_x, len(enc.cur_inputs))
         if n != 1:
             return Run((), f"{n} initial states: the run is not forced")
-        x0 = enc.decode(next(iter(mgr.pick_iter(init_x, enc.cur_inputs))), enc.inputs)
+        x0 = enc.decode(mgr.pick_one(init_x, enc.cur_inputs), enc.inputs)
         ctl = self.controller()
         states = [dict(x0, **ctl.step(x0))]
         seen = {(tuple(sorted(states[0].items())), ctl.goal)}
@@ -338,7 +360,7 @@ class Strategy:
             if k != 1:
                 return Run(tuple(states), f"the environment has {k} moves at step {len(states)}: "
                                           f"the run is not forced")
-            nxt = enc.decode(next(iter(mgr.pick_iter(options, enc.next_inputs))), enc.inputs, primed=True)
+            nxt = enc.decode(mgr.pick_one(options, enc.next_inputs), enc.inputs, primed=True)
             states.append(dict(nxt, **ctl.step(nxt)))
             key = (tuple(sorted(states[-1].items())), ctl.goal)
             if key in seen:
@@ -427,13 +449,21 @@ class Controller:
         mgr = g.mgr
         order = choice_order(g, primed=False)
         ranks = s.fixpoint.ranks[0]
-        cut = ranks.at(xbits) if hasattr(ranks, "at") else (mgr.cofactor(r, xbits) for r in ranks)
+        cut = ranks.cut_at(xbits) if hasattr(ranks, "cut_at") else (lambda k: mgr.cofactor(ranks[k], xbits))
         theta_s = mgr.cofactor(g.theta_s, xbits)
-        for layer in cut:
-            options = layer & theta_s
-            if options != mgr.false:
-                options = determinize(g, options, order)
-                return next(iter(mgr.pick_iter(options, g.enc.cur_outputs)))
+        # the layers grow (Y_1 <= Y_2 <= ..., ``game.SysFixpoint``): the lowest one with an initial
+        # choice by binary search, not a scan (the vault's initial state is at rank 203 of 207)
+        options: dict[int, Any] = {}
+        hit = lambda k: options.setdefault(k, cut(k) & theta_s) != mgr.false      # noqa: E731
+        lo, hi = 0, len(ranks)
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if hit(mid):
+                hi = mid
+            else:
+                lo = mid + 1
+        if lo < len(ranks):
+            return next(iter(mgr.pick_iter(determinize(g, options[lo], order), g.enc.cur_outputs)))
         raise StrategyError(f"initial state {g.enc.decode(xbits, g.enc.inputs)} is outside the winning region")
 
     def move(self, state: Mapping[str, int]) -> dict[str, str | None]:

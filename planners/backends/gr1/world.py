@@ -228,15 +228,23 @@ class LiftedRanks(LazySequence):
 
     def at(self, x: Mapping[str, bool]) -> Iterator[Any]:
         """The layers cut at world ``x`` (every current input fixed), lowest first."""
+        cut = self.cut_at(x)
+        for k in range(len(self)):
+            yield cut(k)
+
+    def cut_at(self, x: Mapping[str, bool]) -> Callable[[int], Any]:
+        """Layer ``k`` cut at world ``x``, for any ``k`` (``at`` in any order: a binary search)."""
         mgr = self.mgr
         in_goal = mgr.cofactor(self.goal, x) == mgr.true
         lifts = self.wg.lifters_at(x)
         known = getattr(self.layers, "known", None)     # layers.LayerView: either form, not renamed
         form = known if known is not None else (lambda k: (self.layers[k], False))
         top = lifts[form(len(self) - 1)[1]](form(len(self) - 1)[0]) if in_goal else mgr.false
-        for k in range(len(self)):
+
+        def cut(k: int) -> Any:
             layer, primed = form(k)
-            yield top | lifts[primed](layer)
+            return top | lifts[primed](layer)
+        return cut
 
     @property
     def mgr(self) -> Any:
@@ -279,6 +287,7 @@ class WorldStrategy:
         self.winning_p = wg.prime(winning)
         self.monotone = len(wg.fairness) == 1       # then the targets only grow (see ``_one``)
         self.reached: tuple[Any, ...] | None = None  # per goal, the states reached (after a call)
+        self.rounds: tuple[list[Any], ...] | None = None  # per goal, the moves chosen in each round
 
     def __call__(self, deadline: Deadline | None = None) -> tuple[Any, ...]:
         """Per goal: the determinized moves over (next inputs, next outputs) on the reachable worlds."""
@@ -294,6 +303,7 @@ class WorldStrategy:
         reached = [mgr.false] * m
         reached[0] = self.initial
         frontier = list(reached)
+        by_round: tuple[list[Any], ...] = tuple([] for _ in range(m))   # disjoint worlds, their OR is chosen
         rounds = 0
         while any(f != mgr.false for f in frontier):
             rounds += 1
@@ -305,13 +315,14 @@ class WorldStrategy:
                 after = [mgr.and_exists(frontier[j] & a, g.rho_e, enc.cur_bits) for a in adv[j]]
                 todo = g.prime(disjoin(mgr, list(after))) & ~done[j]      # worlds, current form
                 if todo != mgr.false:
-                    chosen[j] |= g.prime(self.choose(j, todo, deadline))
+                    by_round[j].append(g.prime(self.choose(j, todo, deadline)))
+                    chosen[j] |= by_round[j][-1]
                     done[j] |= todo
                 for k in range(m):
                     new[k] |= g.prime(after[k] & chosen[j])
             frontier = [new[k] & ~reached[k] for k in range(m)]
             reached = [reached[k] | new[k] for k in range(m)]
-        self.reached = tuple(reached)
+        self.reached, self.rounds = tuple(reached), by_round
         return tuple(chosen)
 
     def at(self, goal: int, here: Mapping[str, bool]) -> Any:
