@@ -80,7 +80,21 @@ class Ctx:
 
     def bind(self, env: Mapping[str, int]) -> "Ctx":
         """The same context with more parameter values."""
-        return replace(self, env={**self.env, **env})
+        return self._copy(env={**self.env, **env})
+
+    def but(self, **changes) -> "Ctx":
+        """This context with ``changes`` (itself where they change nothing)."""
+        for key, value in changes.items():
+            if getattr(self, key) != value:
+                return self._copy(**changes)
+        return self
+
+    def _copy(self, **changes) -> "Ctx":
+        """A copy with ``changes``, without ``dataclasses.replace``'s generic path: that was a
+        third of loading a big model (vault N=100: 44,654 calls). Ctx has no ``__post_init__``."""
+        copy = object.__new__(Ctx)
+        copy.__dict__.update(self.__dict__, **changes)
+        return copy
 
 
 def has_prime(node) -> bool:
@@ -148,13 +162,13 @@ class Resolver:
     # --- entry points ----------------------------------------------------------------------
     def const_int(self, e: ast.Expr, ctx: Ctx) -> int:
         """An integer that must be known at load time."""
-        value = self.int(e, replace(ctx, mode="const"))
+        value = self.int(e, ctx.but(mode="const"))
         assert isinstance(value, Const)
         return value.value
 
     def const_bool(self, e: ast.Expr, ctx: Ctx) -> bool:
         """A condition that must be known at load time (``s.t.`` and quantifier conditions)."""
-        value = self.formula(e, replace(ctx, mode="const"))
+        value = self.formula(e, ctx.but(mode="const"))
         assert isinstance(value, BoolConst), value
         return value.value
 
@@ -227,7 +241,7 @@ class Resolver:
         """The sorted values of ``LO..HI``, ``{...}`` and ``A \\ B``."""
         values = set(self._set(d.base, ctx))
         for m in d.minus:
-            values -= set(self._set(m, replace(ctx, in_index=True)))
+            values -= set(self._set(m, ctx.but(in_index=True)))
         return sorted(values)
 
     def _set(self, s, ctx: Ctx) -> list[int]:
@@ -268,7 +282,7 @@ class Resolver:
         if isinstance(e, ast.Bool):
             return TRUE if e.value else FALSE
         if isinstance(e, ast.Ref):
-            f = self.ref(e, replace(ctx, nxt=ctx.mode == "leftside"), want_bool=True)
+            f = self.ref(e, ctx.but(nxt=ctx.mode == "leftside"), want_bool=True)
             return f  # type: ignore[return-value]
         if isinstance(e, ast.NotE):
             arg = self.formula(e.arg, ctx)
@@ -298,8 +312,8 @@ class Resolver:
 
     def compare(self, e: ast.Bin, ctx: Ctx) -> Formula:
         """``l OP r``; under the left-side rule the left side is the next state."""
-        left = self.int(e.left, replace(ctx, nxt=ctx.mode == "leftside"))
-        right = self.int(e.right, replace(ctx, nxt=False))
+        left = self.int(e.left, ctx.but(nxt=ctx.mode == "leftside"))
+        right = self.int(e.right, ctx.but(nxt=False))
         if isinstance(left, Const) and isinstance(right, Const):
             return BoolConst(CMP_OPS[e.op](left.value, right.value))
         if e.op == "=":
@@ -351,7 +365,7 @@ class Resolver:
                                         element_name(e.name, tuple(lo for lo, _ in arr.dims)))
             index = []
             for i, (lo, hi) in zip(e.indices, arr.dims):
-                value = self.const_int(i, replace(ctx, in_index=True))
+                value = self.const_int(i, ctx.but(in_index=True))
                 if not lo <= value <= hi:
                     raise self.report.error(i.pos, f"index {value} of {e.name} is out of range",
                                             f"an index in {lo}..{hi}")

@@ -364,3 +364,23 @@ EFFECT: { ¬ at_cabinetX }) s.t. (X ∈ {1, 2})
     assert s3.pre == And((v("at_cabinet[3]"), Not(v("cabinet3_surveyed")), Not(v("battery_low"))))
     assert s3.outcomes[0].formula == v("cabinet3_surveyed", True)
     assert m.action["moveToDockingArea[2]"].outcomes[0].formula == Not(v("at_cabinet[2]", True))
+
+
+def test_resolve_context_copies_are_real_copies():
+    """Ctx.but/bind copy without dataclasses.replace: same fields, the original untouched."""
+    from dataclasses import fields
+
+    from adlne.resolve import Ctx
+
+    writes: dict = {}
+    ctx = Ctx(mode="leftside", where="an effect", env={"i": 1}, writes=writes)
+    assert ctx.but(mode="leftside", nxt=False) is ctx
+    nxt = ctx.but(nxt=True)
+    assert nxt is not ctx and nxt.nxt and not ctx.nxt
+    assert [getattr(nxt, f.name) for f in fields(Ctx) if f.name != "nxt"] == \
+        [getattr(ctx, f.name) for f in fields(Ctx) if f.name != "nxt"]
+    assert nxt.writes is writes  # the effect's written names are shared, as replace did
+    bound = nxt.bind({"j": 2})
+    assert bound.env == {"i": 1, "j": 2} and ctx.env == {"i": 1} and bound.nxt
+    assert bound == Ctx(mode="leftside", where="an effect", env={"i": 1, "j": 2}, writes=writes,
+                        nxt=True)
