@@ -38,7 +38,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool
 from .abstraction import abstract_counters, replay
 from .eliminate import eliminate_actions
 from .encode import AMO_ENCODINGS, ORDERS, Encoding
-from .landmarks import Landmarks, find_landmarks
+from .landmarks import Landmarks, find_landmarks, lmcut_landmarks
 from .smt import SmtEncoding
 from .smt import classical_actions as smt_actions
 
@@ -92,6 +92,8 @@ class SATBackend:
                                   ("first", "all", "all-outcomes")),
         "landmarks": Option(True, parse_bool, "sequential: skip the horizons below the landmark bound "
                             "and add landmark-count constraints"),
+        "lmcut": Option(True, parse_bool, "sequential, with landmarks: the cuts of LM-cut (unit costs) "
+                        "as the disjoint landmarks when they are more than the back-chained ones"),
         "abstraction": Option(True, parse_bool, "plan without counter variables first, then replay "
                               "the plan with them"),
         "loopfree": Option("auto", str, "loop-free path constraints that prove no_plan: on (from the "
@@ -182,8 +184,14 @@ class SATBackend:
             bound, source = relaxed_levels(task).goal_level(task) or 0, "relaxed planning graph"
             if options["landmarks"] and not parallel:
                 landmarks = find_landmarks(task)
+                cuts = lmcut_landmarks(task) if options["lmcut"] else None
+                if cuts is not None and len(cuts) > landmarks.bound:
+                    landmarks = Landmarks(landmarks.sets + cuts, cuts)
+                    info_cuts = f"{len(cuts)} disjoint action landmarks (the cuts of LM-cut)"
+                else:
+                    info_cuts = f"{landmarks.bound} disjoint action landmarks"
                 if landmarks.bound > bound:
-                    bound, source = landmarks.bound, f"{landmarks.bound} disjoint action landmarks"
+                    bound, source = landmarks.bound, info_cuts
         seconds["grounding"] += time.perf_counter() - t0
         if first > bound:
             bound, source = first, "horizons refuted on the counter abstraction"

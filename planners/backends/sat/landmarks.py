@@ -144,3 +144,97 @@ class _Finder:
                 chosen.append(s)
                 taken |= s
         return tuple(chosen)
+
+
+def lmcut_landmarks(task: GroundTask) -> tuple[frozenset[int], ...] | None:
+    """The cuts of LM-cut (Helmert & Domshlak, ICAPS 2009) with unit costs, from the initial state.
+
+    Each cut is a disjunctive action landmark; with unit costs every cut costs 1 and leaves its
+    operators at cost 0, so no operator is in two cuts and their number is an admissible bound on
+    the plan length. Literals (``2a`` true, ``2a + 1`` false) are the relaxed facts, so negative
+    preconditions are facts too. None for tasks with conditional effects (not modelled) and when
+    the goal is relaxed-unreachable.
+    """
+    if task.has_conditional_effects:
+        return None
+    ops = [(sorted([2 * a for a in op.pre_pos] + [2 * a + 1 for a in op.pre_neg]),
+            sorted([2 * a for a in op.add] + [2 * a + 1 for a in op.delete])) for op in task.operators]
+    start = 2 * len(task.atoms)   # the artificial fact every precondition-free operator needs
+    goal = start + 1
+    ops = [(pre or [start], add) for pre, add in ops]
+    ops.append((sorted([2 * a for a in task.goal_pos] + [2 * a + 1 for a in task.goal_neg]) or [start], [goal]))
+    init = [start] + [2 * a if a in task.initial else 2 * a + 1 for a in range(len(task.atoms))]
+    cost = [1] * len(task.operators) + [0]
+    users: list[list[int]] = [[] for _ in range(goal + 1)]
+    for j, (pre, _) in enumerate(ops):
+        for f in pre:
+            users[f].append(j)
+    cuts: list[frozenset[int]] = []
+    while True:
+        h, pcf = _hmax(ops, users, cost, init, goal + 1)
+        if h[goal] is None:
+            return None if not cuts else tuple(cuts)
+        if h[goal] == 0:
+            return tuple(cuts)
+        cut = _cut(ops, cost, pcf, h, init, goal)
+        for j in cut:
+            cost[j] = 0
+        cuts.append(frozenset(cut))
+
+
+def _hmax(ops: list[tuple[list[int], list[int]]], users: list[list[int]], cost: list[int], init: list[int],
+          facts: int) -> tuple[list[int | None], list[int]]:
+    """h^max of every fact (None: unreachable) and each operator's precondition choice (a
+    precondition of the largest h^max), by Dijkstra's algorithm on 0/1 costs."""
+    import heapq
+    h: list[int | None] = [None] * facts
+    missing = [len(pre) for pre, _ in ops]
+    pcf = [-1] * len(ops)
+    heap = [(0, f) for f in init]
+    while heap:
+        d, f = heapq.heappop(heap)
+        if h[f] is not None:
+            continue
+        h[f] = d
+        for j in users[f]:
+            missing[j] -= 1
+            if missing[j] == 0:
+                pcf[j] = f   # popped last: a precondition of the largest h^max
+                nd = d + cost[j]
+                for g in ops[j][1]:
+                    if h[g] is None:
+                        heapq.heappush(heap, (nd, g))
+    return h, pcf
+
+
+def _cut(ops: list[tuple[list[int], list[int]]], cost: list[int], pcf: list[int], h: list[int | None],
+         init: list[int], goal: int) -> list[int]:
+    """The operators from the before-goal zone into the goal zone of the justification graph."""
+    zone = {goal}   # facts that reach the goal through cost-0 justification edges
+    into: dict[int, list[int]] = {}
+    for j, (_, add) in enumerate(ops):
+        if pcf[j] >= 0:
+            for g in add:
+                into.setdefault(g, []).append(j)
+    stack = [goal]
+    while stack:
+        g = stack.pop()
+        for j in into.get(g, ()):
+            if cost[j] == 0 and pcf[j] not in zone:
+                zone.add(pcf[j])
+                stack.append(pcf[j])
+    out_of: dict[int, list[int]] = {}
+    for j in range(len(ops)):
+        if pcf[j] >= 0:
+            out_of.setdefault(pcf[j], []).append(j)
+    before, stack, cut = set(init), list(init), set()
+    while stack:
+        f = stack.pop()
+        for j in out_of.get(f, ()):
+            for g in ops[j][1]:
+                if g in zone:
+                    cut.add(j)
+                elif g not in before:
+                    before.add(g)
+                    stack.append(g)
+    return sorted(cut)
