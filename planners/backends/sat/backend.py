@@ -39,6 +39,7 @@ from .abstraction import abstract_counters, replay
 from .eliminate import eliminate_actions
 from .encode import AMO_ENCODINGS, ORDERS, Encoding
 from .landmarks import Landmarks, find_landmarks, lmcut_landmarks
+from .redundancy import redundant_pairs
 from .smt import SmtEncoding
 from .smt import classical_actions as smt_actions
 
@@ -94,6 +95,8 @@ class SATBackend:
                             "and add landmark-count constraints"),
         "lmcut": Option(True, parse_bool, "sequential, with landmarks: the cuts of LM-cut (unit costs) "
                         "as the disjoint landmarks when they are more than the back-chained ones"),
+        "redundancy": Option(False, parse_bool, "sequential: no operator right after one it composes "
+                             "with into one operator or nothing (no shortest plan has such a pair)"),
         "abstraction": Option(True, parse_bool, "plan without counter variables first, then replay "
                               "the plan with them"),
         "loopfree": Option("auto", str, "loop-free path constraints that prove no_plan: on (from the "
@@ -206,9 +209,14 @@ class SATBackend:
             known = {frozenset(g) for g in task.groups}   # already exactly-one at every step
             mutexes = tuple(g for g in mutex_groups(task, limit) if g not in known) if options["mutexes"] else ()
             info["mutex_groups"] = len(mutexes)
+            redundant: dict[int, frozenset[int]] = {}
+            if options["redundancy"] and not parallel:
+                usable = {j for j, level in enumerate(relaxed_levels(task).ops) if level is not None}
+                redundant = redundant_pairs(task, usable, mutexes, limit)
+                info["redundant_pairs"] = sum(map(len, redundant.values()))
             enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
                                 options["loopfree"] == "on", mutexes, options["order"],
-                                exists=options["steps"] == "exists")
+                                exists=options["steps"] == "exists", redundant=redundant)
             extract: Callable[[int], tuple[tuple[str, ...], list[dict[str, int]]]] = \
                 lambda h: _sat_plan(enc, options["steps"], info, model, determinisation, limit, h)
         else:

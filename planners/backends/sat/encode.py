@@ -103,6 +103,7 @@ class Encoding:
     mutexes: tuple[frozenset[int], ...] = ()   # mutex groups (adlne.grounding.invariants)
     order: str = "off"   # sequential: commuting operators in index order (ORDERS)
     exists: bool = False   # parallel: ∃-step (one fixed order) instead of ∀-step (every order)
+    redundant: dict[int, frozenset[int]] = field(default_factory=dict)   # sequential (redundancy)
     horizon: int = 0
     levels: Levels = field(init=False)
     seconds_encoding: float = 0.0
@@ -158,6 +159,7 @@ class Encoding:
         self.dependent: list[frozenset[int]] = []
         self.ladders: list[tuple[list[int], list[int]]] = []   # per step: sorted operators, ladder
         self.movable: list[dict[int, int]] = []   # per step t: operator j -> X_j^t (see _order_step)
+        self.pending: list[dict[int, int]] = []   # per step t: operator j -> P_j^t (_redundancy_step)
         if self.order not in ORDERS:
             raise BackendError(f"unknown order {self.order!r}: expected one of {', '.join(ORDERS)}")
         start = time.perf_counter()
@@ -270,11 +272,36 @@ class Encoding:
             clauses += self._distinct_from_earlier(t + 1)
         if self.counting:
             clauses += self._landmark_step(t, ops_t)
-        if self.dependent:
+        if self.dependent and self.order != "off":
             clauses += self._order_step(t, ops_t)
+        if self.redundant and not self.parallel:
+            clauses += self._redundancy_step(t, ops_t)
         self._add(clauses)
         self.horizon = t + 1
         self.seconds_encoding += time.perf_counter() - start
+
+    def _redundancy_step(self, t: int, ops_t: dict[int, int]) -> list[list[int]]:
+        """``P_j^t``: operator ``j`` was taken at some step up to ``t`` and every operator since
+        commutes with it, so it could move next to the operator at ``t + 1``; no operator that
+        composes with it (``redundancy.redundant_pairs``) may follow. Only forced upwards."""
+        if not self.dependent:
+            self.dependent = dependent(self.task, self.levels)
+        prev = self.pending[t - 1] if t > 0 else {}
+        here: dict[int, int] = {}
+        self.pending.append(here)
+        clauses: list[list[int]] = []
+        for j1, after in self.redundant.items():
+            p = prev.get(j1)
+            if p is not None:
+                clauses += [[-p, -ops_t[j2]] for j2 in after if j2 in ops_t]
+            if p is None and j1 not in ops_t:
+                continue
+            here[j1] = v = self._new()
+            if j1 in ops_t:
+                clauses.append([-ops_t[j1], v])
+            if p is not None:
+                clauses.append([-p, v] + [ops_t[j] for j in self.dependent[j1] if j in ops_t])
+        return clauses
 
     def _order_step(self, t: int, ops_t: dict[int, int]) -> list[list[int]]:
         """Plans in the lexicographic normal form of their trace (Anisimov & Knuth 1979): operators
