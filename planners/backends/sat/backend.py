@@ -38,7 +38,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool
 from .abstraction import abstract_counters, replay
 from .eliminate import eliminate_actions
 from .encode import AMO_ENCODINGS, ORDERS, Encoding
-from .landmarks import Landmarks, find_landmarks, lmcut_landmarks
+from .landmarks import Landmarks, best_lmcut_landmarks, find_landmarks
 from .redundancy import redundant_pairs
 from .smt import SmtEncoding
 from .smt import classical_actions as smt_actions
@@ -187,7 +187,7 @@ class SATBackend:
             bound, source = relaxed_levels(task).goal_level(task) or 0, "relaxed planning graph"
             if options["landmarks"] and not parallel:
                 landmarks = find_landmarks(task)
-                cuts = lmcut_landmarks(task) if options["lmcut"] else None
+                cuts = best_lmcut_landmarks(task, deadline=limit) if options["lmcut"] else None
                 if cuts is not None and len(cuts) > landmarks.bound:
                     landmarks = Landmarks(landmarks.sets + cuts, cuts)
                     info_cuts = f"{len(cuts)} disjoint action landmarks (the cuts of LM-cut)"

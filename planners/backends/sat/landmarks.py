@@ -12,7 +12,10 @@ steps (Karpas & Domshlak's landmark count is admissible for disjoint sets, IJCAI
 
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass
+
+from adlne.limits import Deadline
 
 from adlne.grounding.task import GroundTask
 
@@ -146,14 +149,43 @@ class _Finder:
         return tuple(chosen)
 
 
-def lmcut_landmarks(task: GroundTask) -> tuple[frozenset[int], ...] | None:
+LMCUT_ORDERS = 256   # at most this many tie-breaking orders tried by best_lmcut_landmarks
+LMCUT_WORK = 20_000_000   # ... and at most about this many (cuts x operator facts) of work
+
+
+def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline: Deadline | None = None
+                         ) -> tuple[frozenset[int], ...] | None:
+    """The most cuts of LM-cut over ``orders`` tie-breaking orders of the facts (the order given,
+    its reverse, then seeded shuffles; fewer on large tasks, ``LMCUT_WORK``): which precondition of equal h^max an operator's cut
+    follows decides how many cuts there are (on elevators/task03 10 to 13), and every order's
+    cuts are disjoint landmarks."""
+    facts = 2 * len(task.atoms) + 2
+    best = lmcut_landmarks(task)
+    if best is None:
+        return None
+    size = sum(len(op.pre_pos) + len(op.pre_neg) + len(op.add) + len(op.delete) + 1 for op in task.operators)
+    orders = min(orders, max(2, LMCUT_WORK // (size * max(1, len(best)))))
+    shuffler = random.Random(0)
+    for k in range(1, orders):
+        if deadline is not None:
+            deadline.check("LM-cut landmarks")
+        rank = list(range(facts))[::-1]
+        if k > 1:
+            shuffler.shuffle(rank)
+        cuts = lmcut_landmarks(task, rank)
+        if cuts is not None and len(cuts) > len(best):
+            best = cuts
+    return best
+
+
+def lmcut_landmarks(task: GroundTask, rank: list[int] | None = None) -> tuple[frozenset[int], ...] | None:
     """The cuts of LM-cut (Helmert & Domshlak, ICAPS 2009) with unit costs, from the initial state.
 
     Each cut is a disjunctive action landmark; with unit costs every cut costs 1 and leaves its
     operators at cost 0, so no operator is in two cuts and their number is an admissible bound on
     the plan length. Literals (``2a`` true, ``2a + 1`` false) are the relaxed facts, so negative
     preconditions are facts too. None for tasks with conditional effects (not modelled) and when
-    the goal is relaxed-unreachable.
+    the goal is relaxed-unreachable. ``rank`` orders the facts of equal h^max (default: by index).
     """
     if task.has_conditional_effects:
         return None
@@ -171,7 +203,7 @@ def lmcut_landmarks(task: GroundTask) -> tuple[frozenset[int], ...] | None:
             users[f].append(j)
     cuts: list[frozenset[int]] = []
     while True:
-        h, pcf = _hmax(ops, users, cost, init, goal + 1)
+        h, pcf = _hmax(ops, users, cost, init, goal + 1, rank)
         if h[goal] is None:
             return None if not cuts else tuple(cuts)
         if h[goal] == 0:
@@ -183,16 +215,18 @@ def lmcut_landmarks(task: GroundTask) -> tuple[frozenset[int], ...] | None:
 
 
 def _hmax(ops: list[tuple[list[int], list[int]]], users: list[list[int]], cost: list[int], init: list[int],
-          facts: int) -> tuple[list[int | None], list[int]]:
+          facts: int, rank: list[int] | None = None) -> tuple[list[int | None], list[int]]:
     """h^max of every fact (None: unreachable) and each operator's precondition choice (a
     precondition of the largest h^max), by Dijkstra's algorithm on 0/1 costs."""
     import heapq
     h: list[int | None] = [None] * facts
     missing = [len(pre) for pre, _ in ops]
     pcf = [-1] * len(ops)
-    heap = [(0, f) for f in init]
+    rank = rank or list(range(facts))
+    heap = [(0, rank[f], f) for f in init]
+    heapq.heapify(heap)
     while heap:
-        d, f = heapq.heappop(heap)
+        d, _, f = heapq.heappop(heap)
         if h[f] is not None:
             continue
         h[f] = d
@@ -203,7 +237,7 @@ def _hmax(ops: list[tuple[list[int], list[int]]], users: list[list[int]], cost: 
                 nd = d + cost[j]
                 for g in ops[j][1]:
                     if h[g] is None:
-                        heapq.heappush(heap, (nd, g))
+                        heapq.heappush(heap, (nd, rank[g], g))
     return h, pcf
 
 
