@@ -11,7 +11,7 @@ from adlne.grounding import ground, goal_relaxed_reachable
 from adlne.grounding.task import GroundOperator, GroundTask
 from adlne.pddl import load_pddl
 from planners.backends.sat import SATBackend
-from planners.backends.sat.landmarks import lmcut_landmarks
+from planners.backends.sat.landmarks import best_lmcut_landmarks, lmcut_landmarks
 from planners.backends.sat.redundancy import redundant_pairs
 from planners.base import Status, solve
 from tests.helpers import SHARED, requires_shared
@@ -48,11 +48,20 @@ def test_lmcut_cuts_are_disjoint_landmarks_below_the_optimum(domain):
     for k, optimum in enumerate(OPTIMAL[domain], start=1):
         task = ground(load_pddl(STRIPS / domain / "domain.pddl", STRIPS / domain / f"task0{k}.pddl"),
                       "first", costs=False, relevance=True)
-        cuts = lmcut_landmarks(task)
-        assert cuts and len(cuts) <= optimum, (domain, k)
+        first = lmcut_landmarks(task)
+        cuts = best_lmcut_landmarks(task, orders=16)
+        assert first and len(first) <= len(cuts) <= optimum, (domain, k)
         assert sum(map(len, cuts)) == len(frozenset().union(*cuts)), "pairwise disjoint"
         for cut in cuts:   # every relaxed plan, so every plan, uses an operator of each cut
             assert not goal_relaxed_reachable(_without(task, cut)), (domain, k, sorted(cut))
+
+
+@requires_shared
+def test_more_tie_breaking_orders_give_more_cuts_on_elevators():
+    task = ground(load_pddl(STRIPS / "elevators" / "domain.pddl", STRIPS / "elevators" / "task03.pddl"),
+                  "first", costs=False, relevance=True)
+    assert len(lmcut_landmarks(task)) == 10
+    assert len(best_lmcut_landmarks(task)) == 14 <= OPTIMAL["elevators"][2]
 
 
 def test_lmcut_on_a_hand_made_task():
@@ -63,7 +72,8 @@ def test_lmcut_on_a_hand_made_task():
     assert lmcut_landmarks(GroundTask(("p",), (_op("a", add=[0]),), frozenset(), frozenset({0}))) == \
         (frozenset({0}),)
     unreachable = GroundTask(("p", "q"), (_op("a", [1], [0]),), frozenset(), frozenset({0}))
-    assert lmcut_landmarks(unreachable) is None
+    assert lmcut_landmarks(unreachable) is None and best_lmcut_landmarks(unreachable) is None
+    assert len(best_lmcut_landmarks(task)) == 2
 
 
 @requires_shared
