@@ -6,9 +6,11 @@ operator ``o3`` (applicable there) leads to, or back to the same state, a plan w
 place, or neither): elevators' ``move f1 f2; move f2 f3`` is ``move f1 f3``, ``board; leave`` on
 one floor is nothing. The horizon grows one step at a time from an admissible lower bound, so when
 horizon ``T`` is solved no plan is shorter, every plan of ``T`` steps is a shortest one and has
-no such pair: the clauses ``¬o1_t ∨ ¬o2_{t+1}`` lose no plan of the horizon being solved, and a
-refuted horizon still proves that no plan of that length exists (a form of the redundancy
-constraints of Rintanen, Heljanko & Niemelä 2006, for compositions instead of reorderings).
+no such pair, nor ``o1 ... o2`` with every operator in between commuting with ``o1`` (``o1``
+can move next to ``o2``): the clauses (``Encoding._redundancy_step``) lose no plan of the horizon
+being solved, and a refuted horizon still proves that no plan of that length exists (a form of
+the redundancy constraints of Rintanen, Heljanko & Niemelä 2006, for compositions instead of
+reorderings).
 
 What the pair leaves true and false is computed over every reachable state the pair applies in,
 from the pair's preconditions and the mutex groups (an atom of a group with a true one is false) (STRIPS operators without conditional effects; tasks with them get
