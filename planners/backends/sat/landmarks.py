@@ -12,7 +12,10 @@ steps (Karpas & Domshlak's landmark count is admissible for disjoint sets, IJCAI
 
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass
+
+from adlne.limits import Deadline
 
 from adlne.grounding.task import GroundTask
 
@@ -144,3 +147,128 @@ class _Finder:
                 chosen.append(s)
                 taken |= s
         return tuple(chosen)
+
+
+LMCUT_ORDERS = 256   # at most this many tie-breaking orders tried by best_lmcut_landmarks
+LMCUT_WORK = 20_000_000   # ... and at most about this many (cuts x operator facts) of work
+
+
+def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline: Deadline | None = None
+                         ) -> tuple[frozenset[int], ...] | None:
+    """The most cuts of LM-cut over ``orders`` tie-breaking orders of the facts (the order given,
+    its reverse, then seeded shuffles; fewer on large tasks, ``LMCUT_WORK``): which precondition of equal h^max an operator's cut
+    follows decides how many cuts there are (on elevators/task03 10 to 13), and every order's
+    cuts are disjoint landmarks."""
+    facts = 2 * len(task.atoms) + 2
+    best = lmcut_landmarks(task)
+    if best is None:
+        return None
+    size = sum(len(op.pre_pos) + len(op.pre_neg) + len(op.add) + len(op.delete) + 1 for op in task.operators)
+    orders = min(orders, max(2, LMCUT_WORK // (size * max(1, len(best)))))
+    shuffler = random.Random(0)
+    for k in range(1, orders):
+        if deadline is not None:
+            deadline.check("LM-cut landmarks")
+        rank = list(range(facts))[::-1]
+        if k > 1:
+            shuffler.shuffle(rank)
+        cuts = lmcut_landmarks(task, rank)
+        if cuts is not None and len(cuts) > len(best):
+            best = cuts
+    return best
+
+
+def lmcut_landmarks(task: GroundTask, rank: list[int] | None = None) -> tuple[frozenset[int], ...] | None:
+    """The cuts of LM-cut (Helmert & Domshlak, ICAPS 2009) with unit costs, from the initial state.
+
+    Each cut is a disjunctive action landmark; with unit costs every cut costs 1 and leaves its
+    operators at cost 0, so no operator is in two cuts and their number is an admissible bound on
+    the plan length. Literals (``2a`` true, ``2a + 1`` false) are the relaxed facts, so negative
+    preconditions are facts too. None for tasks with conditional effects (not modelled) and when
+    the goal is relaxed-unreachable. ``rank`` orders the facts of equal h^max (default: by index).
+    """
+    if task.has_conditional_effects:
+        return None
+    ops = [(sorted([2 * a for a in op.pre_pos] + [2 * a + 1 for a in op.pre_neg]),
+            sorted([2 * a for a in op.add] + [2 * a + 1 for a in op.delete])) for op in task.operators]
+    start = 2 * len(task.atoms)   # the artificial fact every precondition-free operator needs
+    goal = start + 1
+    ops = [(pre or [start], add) for pre, add in ops]
+    ops.append((sorted([2 * a for a in task.goal_pos] + [2 * a + 1 for a in task.goal_neg]) or [start], [goal]))
+    init = [start] + [2 * a if a in task.initial else 2 * a + 1 for a in range(len(task.atoms))]
+    cost = [1] * len(task.operators) + [0]
+    users: list[list[int]] = [[] for _ in range(goal + 1)]
+    for j, (pre, _) in enumerate(ops):
+        for f in pre:
+            users[f].append(j)
+    cuts: list[frozenset[int]] = []
+    while True:
+        h, pcf = _hmax(ops, users, cost, init, goal + 1, rank)
+        if h[goal] is None:
+            return None if not cuts else tuple(cuts)
+        if h[goal] == 0:
+            return tuple(cuts)
+        cut = _cut(ops, cost, pcf, h, init, goal)
+        for j in cut:
+            cost[j] = 0
+        cuts.append(frozenset(cut))
+
+
+def _hmax(ops: list[tuple[list[int], list[int]]], users: list[list[int]], cost: list[int], init: list[int],
+          facts: int, rank: list[int] | None = None) -> tuple[list[int | None], list[int]]:
+    """h^max of every fact (None: unreachable) and each operator's precondition choice (a
+    precondition of the largest h^max), by Dijkstra's algorithm on 0/1 costs."""
+    import heapq
+    h: list[int | None] = [None] * facts
+    missing = [len(pre) for pre, _ in ops]
+    pcf = [-1] * len(ops)
+    rank = rank or list(range(facts))
+    heap = [(0, rank[f], f) for f in init]
+    heapq.heapify(heap)
+    while heap:
+        d, _, f = heapq.heappop(heap)
+        if h[f] is not None:
+            continue
+        h[f] = d
+        for j in users[f]:
+            missing[j] -= 1
+            if missing[j] == 0:
+                pcf[j] = f   # popped last: a precondition of the largest h^max
+                nd = d + cost[j]
+                for g in ops[j][1]:
+                    if h[g] is None:
+                        heapq.heappush(heap, (nd, rank[g], g))
+    return h, pcf
+
+
+def _cut(ops: list[tuple[list[int], list[int]]], cost: list[int], pcf: list[int], h: list[int | None],
+         init: list[int], goal: int) -> list[int]:
+    """The operators from the before-goal zone into the goal zone of the justification graph."""
+    zone = {goal}   # facts that reach the goal through cost-0 justification edges
+    into: dict[int, list[int]] = {}
+    for j, (_, add) in enumerate(ops):
+        if pcf[j] >= 0:
+            for g in add:
+                into.setdefault(g, []).append(j)
+    stack = [goal]
+    while stack:
+        g = stack.pop()
+        for j in into.get(g, ()):
+            if cost[j] == 0 and pcf[j] not in zone:
+                zone.add(pcf[j])
+                stack.append(pcf[j])
+    out_of: dict[int, list[int]] = {}
+    for j in range(len(ops)):
+        if pcf[j] >= 0:
+            out_of.setdefault(pcf[j], []).append(j)
+    before, stack, cut = set(init), list(init), set()
+    while stack:
+        f = stack.pop()
+        for j in out_of.get(f, ()):
+            for g in ops[j][1]:
+                if g in zone:
+                    cut.add(j)
+                elif g not in before:
+                    before.add(g)
+                    stack.append(g)
+    return sorted(cut)
