@@ -42,6 +42,10 @@ from .search import SEARCHES, SearchOutcome, best_first, kernel_best_first, kern
 from .task_planning import task_planning_search
 
 MODES = ("standard", "task_planning")
+#: ``ties`` option -> the mask of LM-cut tie orders the search kernel maximises over
+#: (``kernels.lmcut_value``'s ``tie``: bit 0 last in, first out in the first exploration, bit 1
+#: the later of equal preconditions in the update; order 0, Fast Downward's, is always computed)
+TIES = {"one": 0, "two": 1 << 3, "four": (1 << 1) | (1 << 2) | (1 << 3)}
 STATIC_GUARANTEE = "none: the environment was assumed static"
 
 
@@ -91,6 +95,10 @@ class GOAPBackend:
                          "the heuristic has spent 0.4 s, then the numba kernels, same values and "
                          "plans), numba or python",
                          heuristics.KERNELS),
+        "ties": Option("two", str, "LM-cut's supporter ties in the search kernel: one (Fast "
+                       "Downward's order, as the Python loop), two or four (the maximum over that "
+                       "many tie orders, taken when a state is first popped: same costs, fewer "
+                       "expansions)", tuple(TIES)),
         "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
         "determinisation": Option("first", _determinisation, "first (the first outcome of each "
                                   "action) or all-outcomes (one operator per outcome)",
@@ -176,6 +184,8 @@ class GOAPBackend:
         else:
             used = heuristics.effective_name(options["heuristic"], bt)
             outcome, details["loop"] = self._best_first(bt, h, succ, used, options, limit, s0, prepared)
+            if used == "lmcut" and details["loop"].startswith("numba"):
+                details["ties"] = options["ties"]   # the Python loop takes Fast Downward's order
             optimal = options["search"] == "astar" and used in heuristics.ADMISSIBLE
             details.update(search=options["search"], heuristic=used, optimal=optimal)
             if used != options["heuristic"]:
@@ -221,7 +231,8 @@ class GOAPBackend:
 
             rt = getattr(h, "rt", None)
             prepared[key] = KernelSearch(bt, used, succ, rt)
-        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0)
+        ties = TIES[options["ties"]] if used == "lmcut" else 0
+        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0, ties)
         return outcome, "numba" if kernel == "numba" else "numba (after a Python start, searched again)"
 
     def _result(self, model: Model, task: GroundTask, outcome: SearchOutcome,

@@ -250,7 +250,7 @@ def _new_effects(full_ptr, full_idx, hf):
 
 @njit(cache=True)
 def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, add_idx,
-                  sup_head, sup_tail, ent_op, ent_next, keys, items, cap):
+                  sup_head, sup_tail, ent_op, ent_next, keys, items, cap, lifo):
     """h_max of every fact from ``start`` (whose ``hf`` are 0), each reached operator's supporter
     (the precondition that made it applicable) and the supporter lists; the entries used, or -1
     when ``cap`` was too small."""
@@ -281,7 +281,7 @@ def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, a
                     hf[e] = nv
                     if size == cap:
                         return -1
-                    size = _push(keys, items, size, (nv << _SHIFT) | order, e)
+                    size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order if lifo else order), e)
                     order += 1
     return n_ent
 
@@ -349,7 +349,7 @@ def _find_cut(start, roots, supp, sup_head, ent_op, ent_next, add_ptr, add_idx, 
 
 @njit(cache=True)
 def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
-                 sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap):
+                 sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap, later):
     """h_max after the cut's costs fell: only what got cheaper is propagated (Fast Downward's
     ``first_exploration_incremental``), popping equal values last in, first out; the entries
     used, or -1 when ``cap`` was too small."""
@@ -381,7 +381,7 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
             best = f
             for k in range(pre_ptr[o], pre_ptr[o + 1]):
                 q = pre_idx[k]
-                if hf[q] > hf[best]:
+                if hf[q] > hf[best] or (later and hf[q] == hf[best]):
                     best = q
             if best != f:
                 supp[o] = best
@@ -404,7 +404,7 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
 
 @njit(cache=True)
 def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
-                full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap):
+                full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap, tie=0):
     """LM-cut of ``state``: ``_compute_hmax``, then rounds of ``_goal_plateau``, ``_find_cut``, the
     cut's cheapest cost taken off every cut operator, and ``_update_hmax``, until h_max(G) is 0.
 
@@ -428,7 +428,7 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
     add_ptr, add_idx = _new_effects(full_ptr, full_idx, hf)
     n_ent = _compute_hmax(start, hf, (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32), supp, cost,
                           preof_ptr, preof_idx, add_ptr, add_idx, sup_head, sup_tail, ent_op,
-                          ent_next, keys, items, cap)
+                          ent_next, keys, items, cap, tie & 1)
     if n_ent < 0:
         return OVERFLOW
     if hf[fact_g] >= UNREACHED:
@@ -463,7 +463,8 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
             cost[cut[c]] -= m
             in_cut[cut[c]] = 0
         n_ent = _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
-                             sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap)
+                             sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap,
+                             tie & 2)
         if n_ent < 0:
             return OVERFLOW
     return total

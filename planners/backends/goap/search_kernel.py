@@ -44,6 +44,10 @@ SLICE_SECONDS = 0.05
 KINDS = {"blind": 0, "goalcount": 1, "hmax": 2, "lmcut": 3}
 #: what ``run`` returns
 PLAN, NO_PLAN, SLICE_DONE, GROW = 0, 1, 2, 3
+#: the other LM-cut tie orders are dropped after ``TIES_PROBE`` states were asked about if at
+#: least ``TIES_WASTED`` (a fraction, numerator and denominator) of the states they raised were
+#: expanded anyway (gripper/task04: 218 of 469; elevators/task01 and task03: 72 of 256, 68 of 296)
+TIES_PROBE, TIES_WASTED = 1000, (2, 5)
 _M64 = (1 << 64) - 1
 
 
@@ -122,17 +126,20 @@ class KernelSearch:
     def evaluate(self, s: int) -> int | float:
         """The heuristic value of state ``s`` as the kernel computes it (``INF`` for a dead end)."""
         cap = np.array([self.cap0], dtype=np.int64)
-        v = _evaluate(self.kind, words(s, self.n_words), self.task, self.rel, cap)
+        v = _evaluate(self.kind, words(s, self.n_words), self.task, self.rel, cap, 0)
         return INF if v >= UNREACHED else int(v)
 
-    def search(self, s0: int, greedy: bool, weight: float, deadline: float | None):
+    def search(self, s0: int, greedy: bool, weight: float, deadline: float | None,
+               ties: int = 0):
         """``(status, ops, cost, counters, h0, seconds)``: status ``plan``, ``no_plan`` or
-        ``timeout``; counters ``(expansions, generated, evaluated, reopened, until_last_jump)``."""
+        ``timeout``; counters ``(expansions, generated, evaluated, reopened, until_last_jump)``;
+        ``ties`` as in ``run`` (LM-cut only)."""
         t0 = time.perf_counter()
         nw = self.n_words
+        ties = ties if self.kind == 3 else 0
         cap = np.array([self.cap0], dtype=np.int64)
         first = words(s0, nw)
-        h0 = _evaluate(self.kind, first, self.task, self.rel, cap)
+        h0 = _evaluate(self.kind, first, self.task, self.rel, cap, 0)
         if h0 >= UNREACHED:
             return "no_plan", None, None, (0, 0, 1, 0, 0), INF, time.perf_counter() - t0
         n = 1024
@@ -143,8 +150,9 @@ class KernelSearch:
         heap = _heap(n)
         heap[0][0] = h0 if greedy else weight * h0
         heap[1][0], heap[2][0], heap[3][0], heap[4][0] = h0, 0, 0, 0
-        # n_states, heap size, counter, expansions, generated, evaluated, reopened, jump, goal
-        ctr = np.array([1, 1, 0, 0, 0, 1, 0, 0, -1], dtype=np.int64)
+        # n_states, heap size, counter, expansions, generated, evaluated, reopened, jump, goal,
+        # states whose h the other tie orders were asked to raise, those raised, the active orders
+        ctr = np.array([1, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, ties, 0, 0, 0], dtype=np.int64)
         layer = np.array([heap[0][0]], dtype=np.float64)
         budget = SLICE
         while True:
@@ -164,6 +172,7 @@ class KernelSearch:
                     heap = tuple(np.concatenate([a, np.empty_like(a)]) for a in heap)
                 continue
             counters = (int(ctr[3]), int(ctr[4]), int(ctr[5]), int(ctr[6]), int(ctr[7]))
+            self.tie_probe = tuple(int(x) for x in ctr[9:])
             if code == PLAN:
                 goal = int(ctr[8])
                 ops = []
@@ -244,8 +253,9 @@ def _rehash(table, states, n):
 
 
 @njit(cache=True)
-def _evaluate(kind, w, task, rel, cap):
-    """The heuristic value of the state with words ``w`` (``UNREACHED`` for a dead end)."""
+def _evaluate(kind, w, task, rel, cap, tie):
+    """The heuristic value of the state with words ``w`` (``UNREACHED`` for a dead end); LM-cut
+    breaks its supporter ties as ``tie`` says (``kernels.lmcut_value``)."""
     gmask, gpos, step = task[5], task[6], task[11]
     if kind <= 1:
         miss = 0
@@ -267,7 +277,7 @@ def _evaluate(kind, w, task, rel, cap):
         else:
             v = lmcut_value(st, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr,
                             pre_idx, add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx,
-                            cost, cap[0])
+                            cost, cap[0], tie)
         if v != OVERFLOW:
             return v
         cap[0] *= 2
@@ -354,7 +364,15 @@ def _successors(w, tree_ptr, tree_idx, tree_atom, tree_kids, out, stack):
 @njit(cache=True)
 def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, cap):
     """Up to ``budget`` expansions of the search in ``mem``/``heap``/``ctr`` (see ``KernelSearch``):
-    ``PLAN`` (goal index in ``ctr[8]``), ``NO_PLAN``, ``SLICE_DONE`` or ``GROW``."""
+    ``PLAN`` (goal index in ``ctr[8]``), ``NO_PLAN``, ``SLICE_DONE`` or ``GROW``.
+
+    With ``ties`` (``ctr[11]``, a mask of LM-cut tie orders, bit ``t`` for ``tie=t``), a state's
+    ``h`` is raised to the maximum over those orders when it is first popped (lazy A*, Tolpin et
+    al. 2013): if it grew, the state goes back into the open list with its new priority instead
+    of being expanded. A maximum of admissible values is admissible, and each state keeps one
+    value, so A* (which reopens) stays optimal. ``ctr[9]`` counts the states asked, ``ctr[10]``
+    those raised, ``ctr[12]`` the raised ones expanded later; at ``TIES_PROBE`` asked, if
+    ``TIES_WASTED`` of the raised were expanded anyway, the other orders are dropped (``ctr[11] = 0``)."""
     pre_mask, pre_pos, keep, add, cost, gmask, gpos = task[:7]
     tree_ptr, tree_idx, tree_atom, tree_kids = task[7:11]
     states, g_of, parent, op_of, h_of, closed, table = mem
@@ -371,13 +389,36 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
         ctr[1] -= 1
         if g_of[s] != g:
             continue
+        ties = ctr[11]
+        if ties and not closed[s] & 2:
+            closed[s] |= 2
+            u = h_of[s]
+            for tie in range(1, 4):
+                if ties >> tie & 1:
+                    u = max(u, _evaluate(kind, states[s], task, rel, cap, tie))
+                    ctr[5] += 1
+            ctr[9] += 1
+            if u > h_of[s]:
+                ctr[10] += 1
+                closed[s] |= 4
+            if ctr[9] == TIES_PROBE and TIES_WASTED[1] * ctr[12] >= TIES_WASTED[0] * ctr[10]:
+                ctr[11] = 0     # most raised states were expanded anyway: Fast Downward's alone
+            if u > h_of[s]:
+                h_of[s] = u
+                ctr[2] += 1
+                p = np.float64(u) if greedy else g + weight * u
+                _heap_push(heap, ctr[1], p, u, ctr[2], g, s)
+                ctr[1] += 1
+                continue
         if prio > layer[0]:
             layer[0] = prio
             ctr[7] = ctr[3]
-        if closed[s]:
+        if closed[s] & 4 and not closed[s] & 1:
+            ctr[12] += 1
+        if closed[s] & 1:
             ctr[6] += 1
         else:
-            closed[s] = 1
+            closed[s] |= 1
         ctr[3] += 1
         w = states[s]
         goal = True
@@ -399,7 +440,7 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             slot = _find(table, states, states[t])
             old = table[slot]
             if old < 0:
-                ht = _evaluate(kind, states[t], task, rel, cap)
+                ht = _evaluate(kind, states[t], task, rel, cap, 0)
                 ctr[5] += 1
                 table[slot] = t
                 ctr[0] += 1
