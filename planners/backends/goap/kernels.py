@@ -81,14 +81,15 @@ class FlatRelaxed:
         """h_max of ``s`` (``UNREACHED`` for a dead end)."""
         return self.bound("hmax", UNREACHED)(s)
 
-    def lmcut(self, s: int) -> int:
-        """LM-cut of ``s`` (``UNREACHED`` for a dead end)."""
-        return self.bound("lmcut", UNREACHED)(s)
+    def lmcut(self, s: int, tie: int = 0) -> int:
+        """LM-cut of ``s`` with supporter ties broken as ``tie`` says (``UNREACHED`` for a dead end)."""
+        return self.bound("lmcut", UNREACHED, tie)(s)
 
-    def bound(self, name: str, dead_end):
+    def bound(self, name: str, dead_end, tie: int = 0):
         """The kernel called ``name`` (``hmax`` or ``lmcut``) as a one-argument function of a state
         with this task's arrays bound, ``dead_end`` for a dead end: the search calls it once per
-        state, so the arrays are not looked up per call (about a tenth of an evaluation)."""
+        state, so the arrays are not looked up per call (about a tenth of an evaluation); LM-cut
+        breaks its supporter ties as ``tie`` says (``lmcut_value``)."""
         if name == "hmax":
             kernel = hmax_value
             args = (self.n_atoms, self.fact_i, self.fact_g, self.goal_op, self.true_atoms,
@@ -102,13 +103,14 @@ class FlatRelaxed:
         else:
             raise ValueError(f"unknown kernel {name!r} (known: hmax, lmcut)")
         cap, n_bytes, frombuffer, u8 = self.cap, self.n_bytes, np.frombuffer, np.uint8
+        after = (tie,) if name == "lmcut" else ()     # LM-cut's ``tie`` comes after ``cap``
 
         def value(s: int):
             st = frombuffer(s.to_bytes(n_bytes, "little"), dtype=u8)
-            v = kernel(st, *args, cap[0])
+            v = kernel(st, *args, cap[0], *after)
             while v == OVERFLOW:
                 cap[0] *= 2
-                v = kernel(st, *args, cap[0])
+                v = kernel(st, *args, cap[0], *after)
             return dead_end if v >= UNREACHED else int(v)
 
         return value
@@ -381,7 +383,11 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
             best = f
             for k in range(pre_ptr[o], pre_ptr[o + 1]):
                 q = pre_idx[k]
-                if hf[q] > hf[best] or (later and hf[q] == hf[best]):
+                # a tie moves the supporter only to a fact of positive h_max: a fact of the
+                # state (h_max 0) that supported nothing in the first exploration is no root of
+                # ``_find_cut``, so an operator it supported would be missed (and the cut no
+                # landmark: LM-cut above h*, found by test_goap_ties)
+                if hf[q] > hf[best] or (later and hf[q] == hf[best] and hf[q] > 0):
                     best = q
             if best != f:
                 supp[o] = best
@@ -408,7 +414,12 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
     """LM-cut of ``state``: ``_compute_hmax``, then rounds of ``_goal_plateau``, ``_find_cut``, the
     cut's cheapest cost taken off every cut operator, and ``_update_hmax``, until h_max(G) is 0.
 
-    The effects are trimmed to those that are not facts of the state (``_new_effects``)."""
+    The effects are trimmed to those that are not facts of the state (``_new_effects``). ``tie``
+    chooses among supporters of equal h_max: 0 as Fast Downward (first in, first out in the
+    first exploration, a supporter replaced only by a costlier precondition); bit 0 last in,
+    first out in the first exploration; bit 1 the later of equal preconditions in the update.
+    Every choice is a valid h_max supporter, so every ``tie`` gives an admissible value (they
+    differ: elevators/task04's initial state 10, 10, 11, 12)."""
     n_facts = preof_ptr.shape[0] - 1
     n_ops = pre_ptr.shape[0] - 1
     cost = base_cost.copy()

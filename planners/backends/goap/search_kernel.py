@@ -44,9 +44,11 @@ SLICE_SECONDS = 0.05
 KINDS = {"blind": 0, "goalcount": 1, "hmax": 2, "lmcut": 3}
 #: what ``run`` returns
 PLAN, NO_PLAN, SLICE_DONE, GROW = 0, 1, 2, 3
-#: the other LM-cut tie orders are dropped after ``TIES_PROBE`` states were asked about if at
-#: least ``TIES_WASTED`` (a fraction, numerator and denominator) of the states they raised were
-#: expanded anyway (gripper/task04: 218 of 469; elevators/task01 and task03: 72 of 256, 68 of 296)
+#: the other LM-cut tie orders are dropped once ``TIES_PROBE`` times a power of two states were
+#: asked about if at least ``TIES_WASTED`` (a fraction, numerator and denominator) of the states
+#: they raised were expanded anyway (after 1000: gripper/task04 218 of 469, elevators/task01 and
+#: task03 72 of 256 and 68 of 296; at the end gripper/task03 3178 of 3179, elevators/task04 and
+#: task05 8857 of 28595 and 6212 of 16913)
 TIES_PROBE, TIES_WASTED = 1000, (2, 5)
 _M64 = (1 << 64) - 1
 
@@ -371,8 +373,9 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
     al. 2013): if it grew, the state goes back into the open list with its new priority instead
     of being expanded. A maximum of admissible values is admissible, and each state keeps one
     value, so A* (which reopens) stays optimal. ``ctr[9]`` counts the states asked, ``ctr[10]``
-    those raised, ``ctr[12]`` the raised ones expanded later; at ``TIES_PROBE`` asked, if
-    ``TIES_WASTED`` of the raised were expanded anyway, the other orders are dropped (``ctr[11] = 0``)."""
+    those raised, ``ctr[12]`` the raised ones expanded later; at ``TIES_PROBE``, twice, four times...
+    that many asked, if ``TIES_WASTED`` of the raised were expanded anyway, the other orders are
+    dropped (``ctr[11] = 0``)."""
     pre_mask, pre_pos, keep, add, cost, gmask, gpos = task[:7]
     tree_ptr, tree_idx, tree_atom, tree_kids = task[7:11]
     states, g_of, parent, op_of, h_of, closed, table = mem
@@ -401,7 +404,9 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             if u > h_of[s]:
                 ctr[10] += 1
                 closed[s] |= 4
-            if ctr[9] == TIES_PROBE and TIES_WASTED[1] * ctr[12] >= TIES_WASTED[0] * ctr[10]:
+            if (ctr[9] >= TIES_PROBE and ctr[9] % TIES_PROBE == 0
+                    and (ctr[9] // TIES_PROBE) & (ctr[9] // TIES_PROBE - 1) == 0
+                    and TIES_WASTED[1] * ctr[12] >= TIES_WASTED[0] * ctr[10]):
                 ctr[11] = 0     # most raised states were expanded anyway: Fast Downward's alone
             if u > h_of[s]:
                 h_of[s] = u
