@@ -99,3 +99,20 @@ def test_the_backend_reports_the_tie_orders_of_the_kernel(ties):
     assert r.details["expansions"] == {"one": 1511, "two": 1240}[ties]
     py = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "python", "ties": ties}))
     assert py.cost == 14 and "ties" not in py.details and py.details["expansions"] == 1511
+
+
+@requires_shared
+def test_auto_runs_the_kernel_from_the_start_on_a_task_of_50_atoms_or_more():
+    from planners.backends.goap.backend import KERNEL_FROM_ATOMS
+    from planners.backends.goap.search import loop_cached
+
+    kernel_best_first(KernelSearch(strips_bittask("blocks/task01"), "lmcut"))   # the code cached
+    assert loop_cached()
+    folder = SHARED / "benchmarks" / "external" / "strips"
+    for name, atoms, loop in (("elevators/task01", 61, "numba (auto: a task of 50 atoms or more)"),
+                              ("blocks/task01", 29, "python")):
+        domain, task = name.split("/")
+        assert (strips_bittask(name).n_atoms >= KERNEL_FROM_ATOMS) == (atoms >= 50)
+        model = load_pddl(folder / domain / "domain.pddl", folder / domain / f"{task}.pddl")
+        r = solve(GOAPBackend(), model, parse_options(GOAPBackend, {}))
+        assert r.details["loop"] == loop and r.details["optimal"] is True

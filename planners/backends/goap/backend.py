@@ -42,6 +42,11 @@ from .search import SEARCHES, SearchOutcome, best_first, kernel_best_first, kern
 from .task_planning import task_planning_search
 
 MODES = ("standard", "task_planning")
+#: ``kernel=auto`` runs the search kernel from the start on a task of this many atoms or more when
+#: its code is cached: numba's fixed ~1.2 s CPU then pays (elevators/task01, 61 atoms: 1.27 against
+#: 1.65 s CPU in all; every STRIPS task below 50 atoms but gripper/task03-04 and logistics/task04
+#: is solved in Python in under 0.7 s, where numba would add about 0.7 s)
+KERNEL_FROM_ATOMS = 50
 #: ``ties`` option -> the mask of LM-cut tie orders the search kernel maximises over
 #: (``kernels.lmcut_value``'s ``tie``: bit 0 last in, first out in the first exploration, bit 1
 #: the later of equal preconditions in the update; order 0, Fast Downward's, is always computed)
@@ -203,11 +208,14 @@ class GOAPBackend:
         is then imported anyway), after ``COMPILE_AFTER`` CPU seconds of Python search for the
         other heuristics, or after ``FRESH_COMPILE`` when the search kernel is not compiled yet
         and the deadline leaves time for compiling; the kernel then searches again from the
-        start); the outcome and which loop gave it."""
+        start; ``auto`` on a task of ``KERNEL_FROM_ATOMS`` atoms or more with the kernel's code
+        cached: the kernel from the start); the outcome and which loop gave it."""
         kernel, search, weight = options["kernel"], options["search"], options["weight"]
         why = kernel_unsupported(bt, used) if kernel != "python" else "kernel=python"
         if why:
             return best_first(bt, h, search, weight, limit.at, s0, succ), f"python ({why})"
+        if kernel == "auto" and bt.n_atoms >= KERNEL_FROM_ATOMS and loop_cached():
+            kernel = "numba (auto: a task of 50 atoms or more)"
         if kernel == "auto":
             fresh = not loop_cached()
             budget = heuristics.FRESH_COMPILE if fresh else heuristics.COMPILE_AFTER
@@ -233,7 +241,8 @@ class GOAPBackend:
             prepared[key] = KernelSearch(bt, used, succ, rt)
         ties = TIES[options["ties"]] if used == "lmcut" else 0
         outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0, ties)
-        return outcome, "numba" if kernel == "numba" else "numba (after a Python start, searched again)"
+        return outcome, (kernel if kernel.startswith("numba")
+                         else "numba (after a Python start, searched again)")
 
     def _result(self, model: Model, task: GroundTask, outcome: SearchOutcome,
                 details: dict[str, Any], start: float) -> Result:
