@@ -14,7 +14,9 @@ flat arrays so that one expansion costs what its heuristic evaluation costs:
 - h_max and LM-cut are ``kernels.hmax_value`` / ``kernels.lmcut_value``, called kernel to kernel
   (the state's words viewed as the bytes those kernels read); blind and goal count inline.
 
-So plans, costs and expansion counts are those of the Python loop. The kernel returns to Python
+So plans, costs and expansion counts are those of the Python loop (with ``ties`` 0; with other
+tie orders of LM-cut, maximised lazily in ``run``, the costs under A* are the same and the
+expansions fewer). The kernel returns to Python
 every ``SLICE`` expansions (the caller checks its ``Deadline``) and when an array needs more
 room (the caller doubles it, in Python, so ``--memory`` stays a ``MemoryError``). Tasks with
 conditional effects and the heuristics without a kernel (h_add, h_FF) stay with the Python loop
