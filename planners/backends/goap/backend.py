@@ -42,6 +42,15 @@ from .search import SEARCHES, SearchOutcome, best_first, kernel_best_first, kern
 from .task_planning import task_planning_search
 
 MODES = ("standard", "task_planning")
+#: ``kernel=auto`` runs the search kernel from the start on a task of this many atoms or more when
+#: its code is cached: numba's fixed ~1.2 s CPU then pays (elevators/task01, 61 atoms: 1.27 against
+#: 1.65 s CPU in all; every STRIPS task below 50 atoms but gripper/task03-04 and logistics/task04
+#: is solved in Python in under 0.7 s, where numba would add about 0.7 s)
+KERNEL_FROM_ATOMS = 50
+#: ``ties`` option -> the mask of LM-cut tie orders the search kernel maximises over
+#: (``kernels.lmcut_value``'s ``tie``: bit 0 last in, first out in the first exploration, bit 1
+#: the later of equal preconditions in the update; order 0, Fast Downward's, is always computed)
+TIES = {"one": 0, "two": 1 << 3, "four": (1 << 1) | (1 << 2) | (1 << 3)}
 STATIC_GUARANTEE = "none: the environment was assumed static"
 
 
@@ -91,6 +100,10 @@ class GOAPBackend:
                          "the heuristic has spent 0.4 s, then the numba kernels, same values and "
                          "plans), numba or python",
                          heuristics.KERNELS),
+        "ties": Option("two", str, "LM-cut's supporter ties in the search kernel: one (Fast "
+                       "Downward's order, as the Python loop), two or four (the maximum over that "
+                       "many tie orders, taken when a state is first popped: same costs, fewer "
+                       "expansions)", tuple(TIES)),
         "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
         "determinisation": Option("first", _determinisation, "first (the first outcome of each "
                                   "action) or all-outcomes (one operator per outcome)",
@@ -176,6 +189,8 @@ class GOAPBackend:
         else:
             used = heuristics.effective_name(options["heuristic"], bt)
             outcome, details["loop"] = self._best_first(bt, h, succ, used, options, limit, s0, prepared)
+            if used == "lmcut" and details["loop"].startswith("numba"):
+                details["ties"] = options["ties"]   # the Python loop takes Fast Downward's order
             optimal = options["search"] == "astar" and used in heuristics.ADMISSIBLE
             details.update(search=options["search"], heuristic=used, optimal=optimal)
             if used != options["heuristic"]:
@@ -193,11 +208,14 @@ class GOAPBackend:
         is then imported anyway), after ``COMPILE_AFTER`` CPU seconds of Python search for the
         other heuristics, or after ``FRESH_COMPILE`` when the search kernel is not compiled yet
         and the deadline leaves time for compiling; the kernel then searches again from the
-        start); the outcome and which loop gave it."""
+        start; ``auto`` on a task of ``KERNEL_FROM_ATOMS`` atoms or more with the kernel's code
+        cached: the kernel from the start); the outcome and which loop gave it."""
         kernel, search, weight = options["kernel"], options["search"], options["weight"]
         why = kernel_unsupported(bt, used) if kernel != "python" else "kernel=python"
         if why:
             return best_first(bt, h, search, weight, limit.at, s0, succ), f"python ({why})"
+        if kernel == "auto" and bt.n_atoms >= KERNEL_FROM_ATOMS and loop_cached():
+            kernel = "numba (auto: a task of 50 atoms or more)"
         if kernel == "auto":
             fresh = not loop_cached()
             budget = heuristics.FRESH_COMPILE if fresh else heuristics.COMPILE_AFTER
@@ -221,8 +239,10 @@ class GOAPBackend:
 
             rt = getattr(h, "rt", None)
             prepared[key] = KernelSearch(bt, used, succ, rt)
-        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0)
-        return outcome, "numba" if kernel == "numba" else "numba (after a Python start, searched again)"
+        ties = TIES[options["ties"]] if used == "lmcut" else 0
+        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0, ties)
+        return outcome, (kernel if kernel.startswith("numba")
+                         else "numba (after a Python start, searched again)")
 
     def _result(self, model: Model, task: GroundTask, outcome: SearchOutcome,
                 details: dict[str, Any], start: float) -> Result:

@@ -81,14 +81,15 @@ class FlatRelaxed:
         """h_max of ``s`` (``UNREACHED`` for a dead end)."""
         return self.bound("hmax", UNREACHED)(s)
 
-    def lmcut(self, s: int) -> int:
-        """LM-cut of ``s`` (``UNREACHED`` for a dead end)."""
-        return self.bound("lmcut", UNREACHED)(s)
+    def lmcut(self, s: int, tie: int = 0) -> int:
+        """LM-cut of ``s`` with supporter ties broken as ``tie`` says (``UNREACHED`` for a dead end)."""
+        return self.bound("lmcut", UNREACHED, tie)(s)
 
-    def bound(self, name: str, dead_end):
+    def bound(self, name: str, dead_end, tie: int = 0):
         """The kernel called ``name`` (``hmax`` or ``lmcut``) as a one-argument function of a state
         with this task's arrays bound, ``dead_end`` for a dead end: the search calls it once per
-        state, so the arrays are not looked up per call (about a tenth of an evaluation)."""
+        state, so the arrays are not looked up per call (about a tenth of an evaluation); LM-cut
+        breaks its supporter ties as ``tie`` says (``lmcut_value``)."""
         if name == "hmax":
             kernel = hmax_value
             args = (self.n_atoms, self.fact_i, self.fact_g, self.goal_op, self.true_atoms,
@@ -102,13 +103,14 @@ class FlatRelaxed:
         else:
             raise ValueError(f"unknown kernel {name!r} (known: hmax, lmcut)")
         cap, n_bytes, frombuffer, u8 = self.cap, self.n_bytes, np.frombuffer, np.uint8
+        after = (tie,) if name == "lmcut" else ()     # LM-cut's ``tie`` comes after ``cap``
 
         def value(s: int):
             st = frombuffer(s.to_bytes(n_bytes, "little"), dtype=u8)
-            v = kernel(st, *args, cap[0])
+            v = kernel(st, *args, cap[0], *after)
             while v == OVERFLOW:
                 cap[0] *= 2
-                v = kernel(st, *args, cap[0])
+                v = kernel(st, *args, cap[0], *after)
             return dead_end if v >= UNREACHED else int(v)
 
         return value
@@ -250,7 +252,7 @@ def _new_effects(full_ptr, full_idx, hf):
 
 @njit(cache=True)
 def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, add_idx,
-                  sup_head, sup_tail, ent_op, ent_next, keys, items, cap):
+                  sup_head, sup_tail, ent_op, ent_next, keys, items, cap, lifo):
     """h_max of every fact from ``start`` (whose ``hf`` are 0), each reached operator's supporter
     (the precondition that made it applicable) and the supporter lists; the entries used, or -1
     when ``cap`` was too small."""
@@ -281,7 +283,7 @@ def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, a
                     hf[e] = nv
                     if size == cap:
                         return -1
-                    size = _push(keys, items, size, (nv << _SHIFT) | order, e)
+                    size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order if lifo else order), e)
                     order += 1
     return n_ent
 
@@ -349,7 +351,7 @@ def _find_cut(start, roots, supp, sup_head, ent_op, ent_next, add_ptr, add_idx, 
 
 @njit(cache=True)
 def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
-                 sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap):
+                 sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap, later):
     """h_max after the cut's costs fell: only what got cheaper is propagated (Fast Downward's
     ``first_exploration_incremental``), popping equal values last in, first out; the entries
     used, or -1 when ``cap`` was too small."""
@@ -381,7 +383,11 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
             best = f
             for k in range(pre_ptr[o], pre_ptr[o + 1]):
                 q = pre_idx[k]
-                if hf[q] > hf[best]:
+                # a tie moves the supporter only to a fact of positive h_max: a fact of the
+                # state (h_max 0) that supported nothing in the first exploration is no root of
+                # ``_find_cut``, so an operator it supported would be missed (and the cut no
+                # landmark: LM-cut above h*, found by test_goap_ties)
+                if hf[q] > hf[best] or (later and hf[q] == hf[best] and hf[q] > 0):
                     best = q
             if best != f:
                 supp[o] = best
@@ -404,11 +410,16 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
 
 @njit(cache=True)
 def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
-                full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap):
+                full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap, tie=0):
     """LM-cut of ``state``: ``_compute_hmax``, then rounds of ``_goal_plateau``, ``_find_cut``, the
     cut's cheapest cost taken off every cut operator, and ``_update_hmax``, until h_max(G) is 0.
 
-    The effects are trimmed to those that are not facts of the state (``_new_effects``)."""
+    The effects are trimmed to those that are not facts of the state (``_new_effects``). ``tie``
+    chooses among supporters of equal h_max: 0 as Fast Downward (first in, first out in the
+    first exploration, a supporter replaced only by a costlier precondition); bit 0 last in,
+    first out in the first exploration; bit 1 the later of equal preconditions in the update.
+    Every choice is a valid h_max supporter, so every ``tie`` gives an admissible value (they
+    differ: elevators/task04's initial state 10, 10, 11, 12)."""
     n_facts = preof_ptr.shape[0] - 1
     n_ops = pre_ptr.shape[0] - 1
     cost = base_cost.copy()
@@ -428,7 +439,7 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
     add_ptr, add_idx = _new_effects(full_ptr, full_idx, hf)
     n_ent = _compute_hmax(start, hf, (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32), supp, cost,
                           preof_ptr, preof_idx, add_ptr, add_idx, sup_head, sup_tail, ent_op,
-                          ent_next, keys, items, cap)
+                          ent_next, keys, items, cap, tie & 1)
     if n_ent < 0:
         return OVERFLOW
     if hf[fact_g] >= UNREACHED:
@@ -463,7 +474,8 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
             cost[cut[c]] -= m
             in_cut[cut[c]] = 0
         n_ent = _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
-                             sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap)
+                             sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap,
+                             tie & 2)
         if n_ent < 0:
             return OVERFLOW
     return total
