@@ -14,6 +14,7 @@ least significant bit first, so its automaton for the same game may differ in si
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from dataclasses import dataclass
 from typing import Any, Callable, Hashable, Mapping
 
@@ -455,13 +456,7 @@ class Controller:
         # choice by binary search, not a scan (the vault's initial state is at rank 203 of 207)
         options: dict[int, Any] = {}
         hit = lambda k: options.setdefault(k, cut(k) & theta_s) != mgr.false      # noqa: E731
-        lo, hi = 0, len(ranks)
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if hit(mid):
-                hi = mid
-            else:
-                lo = mid + 1
+        lo = bisect_left(range(len(ranks)), True, key=hit)
         if lo < len(ranks):
             return next(iter(mgr.pick_iter(determinize(g, options[lo], order), g.enc.cur_outputs)))
         raise StrategyError(f"initial state {g.enc.decode(xbits, g.enc.inputs)} is outside the winning region")

@@ -30,6 +30,7 @@ The strategy picks at each world the lowest action whose successor lies in the l
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
@@ -394,12 +395,7 @@ class WorldStrategy:
             hits = lambda k: (moves & paths[k][1]) != mgr.false      # noqa: E731
         if (world & wg.stuck) == mgr.false:      # else every target is reached (the environment is stuck)
             # a target (over x and x') is reached when it meets the world and its next worlds
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if hits(mid):
-                    hi = mid
-                else:
-                    lo = mid + 1
+            lo = bisect_left(range(lo, hi), True, key=hits) + lo   # the targets grow with k
         if lazy:                                 # one target each (progress is all: no waiting)
             return self._into(world, None, paths.meet(lo, moves, moves_p))
         progress, p = paths[lo]
