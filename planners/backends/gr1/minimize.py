@@ -1,4 +1,4 @@
-"""Small controllers: the explicit strategy as a Mealy machine, minimised by bisimulation.
+"""Small controllers: the explicit strategy as a Mealy machine, minimised by bisimulation and don't-cares.
 
 The explicit automaton (``export.build_automaton``) has a state per valuation and goal index,
 as Slugs' ``--explicitStrategy`` counts them; but a controller needs to remember far less than
@@ -7,14 +7,24 @@ inputs ``x'`` it answers the outputs ``y'`` of the successor and moves to it. A 
 answers each initial input valuation with one winning initial output valuation (the lowest in
 the tie-breaking order of the strategy, as ``Controller`` picks).
 
-``minimize`` computes the coarsest bisimulation of that machine by partition refinement
-(Moore's algorithm: split blocks by the signature ``{(x', y', block of the successor)}`` until
-nothing splits; each round is linear in the transitions): equivalent memory states answer every
-input sequence alike, so the quotient plays the same moves and wins exactly where the automaton
-does. It is the minimal machine among those that keep the automaton's behaviour on every input
-sequence; minimisation with don't-cares (inputs the environment cannot give), which can be
-smaller still, is NP-hard in general (A. Abel and J. Reineke, "MeMin: SAT-based exact
-minimization of incompletely specified Mealy machines", ICCAD 2015) and not done here.
+``bisimulation_quotient`` computes the coarsest bisimulation of that machine by partition
+refinement (Moore's algorithm: split blocks by the signature ``{(x', y', block of the
+successor)}`` until nothing splits; each round is linear in the transitions): equivalent memory
+states answer every input sequence alike, so the quotient plays the same moves and wins exactly
+where the automaton does.
+
+The machine is incompletely specified: a memory state (a valuation ``v`` and a goal) has no
+transition on the inputs ``x'`` that ``ENV_TRANS`` forbids after ``v``; those are don't-cares.
+``merge_compatible`` then merges memory states greedily, as in the minimisation of incompletely
+specified machines (Paull and Unger, "Minimizing the number of states in incompletely specified
+sequential switching functions", IRE Trans. Electronic Computers, 1959; exact minimisation is
+NP-hard, and A. Abel and J. Reineke, "MeMin: SAT-based exact minimization of incompletely
+specified Mealy machines", ICCAD 2015, solve it with SAT, as Strix does): two classes merge when
+they answer every input both define with the same outputs and, recursively, successors that
+merge too (a union-find with a trail, undone on a conflict). A merged class answers each input
+as every member that defines it does, so on every run the environment can produce the merged
+machine gives the outputs of the state the automaton would be in: it wins wherever the automaton
+does (the tests check each merged machine against the game). ``minimize`` runs both.
 """
 
 from __future__ import annotations
@@ -84,6 +94,12 @@ def mealy_machine(aut: Automaton, inputs: tuple[str, ...], outputs: tuple[str, .
 
 
 def minimize(machine: MealyMachine, deadline: Deadline | None = None) -> MealyMachine:
+    """The bisimulation quotient of ``machine``, its compatible states merged (``merge_compatible``)."""
+    deadline = deadline or Deadline.never()
+    return bisimulation_quotient(merge_compatible(bisimulation_quotient(machine, deadline), deadline), deadline)
+
+
+def bisimulation_quotient(machine: MealyMachine, deadline: Deadline | None = None) -> MealyMachine:
     """The quotient of ``machine`` by its coarsest bisimulation (only states reachable from the start)."""
     deadline = deadline or Deadline.never()
     reach = _reachable(machine)
@@ -103,6 +119,123 @@ def minimize(machine: MealyMachine, deadline: Deadline | None = None) -> MealyMa
             break
         count = len(signatures)
     return _quotient(machine, block, count)
+
+
+#: Classes of the same key tried per memory state before it becomes a class of its own.
+MERGE_TRIES = 64
+#: Up to this many classes after that pass, every pair of classes is tried once more.
+MERGE_ALL_PAIRS = 256
+
+
+def merge_compatible(machine: MealyMachine, deadline: Deadline | None = None,
+                     tries: int = MERGE_TRIES) -> MealyMachine:
+    """Merge compatible memory states greedily (inputs a state has no transition on are don't-cares).
+
+    States are taken breadth first; each is merged into the first of up to ``tries`` earlier
+    classes entered with the same outputs that it is compatible with (``_Classes.union``), or
+    opens a class of its own; when at most ``MERGE_ALL_PAIRS`` classes are left, every pair is
+    tried once more, whatever their keys. The start state is never merged.
+    """
+    deadline = deadline or Deadline.never()
+    classes = _Classes(machine)
+    key: dict[int, tuple[int, ...]] = {}
+    order = _reachable(machine)
+    for q in order:
+        for _, y, n in machine.transitions[q]:
+            key.setdefault(n, y)
+    buckets: dict[tuple[int, ...], list[int]] = {}
+    for done, q in enumerate(order):
+        if done % 1024 == 0:
+            deadline.progress("gr1 minimisation (don't-care merge)", done, len(order))
+        if q == machine.start or classes.find(q) != q:
+            continue
+        bucket = buckets.setdefault(key.get(q, ()), [])
+        roots = list(dict.fromkeys(classes.find(r) for r in bucket))
+        bucket[:] = roots
+        if not any(classes.union(r, q) for r in roots[:tries]):
+            bucket.append(q)
+    roots = [q for q in order if q != machine.start and classes.find(q) == q]
+    if len(roots) <= MERGE_ALL_PAIRS:
+        for i, a in enumerate(roots):
+            deadline.check("gr1 minimisation (don't-care merge)")
+            for b in roots[i + 1:]:
+                classes.union(a, b)
+    return classes.machine()
+
+
+class _Classes:
+    """Union-find over memory states, each class with its merged transition table; unions undone on a conflict."""
+
+    def __init__(self, machine: MealyMachine):
+        self.source = machine
+        self.parent = list(range(len(machine.transitions)))
+        self.size = [1] * len(machine.transitions)
+        self.table = [{x: (y, n) for x, y, n in row} for row in machine.transitions]
+
+    def find(self, a: int) -> int:
+        parent = self.parent
+        while parent[a] != a:
+            a = parent[a]
+        return a
+
+    def union(self, a: int, b: int) -> bool:
+        """Merge the classes of ``a`` and ``b`` and, recursively, those of their successors on shared
+        inputs; False (and nothing changed) when some shared input gets two different outputs."""
+        trail: list[tuple[int, tuple[int, ...] | None]] = []
+        work = [(a, b)]
+        while work:
+            a, b = map(self.find, work.pop())
+            if a == b:
+                continue
+            if self.source.start in (a, b) or not self._absorb(a, b, work, trail):
+                self._undo(trail)
+                return False
+        return True
+
+    def _absorb(self, a: int, b: int, work: list[tuple[int, int]],
+                trail: list[tuple[int, tuple[int, ...] | None]]) -> bool:
+        if self.size[a] < self.size[b]:
+            a, b = b, a
+        into = self.table[a]
+        for x, (y, n) in self.table[b].items():
+            got = into.get(x)
+            if got is None:
+                into[x] = (y, n)
+                trail.append((a, x))
+            elif got[0] != y:
+                return False
+            elif got[1] != n:
+                work.append((got[1], n))
+        self.parent[b] = a
+        self.size[a] += self.size[b]
+        trail.append((b, None))
+        return True
+
+    def _undo(self, trail: list[tuple[int, tuple[int, ...] | None]]) -> None:
+        for c, x in reversed(trail):
+            if x is None:
+                self.size[self.parent[c]] -= self.size[c]
+                self.parent[c] = c
+            else:
+                del self.table[c][x]
+
+    def machine(self) -> MealyMachine:
+        """One state per class reachable from the start's, numbered breadth first."""
+        start = self.find(self.source.start)
+        number = {start: 0}
+        order = [start]
+        rows = []
+        for c in order:
+            row = []
+            for x, (y, n) in sorted(self.table[c].items()):
+                d = self.find(n)
+                if d not in number:
+                    number[d] = len(order)
+                    order.append(d)
+                row.append((x, y, number[d]))
+            rows.append(tuple(row))
+        src = self.source
+        return MealyMachine(src.inputs, src.outputs, 0, tuple(rows))
 
 
 def _reachable(machine: MealyMachine) -> list[int]:
