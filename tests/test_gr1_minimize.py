@@ -38,13 +38,19 @@ def _machine(*rows):
 
 
 def test_states_defined_on_disjoint_inputs_merge():
-    # start -> 1 on x=0, -> 2 on x=1; state 1 answers only x=0, state 2 only x=1 (don't-cares
-    # elsewhere), each staying put: bisimulation keeps both, the merge makes one state of them
-    m = _machine([(X0, Y0, 1), (X1, Y1, 2)], [(X0, Y1, 1)], [(X1, Y0, 2)])
+    # start -> 1 on x=0, -> 2 on x=1 (both entered with y=0); state 1 answers only x=0, state 2
+    # only x=1 (don't-cares elsewhere), each staying put: bisimulation keeps both, the merge makes one
+    m = _machine([(X0, Y0, 1), (X1, Y0, 2)], [(X0, Y0, 1)], [(X1, Y1, 2)])
     assert bisimulation_quotient(m).states == 2
     small = merge_compatible(m)
     assert small.states == 1
-    assert small.step(1, {"x": 0}) == ({"y": 1}, 1) and small.step(1, {"x": 1}) == ({"y": 0}, 1)
+    assert small.step(1, {"x": 0}) == ({"y": 0}, 1) and small.step(1, {"x": 1}) == ({"y": 1}, 1)
+
+
+def test_states_entered_with_different_outputs_are_not_tried():
+    # the same machine, 2 entered with y=1: a heuristic's limit (only same-output classes are tried)
+    m = _machine([(X0, Y0, 1), (X1, Y1, 2)], [(X0, Y0, 1)], [(X1, Y1, 2)])
+    assert merge_compatible(m).states == 2
 
 
 def test_states_with_different_outputs_on_a_shared_input_stay_apart():

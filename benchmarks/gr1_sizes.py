@@ -1,0 +1,97 @@
+"""Sizes of our controllers beside Slugs': explicit automaton, bisimulation quotient, don't-care merge.
+
+    python -m benchmarks.gr1_sizes                 # every realizable Slugs example, switching, grid, vault, navigation
+    python -m benchmarks.gr1_sizes --only grid     # rows whose name contains "grid"
+
+In this process, per specification: the states of our explicit automaton (valuation and goal,
+as Slugs counts), of its Mealy machine's bisimulation quotient, and of the machine after the
+don't-care merge (what ``--opt minimize=true`` reports), with the CPU seconds of the two
+minimisations; Slugs' ``--explicitStrategy`` states as recorded by the last run of
+``benchmarks.slugs_bench`` (``benchmarks/results/gr1_slugs.json``, "-" where Slugs timed out
+or was not run). With ``--judge`` each merged machine of at most ``--judge-limit`` automaton
+states is also checked on the specification's formulas (``tests/mealy_check.spec_machine_wins``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import time
+from pathlib import Path
+from typing import Any, Iterator
+
+from .slugs_bench import RESULTS, ROOT, SLUGS_EXAMPLES
+
+
+def specifications() -> Iterator[tuple[str, Any]]:
+    """(name as in the Slugs table, GR1Spec) for each realizable problem of that table up to grid 32 and vault 20."""
+    from adlne.load import load_file
+    from adlne.slugs import read_slugs_file
+    from adlne.translate_gr1 import to_gr1
+
+    from .gr1_families import grid_game
+
+    readme = SLUGS_EXAMPLES / "README.md"
+    if readme.is_file():
+        for f, answer in re.findall(r"^\| `([^`]+)` \| (\w+) \|", readme.read_text(encoding="utf-8"), re.M):
+            if answer == "realizable":
+                yield Path(f).stem, read_slugs_file(SLUGS_EXAMPLES / f)
+    for k in range(1, 10):
+        yield f"case {k}", to_gr1(load_file(ROOT / "examples" / "switching" / f"case{k}.adl"))
+    for n in (16, 32):
+        yield f"grid {n}", grid_game(n)
+    for n in (5, 10, 20):
+        yield f"vault {n}", to_gr1(load_file(ROOT / "examples" / "vault.adl", {"N": n}))
+    yield "dynamic navigation", to_gr1(load_file(ROOT / "examples" / "dynamic_navigation.adl"))
+
+
+def measure(spec: Any, judge_limit: int) -> dict[str, Any]:
+    """Our three sizes, the minimisations' CPU seconds, and the judge's verdict (or why not judged)."""
+    from planners.backends.gr1 import GR1Backend, build_automaton
+    from planners.backends.gr1.minimize import bisimulation_quotient, mealy_machine, minimize
+
+    strategy = GR1Backend().synthesize(spec)
+    aut = build_automaton(strategy, max_states=1_000_000)
+    enc = strategy.game.enc
+    outs = tuple(v.name for v in enc.outputs)
+    machine = mealy_machine(aut, tuple(v.name for v in enc.inputs), outs, outs)
+    t = time.process_time()
+    quotient = bisimulation_quotient(machine)
+    t_quotient = time.process_time() - t
+    t = time.process_time()
+    merged = minimize(machine)
+    t_merged = time.process_time() - t
+    row = {"automaton": len(aut.nodes), "bisimulation": quotient.states, "merged": merged.states,
+           "bisimulation_cpu": round(t_quotient, 3), "merge_cpu": round(t_merged, 3)}
+    if judge_limit and len(aut.nodes) <= judge_limit:
+        from tests.mealy_check import spec_machine_wins
+        row["judge"] = spec_machine_wins(spec, merged) or "wins"
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", action="append", default=[], help="rows whose name contains this (repeatable)")
+    ap.add_argument("--judge", action="store_true", help="check each small merged machine on the formulas")
+    ap.add_argument("--judge-limit", type=int, default=2000)
+    args = ap.parse_args(argv)
+    slugs: dict[str, Any] = {}
+    if RESULTS.is_file():
+        for r in json.loads(RESULTS.read_text(encoding="utf-8")).get("rows", []):
+            slugs[r["name"]] = (r.get("slugs_strategy") or {}).get("strategy_states")
+    print("| problem | automaton | bisimulation | merged | Slugs | merged / Slugs | CPU quotient / merge (s) | judge |")
+    print("|---|---:|---:|---:|---:|---:|---:|---|")
+    for name, spec in specifications():
+        if args.only and not any(o in name for o in args.only):
+            continue
+        r = measure(spec, args.judge_limit if args.judge else 0)
+        theirs = slugs.get(name)
+        ratio = f"{r['merged'] / theirs:.2f}" if theirs else "-"
+        print(f"| {name} | {r['automaton']} | {r['bisimulation']} | {r['merged']} | {theirs or '-'} | {ratio} "
+              f"| {r['bisimulation_cpu']} / {r['merge_cpu']} | {r.get('judge', '-')} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
