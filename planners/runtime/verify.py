@@ -118,12 +118,15 @@ class _Graph:
     def __init__(self, describe: Any) -> None:
         self.describe = describe
         self.nodes: list[tuple[State, dict[str, str | None], Hashable]] = []
-        self.index: dict[tuple[State, Hashable], int] = {}
+        self.index: dict[tuple[State, tuple, Hashable], int] = {}
         self.parent: list[int] = []
         self.edges: list[list[int]] = []
 
     def add(self, state: State, actions: Actions, memory: Hashable, parent: int) -> tuple[int, bool]:
-        key = (state, memory)
+        # the answer belongs to the node: a memory can be entered with other actions at the same
+        # state (a Mealy machine's merged states, a goal counter moved on), and keyed by (state,
+        # memory) alone the second answer was never checked nor its successors explored
+        key = (state, tuple(sorted(actions.items(), key=lambda kv: kv[0])), memory)
         found = self.index.get(key)
         if found is not None:
             return found, False

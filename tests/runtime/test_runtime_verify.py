@@ -119,3 +119,26 @@ def test_switching_case9_controller_is_verified(case9) -> None:
     report = verify(case9.model, TableExplorer(case9.table))
     assert report.ok, report_text(report)
     assert report.nodes == len(case9.table["values"])
+
+
+def test_a_memory_entered_with_other_actions_is_checked_again(tgrid) -> None:
+    """Regression: nodes were keyed by (state, memory), so a controller that starts idle at the
+    initial state with memory "B" and, back there in memory "B", answers a disabled action had
+    that answer never checked (found merging minimised Mealy machines)."""
+    from planners.runtime.verify import RuntimeExplorer
+
+    t = TableExplorer(tgrid.table)
+    start_values = tgrid.table["values"][tgrid.table["initial"][0]]
+    tag = tgrid.table["tags"][0]
+
+    def first(state):
+        return ({tag: None}, "B") if tuple(state[n] for n in t.names) == start_values else None
+
+    def after(memory, state):
+        back = tuple(state[n] for n in t.names) == start_values
+        return ({tag: "step[1][2]" if back else None}, "B")
+
+    report = verify(tgrid.model, RuntimeExplorer(first, after))
+    disabled = [f for f in report.failures if f.kind == "disabled"]
+    assert disabled and disabled[0].message == \
+        "SYS chooses step[1][2], which is not enabled here: y is 0, not 1"
