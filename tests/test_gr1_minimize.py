@@ -47,9 +47,13 @@ def test_states_defined_on_disjoint_inputs_merge():
     assert small.step(1, {"x": 0}) == ({"y": 0}, 1) and small.step(1, {"x": 1}) == ({"y": 1}, 1)
 
 
-def test_states_entered_with_different_outputs_are_not_tried():
-    # the same machine, 2 entered with y=1: a heuristic's limit (only same-output classes are tried)
+def test_states_entered_with_different_outputs_are_merged_by_the_all_pairs_pass(monkeypatch):
+    # the same machine, 2 entered with y=1: the first pass tries only same-output classes (a
+    # heuristic's limit); the pass over every pair of the few classes left merges them
     m = _machine([(X0, Y0, 1), (X1, Y1, 2)], [(X0, Y0, 1)], [(X1, Y1, 2)])
+    assert merge_compatible(m).states == 1
+    import planners.backends.gr1.minimize as minimize
+    monkeypatch.setattr(minimize, "MERGE_ALL_PAIRS", 0)
     assert merge_compatible(m).states == 2
 
 

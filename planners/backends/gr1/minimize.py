@@ -123,6 +123,8 @@ def bisimulation_quotient(machine: MealyMachine, deadline: Deadline | None = Non
 
 #: Classes of the same key tried per memory state before it becomes a class of its own.
 MERGE_TRIES = 64
+#: Up to this many classes after that pass, every pair of classes is tried once more.
+MERGE_ALL_PAIRS = 256
 
 
 def merge_compatible(machine: MealyMachine, deadline: Deadline | None = None,
@@ -131,7 +133,8 @@ def merge_compatible(machine: MealyMachine, deadline: Deadline | None = None,
 
     States are taken breadth first; each is merged into the first of up to ``tries`` earlier
     classes entered with the same outputs that it is compatible with (``_Classes.union``), or
-    opens a class of its own. The start state is never merged.
+    opens a class of its own; when at most ``MERGE_ALL_PAIRS`` classes are left, every pair is
+    tried once more, whatever their keys. The start state is never merged.
     """
     deadline = deadline or Deadline.never()
     classes = _Classes(machine)
@@ -151,6 +154,12 @@ def merge_compatible(machine: MealyMachine, deadline: Deadline | None = None,
         bucket[:] = roots
         if not any(classes.union(r, q) for r in roots[:tries]):
             bucket.append(q)
+    roots = [q for q in order if q != machine.start and classes.find(q) == q]
+    if len(roots) <= MERGE_ALL_PAIRS:
+        for i, a in enumerate(roots):
+            deadline.check("gr1 minimisation (don't-care merge)")
+            for b in roots[i + 1:]:
+                classes.union(a, b)
     return classes.machine()
 
 
