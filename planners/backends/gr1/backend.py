@@ -81,8 +81,9 @@ OPTIONS: dict[str, Option] = {
                     "inputs by FORCE) or declaration (outputs first, inputs as declared)", ORDERS),
     "bdd": Option("cudd", _choice("bdd", KINDS), "BDD package: cudd (dd.cudd) or autoref (pure Python)", KINDS),
     "max_strategy_states": Option(100_000, _positive_int, "largest explicit automaton to build"),
-    "minimize": Option(False, parse_bool, "minimise the explicit strategy (the bisimulation quotient of "
-                       "its Mealy machine) and report and export the minimal machine"),
+    "minimize": Option(False, parse_bool, "minimise the explicit strategy (its Mealy machine's "
+                       "bisimulation quotient, then compatible memory states merged) and report and "
+                       "export the small machine"),
     # FOND PDDL problems (planners.backends.gr1.fond)
     "solution": Option("strong-cyclic", _choice("solution", ("strong-cyclic", "strong")),
                        "FOND PDDL: the kind of policy (strong-cyclic: oneof outcomes fair; strong: acyclic)",

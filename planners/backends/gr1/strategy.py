@@ -309,7 +309,8 @@ class Strategy:
         return ProtocolAutomaton(variables, tuple(t for t, _ in acts), tuple(states), tuple(range(aut.initial)))
 
     def minimal_machine(self, automaton: Any = None, deadline: Any = None) -> Any:
-        """The explicit strategy as a Mealy machine, minimised by bisimulation (``minimize.MealyMachine``)."""
+        """The explicit strategy as a Mealy machine, minimised by bisimulation and the don't-care
+        merge of compatible memory states (``minimize.minimize``)."""
         from .export import build_automaton
         from .minimize import mealy_machine, minimize
 
