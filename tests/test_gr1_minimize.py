@@ -1,9 +1,11 @@
 """Minimised controllers: the don't-care merge on hand-checked machines, and on every small Slugs
 example, switching case and grid game a machine that wins (judged on the formulas, not the BDDs)
-and is no larger than Slugs' explicit strategy (run when ``SLUGS`` names the binary)."""
+and is no larger than Slugs' explicit strategy (run when ``SLUGS`` names the binary, else as
+recorded by ``benchmarks.slugs_bench``)."""
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -93,10 +95,20 @@ def _minimised(spec):
     return aut, strategy.minimal_machine(aut)
 
 
-def _slugs_size(spec, source=None):
+#: Slugs' ``--explicitStrategy`` sizes as ``benchmarks.slugs_bench`` recorded them (its command and
+#: run times are in the file's ``meta``): the comparison where the binary is absent, as in CI.
+RECORDED = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "gr1_slugs.json"
+
+
+def _slugs_size(spec, source=None, row=""):
+    """Slugs' size: from a run of the binary when ``SLUGS`` names one, else the recorded one."""
     why = slugs_unavailable()
     if why:
-        pytest.skip(f"Slugs' sizes not compared: {why}")
+        rows = {r["name"]: r for r in json.loads(RECORDED.read_text(encoding="utf-8"))["rows"]}
+        size = (rows.get(row, {}).get("slugs_strategy") or {}).get("strategy_states")
+        if not size:
+            pytest.skip(f"Slugs not run ({why}) and no size of {row!r} recorded in {RECORDED.name}")
+        return size
     run = slugs_on_spec(spec, True, 60, source)
     if run.status != "realizable":
         pytest.skip(f"Slugs gave no strategy ({run.status}: {run.reason})")
@@ -128,7 +140,7 @@ def test_every_realizable_slugs_example_is_listed_or_too_big_for_the_judge(slugs
 def test_minimised_machine_is_not_larger_than_slugs(slugs_examples, name):
     spec = read_slugs_file(slugs_examples / name)
     _, machine = _minimised(spec)
-    assert machine.states <= _slugs_size(spec, slugs_examples / name)
+    assert machine.states <= _slugs_size(spec, slugs_examples / name, Path(name).name.split(".")[0])
 
 
 @pytest.mark.parametrize("n", [8, 16])
@@ -138,7 +150,7 @@ def test_minimised_grid_machine_wins_and_is_smaller_than_slugs(n):
     assert machine.states < len(aut.nodes)
     assert spec_machine_wins(spec, machine) is None
     if n == 16:
-        assert machine.states <= _slugs_size(spec)
+        assert machine.states <= _slugs_size(spec, row="grid 16")
 
 
 @pytest.mark.slow
@@ -147,7 +159,7 @@ def test_minimised_switching_machine_wins_and_is_smaller_than_slugs(case):
     spec = to_gr1(load_file(EXAMPLES / "switching" / f"case{case}.adl"))
     aut, machine = _minimised(spec)
     assert spec_machine_wins(spec, machine) is None
-    assert machine.states <= _slugs_size(spec)
+    assert machine.states <= _slugs_size(spec, row=f"case {case}")
 
 
 def test_the_formula_judge_refuses_a_machine_that_loses():
