@@ -29,28 +29,26 @@ Choice = dict[str, "str | None"]
 
 
 class MachineExplorer:
-    """A ``minimize.MealyMachine`` as the checker asks it: memory is the machine's state and the
-    outputs it has just answered (the checker's product keys a node by state and memory, and a
-    merged memory state can be entered with different outputs on the same inputs)."""
+    """A ``minimize.MealyMachine`` as the checker asks it: memory is the machine's state (the
+    checker's product keys a node by state, answer and memory, so a merged memory state entered
+    with other outputs is a node of its own)."""
 
     def __init__(self, machine: Any, to_choice: Callable[[Mapping[str, int]], Choice]):
         self.machine = machine
         self.to_choice = to_choice
 
     def start(self, state: Mapping[str, int]) -> tuple[Actions, Hashable] | None:
-        return self.answer((self.machine.start, ()), state)
+        return self.answer(self.machine.start, state)
 
     def answer(self, memory: Hashable, state: Mapping[str, int]) -> tuple[Actions, Hashable] | None:
-        found = self.machine.step(memory[0], state)  # type: ignore[index]
-        if found is None:
-            return None
-        return self.to_choice(found[0]), (found[1], tuple(sorted(found[0].items())))
+        found = self.machine.step(memory, state)
+        return None if found is None else (self.to_choice(found[0]), found[1])
 
     def expected(self, memory: Hashable) -> None:
         return None
 
     def describe(self, memory: Hashable) -> str:
-        return f"memory state {memory[0]}"  # type: ignore[index]
+        return f"memory state {memory}"
 
 
 def machine_wins(model: Model, machine: Any, to_choice: Callable[[Mapping[str, int]], Choice],
