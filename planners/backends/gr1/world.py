@@ -32,7 +32,7 @@ from __future__ import annotations
 
 from bisect import bisect_left
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 from adlne.limits import Deadline
 
@@ -227,14 +227,9 @@ class LiftedRanks(LazySequence):
             self._cache[k] = (self.goal & self.winning) | self.wg.lift(self.layers[k])
         return self._cache[k]
 
-    def at(self, x: Mapping[str, bool]) -> Iterator[Any]:
-        """The layers cut at world ``x`` (every current input fixed), lowest first."""
-        cut = self.cut_at(x)
-        for k in range(len(self)):
-            yield cut(k)
-
     def cut_at(self, x: Mapping[str, bool]) -> Callable[[int], Any]:
-        """Layer ``k`` cut at world ``x``, for any ``k`` (``at`` in any order: a binary search)."""
+        """Layer ``k`` cut at world ``x`` (every current input fixed), for any ``k`` in any order
+        (the controller's binary search over the growing layers)."""
         mgr = self.mgr
         in_goal = mgr.cofactor(self.goal, x) == mgr.true
         lifts = self.wg.lifters_at(x)
