@@ -64,6 +64,19 @@ def test_more_tie_breaking_orders_give_more_cuts_on_elevators():
     assert len(best_lmcut_landmarks(task)) == 14 <= OPTIMAL["elevators"][2]
 
 
+@requires_shared
+def test_the_extra_orders_stop_at_their_share_of_the_time_left(monkeypatch):
+    """Regression: the orders took 3.6 s of a 2 s limit on the vault with 50 cabinets (no more cuts)."""
+    import planners.backends.sat.landmarks as landmarks
+    from adlne.limits import Deadline
+
+    task = ground(load_pddl(STRIPS / "elevators" / "domain.pddl", STRIPS / "elevators" / "task03.pddl"),
+                  "first", costs=False, relevance=True)
+    monkeypatch.setattr(landmarks, "LMCUT_TIME_SHARE", 0.0)
+    assert len(best_lmcut_landmarks(task, deadline=Deadline.of(600))) == 10   # the first order only
+    assert len(best_lmcut_landmarks(task, deadline=Deadline.never())) == 14   # no limit: every order
+
+
 def test_lmcut_on_a_hand_made_task():
     task = _lift()
     cuts = lmcut_landmarks(task)

@@ -13,6 +13,7 @@ steps (Karpas & Domshlak's landmark count is admissible for disjoint sets, IJCAI
 from __future__ import annotations
 
 import random
+import time
 from dataclasses import dataclass
 
 from adlne.limits import Deadline
@@ -151,12 +152,16 @@ class _Finder:
 
 LMCUT_ORDERS = 256   # at most this many tie-breaking orders tried by best_lmcut_landmarks
 LMCUT_WORK = 20_000_000   # ... and at most about this many (cuts x operator facts) of work
+#: ... and within this share of the time left: the extra orders are a gain, not the answer (the
+#: vault with 50 cabinets: 3.6 s of orders for no more cuts, where the plan takes 1.5 s in all)
+LMCUT_TIME_SHARE = 0.25
 
 
 def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline: Deadline | None = None
                          ) -> tuple[frozenset[int], ...] | None:
     """The most cuts of LM-cut over ``orders`` tie-breaking orders of the facts (the order given,
-    its reverse, then seeded shuffles; fewer on large tasks, ``LMCUT_WORK``): which precondition of equal h^max an operator's cut
+    its reverse, then seeded shuffles; fewer on large tasks, ``LMCUT_WORK``, and within
+    ``LMCUT_TIME_SHARE`` of the time left): which precondition of equal h^max an operator's cut
     follows decides how many cuts there are (on elevators/task03 10 to 13), and every order's
     cuts are disjoint landmarks."""
     facts = 2 * len(task.atoms) + 2
@@ -166,9 +171,14 @@ def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline:
     size = sum(len(op.pre_pos) + len(op.pre_neg) + len(op.add) + len(op.delete) + 1 for op in task.operators)
     orders = min(orders, max(2, LMCUT_WORK // (size * max(1, len(best)))))
     shuffler = random.Random(0)
+    stop = None
+    if deadline is not None and deadline.at is not None:
+        stop = time.perf_counter() + LMCUT_TIME_SHARE * deadline.remaining()
     for k in range(1, orders):
         if deadline is not None:
             deadline.check("LM-cut landmarks")
+        if stop is not None and time.perf_counter() > stop:
+            break
         rank = list(range(facts))[::-1]
         if k > 1:
             shuffler.shuffle(rank)
