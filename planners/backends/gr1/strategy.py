@@ -142,6 +142,7 @@ class Strategy:
         self._adv: tuple[tuple[Any, ...], ...] | None = None
         self._steps: tuple[tuple[Any, ...], ...] | None = None
         self._round_hint: dict[int, int] = {}     # per goal, where ``_choice_by_round`` looks first
+        self._reached: tuple[Any, ...] | None = None   # ``reachable``'s answer, computed once
 
     # --- symbolic parts ----------------------------------------------------------------------
     @property
@@ -220,7 +221,11 @@ class Strategy:
         return self.game.state_count(self.initial_states())
 
     def reachable(self, deadline: Any = None) -> list[Any]:
-        """Per goal index: the states the automaton reaches with it (symbolic breadth-first search)."""
+        """Per goal index: the states the automaton reaches with it (symbolic breadth-first search).
+
+        Computed once per strategy (``size`` and the export's ``build_automaton`` both ask)."""
+        if self._reached is not None:
+            return list(self._reached)
         g = self.game
         mgr = g.mgr
         m = len(g.goals)
@@ -238,10 +243,12 @@ class Strategy:
                 if frontier[j] == mgr.false:
                     continue
                 for k in range(m):
-                    new[k] |= g.prime(mgr.and_exists(frontier[j], steps[j][k], g.enc.cur_bits))
+                    if steps[j][k] != mgr.false:
+                        new[k] |= g.prime(mgr.and_exists(frontier[j], steps[j][k], g.enc.cur_bits))
             for k in range(m):
                 frontier[k] = new[k] & ~reached[k]
                 reached[k] |= frontier[k]
+        self._reached = tuple(reached)
         return reached
 
     def size(self, deadline: Any = None) -> int:
