@@ -147,6 +147,10 @@ def test_solve_on_a_slugs_file_imports_only_what_gr1_needs(tmp_path: Path, form:
     assert loaded(seen, "_planners_lalr_structuredslugs") == ([] if form == "slugsin" else ["worker", "worker"])
     assert loaded(seen, "dd.cudd") == ["worker", "worker"]
     assert all(s["networkx"] in (None, "_LazyModule") for s in seen)   # given to dd, never loaded
+    # adlne.slugs loads its modules on first use: a solve writes no .structuredslugs, and a
+    # .slugsin file needs no infix reader
+    assert loaded(seen, "adlne.slugs.structured_writer") == []
+    assert loaded(seen, "adlne.slugs.structured_reader") == ([] if form == "slugsin" else ["worker", "worker"])
 
 
 def test_gr1_on_an_adl_problem_imports_no_other_backend(tmp_path: Path) -> None:

@@ -7,7 +7,6 @@ from pathlib import Path
 from ..gr1spec import GR1Spec
 from .common import FORMULA_SECTIONS, VARIABLE_SECTIONS, split_sections
 from .slugsin_reader import is_prefix_formula, read_slugsin_text, tokens
-from .structured_reader import read_structuredslugs_text
 
 SLUGSIN = "slugsin"
 STRUCTURED = "structuredslugs"
@@ -32,6 +31,8 @@ def read_slugs_text(text: str, file: str = "<text>", fmt: str | None = None) -> 
     if fmt == SLUGSIN:
         return read_slugsin_text(text, file)
     if fmt == STRUCTURED:
+        from .structured_reader import read_structuredslugs_text   # not needed for a .slugsin file
+
         return read_structuredslugs_text(text, file)
     raise ValueError(f"unknown Slugs format {fmt!r} (expected {SLUGSIN!r} or {STRUCTURED!r})")
 
