@@ -105,6 +105,18 @@ def test_bulk_automaton_equals_per_state_cofactors(example):
         assert got == _reference_successors(strategy, node.bits, node.goal, cur, nxt)
 
 
+@pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl"])
+def test_the_reachable_states_are_searched_once_per_strategy(example, monkeypatch):
+    fresh = build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example)))
+    strategy = GR1Backend().synthesize(load_file(EXAMPLES / example))   # its size counted them
+    images = []
+    prime = type(strategy.game).prime                                    # the image step of the search
+    monkeypatch.setattr(type(strategy.game), "prime", lambda game, u: images.append(u) or prime(game, u))
+    reached = strategy.reachable()
+    assert build_automaton(strategy) == fresh and images == []          # the same automaton, no image
+    assert strategy.reachable() == reached and strategy.size() == len(fresh.nodes) and images == []
+
+
 @pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl", "dynamic_navigation.adl"])
 def test_numpy_numbering_is_the_queue_numbering(example, monkeypatch):
     import planners.backends.gr1.export as export
