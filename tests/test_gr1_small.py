@@ -106,12 +106,14 @@ def test_bulk_automaton_equals_per_state_cofactors(example):
 
 
 @pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl"])
-def test_the_reachable_states_are_searched_once_per_strategy(example, monkeypatch):
+def test_the_reachable_states_are_searched_and_counted_once_per_strategy(example, monkeypatch):
     fresh = build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example)))
     strategy = GR1Backend().synthesize(load_file(EXAMPLES / example))   # its size counted them
     images = []
-    prime = type(strategy.game).prime                                    # the image step of the search
-    monkeypatch.setattr(type(strategy.game), "prime", lambda game, u: images.append(u) or prime(game, u))
+    game = type(strategy.game)
+    prime, count = game.prime, game.state_count                         # the search's image step, the count
+    monkeypatch.setattr(game, "prime", lambda g, u: images.append(u) or prime(g, u))
+    monkeypatch.setattr(game, "state_count", lambda g, u: images.append(u) or count(g, u))
     reached = strategy.reachable()
     assert build_automaton(strategy) == fresh and images == []          # the same automaton, no image
     assert strategy.reachable() == reached and strategy.size() == len(fresh.nodes) and images == []

@@ -102,8 +102,8 @@ def build_automaton(strategy: Strategy, max_states: int = 100_000, deadline: Dea
     cur_order = slugs_state_order(g)
     nxt_order = slugs_state_order(g, primed=True)
     n = len(cur_order)
-    reached = strategy.reachable(deadline)
-    total = sum(g.state_count(r) for r in reached)
+    reached = strategy.reachable(deadline)       # searched and counted once per strategy
+    total = strategy.size(deadline)
     if total > max_states:
         raise StrategyError(f"the strategy automaton has more than {max_states} states ({total})")
     if n + len(g.goals).bit_length() <= BULK_BITS and total >= BULK_STATES:

@@ -143,6 +143,7 @@ class Strategy:
         self._steps: tuple[tuple[Any, ...], ...] | None = None
         self._round_hint: dict[int, int] = {}     # per goal, where ``_choice_by_round`` looks first
         self._reached: tuple[Any, ...] | None = None   # ``reachable``'s answer, computed once
+        self._size: int | None = None                   # ``size``'s, counted once
 
     # --- symbolic parts ----------------------------------------------------------------------
     @property
@@ -253,7 +254,9 @@ class Strategy:
 
     def size(self, deadline: Any = None) -> int:
         """States of the explicit automaton (valuation plus goal index), by symbolic reachability."""
-        return sum(self.game.state_count(r) for r in self.reachable(deadline))
+        if self._size is None:
+            self._size = sum(self.game.state_count(r) for r in self.reachable(deadline))
+        return self._size
 
     # --- explicit views ------------------------------------------------------------------------
     def winning_states(self, limit: int = 100_000) -> list[dict[str, int]]:
