@@ -18,7 +18,9 @@ With ``--automaton`` the table is instead the explicit automaton's cost beside t
 in this process, CPU seconds (``time.process_time``), the least of ``--reps`` runs: the
 synthesis (``GR1Backend().synthesize`` and the positional strategy), ``build_automaton``, and
 its first run in the process (which imports ``numpy`` for automata of 2,000 states or more);
-basicEvasion is among the rows there.
+basicEvasion is among the rows there. The synthesis includes the symbolic search for the
+automaton's reachable states and their count (the backend's ``strategy_states``, its phase
+``automaton``: its wall seconds are the last column), which ``build_automaton`` reuses.
 """
 
 from __future__ import annotations
@@ -97,7 +99,7 @@ def automaton_cost(spec: Any, reps: int) -> dict[str, Any]:
     """CPU seconds of the synthesis and of ``build_automaton`` (least of ``reps``; and the first run)."""
     from planners.backends.gr1 import GR1Backend, build_automaton
 
-    synthesis, building, first, states = [], [], None, 0
+    synthesis, building, counting, first, states = [], [], [], None, 0
     for _ in range(reps):
         t = time.process_time()
         strategy = GR1Backend().synthesize(spec)
@@ -107,20 +109,23 @@ def automaton_cost(spec: Any, reps: int) -> dict[str, Any]:
         t2 = time.process_time()
         synthesis.append(t1 - t)
         building.append(t2 - t1)
+        counting.append(strategy.stats.seconds.get("automaton", 0.0))
         first = t2 - t1 if first is None else first
-    return {"synthesis": min(synthesis), "automaton": min(building), "first": first, "states": states}
+    return {"synthesis": min(synthesis), "automaton": min(building), "first": first, "states": states,
+            "counted": min(counting)}
 
 
 def automaton_table(args: Any) -> int:
     """The ``--automaton`` table."""
-    print("| problem | synthesis CPU (s) | automaton CPU (s) | share | first in process (s) | states |")
-    print("|---|---:|---:|---:|---:|---:|")
+    print("| problem | synthesis CPU (s) | automaton CPU (s) | share | first in process (s) | states "
+          "| of the synthesis: the reachable states' search and count (s, wall) |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for name, spec, _ in specifications(big=True):
         if args.only and not any(o in name for o in args.only):
             continue
         r = automaton_cost(spec, args.reps)
         print(f"| {name} | {r['synthesis']:.3f} | {r['automaton']:.3f} | {100 * r['automaton'] / r['synthesis']:.1f}% "
-              f"| {r['first']:.3f} | {r['states']} |", flush=True)
+              f"| {r['first']:.3f} | {r['states']} | {r['counted']:.3f} |", flush=True)
     return 0
 
 
