@@ -34,7 +34,8 @@ def _to_model(gp: GroundProblem) -> Model:
     t = gp.tables
     namer = Namer()
     var_name: dict[GAtom, str] = {a: namer.unique(ground_name(a[0], a[1])) for a in gp.atoms}
-    variables = tuple(Variable(var_name[a], 0, 1, is_bool=True, pos=t.predicates[a[0]].pos) for a in gp.atoms)
+    variables = tuple(Variable(var_name[a], 0, 1, is_bool=True, pos=t.predicates[a[0]].pos,
+                               source_name="(" + " ".join((a[0],) + tuple(a[1])) + ")") for a in gp.atoms)
 
     def lit(a: GAtom, value: bool, primed: bool = False) -> Formula:
         v = Var(var_name[a], primed)

@@ -37,6 +37,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool, run_
 
 from . import heuristics
 from .bitset import BitTask, SuccessorGenerator, mask
+from .fd_order import in_fd_order
 from .replanning import GroundingCache
 from .search import SEARCHES, SearchOutcome, best_first, kernel_best_first, kernel_unsupported, loop_cached
 from .task_planning import task_planning_search
@@ -176,8 +177,10 @@ class GOAPBackend:
                       deadline=deadline, relevance=options["relevance"])
 
     @staticmethod
-    def _prepare(model: Model, task: GroundTask, options: Mapping[str, Any], prepared: dict):
-        """The task in search order, its ``BitTask``, successor generator and heuristic."""
+    def _prepare(model: Model, task: GroundTask, options: Mapping[str, Any], prepared: dict,
+                 deadline: Deadline | None = None):
+        """The task in search order (Fast Downward's successor order, ``fd_order``, outside task
+        planning), its ``BitTask``, successor generator and heuristic."""
         mode = options["mode"]
         key = (mode, options["heuristic"], options["kernel"])
         if key in prepared:
@@ -187,6 +190,7 @@ class GOAPBackend:
             bt = BitTask.of(task, None if declares_costs(model) else [0] * len(task.operators))
             h = None
         else:
+            task = in_fd_order(task, model, deadline)
             bt = BitTask.of(task)
             h = heuristics.make(options["heuristic"], bt, _heuristic_kernel(bt, options))
         prepared[key] = (task, bt, SuccessorGenerator(bt), h)
@@ -199,7 +203,7 @@ class GOAPBackend:
         details: dict[str, Any] = {"mode": mode, "atoms": len(task.atoms),
                                    "operators": len(task.operators),
                                    "determinisation": options["determinisation"]}
-        task, bt, succ, h = self._prepare(model, task, options, prepared)
+        task, bt, succ, h = self._prepare(model, task, options, prepared, limit)
         if isinstance(getattr(h, "value", None), heuristics.Compiled):
             h.value.deadline = limit    # no first compilation of the kernels past this search's limit
         s0 = mask(initial)
