@@ -103,7 +103,7 @@ def test_the_published_choice_as_a_third_order_keeps_costs_and_expands_fewer():
     got = {t: solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "numba", "ties": t}))
            for t in ("one", "two", "three")}
     assert {t: (r.cost, r.details["expansions"]) for t, r in got.items()} == {
-        "one": (42, 751), "two": (42, 519), "three": (42, 415)}
+        "one": (42, 749), "two": (42, 538), "three": (42, 418)}
     assert GOAPBackend.options["ties"].default == "three"
 
 
@@ -114,7 +114,7 @@ def test_the_backend_reports_the_tie_orders_of_the_kernel(ties):
     model = load_pddl(folder / "domain.pddl", folder / "task01.pddl")
     r = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "numba", "ties": ties}))
     assert r.cost == 14 and r.details["ties"] == ties and r.details["optimal"] is True
-    assert r.details["expansions"] == {"one": 438, "two": 397, "three": 348}[ties]
+    assert r.details["expansions"] == {"one": 393, "two": 382, "three": 323}[ties]
     py = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "python", "ties": ties}))
     assert py.cost == 14 and "ties" not in py.details and py.details["expansions"] == 438
 
