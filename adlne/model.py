@@ -59,7 +59,7 @@ class Variable:
     kind: VarKind = VarKind.STATE
     pos: Pos = field(default=NOWHERE, compare=False, repr=False)
     # the atom as its source language names it, e.g. PDDL's ``(on b a)`` (Fast Downward's order)
-    source_name: str = field(default="", compare=False)
+    source_name: str = field(default="", compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.lo > self.hi:  # the loader reports this with its place; here for other builders
