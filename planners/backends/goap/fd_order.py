@@ -95,6 +95,9 @@ def fd_operator_order(task: GroundTask, atom_sources: Mapping[str, str], action_
         conditions.append(cond)
         if cond is not None:
             graph_ops.append((list(cond), effect_variables(op.add, op.delete, cond, fact_of, variables)))
+            for e in op.effects:    # a conditional effect's condition is a source of its targets too
+                graph_ops.append((list(cond) + [fact_of[a][0] for a in sorted(e.cond_pos)],
+                                  effect_variables(e.add, e.delete, cond, fact_of, variables)))
     goal_vars = frozenset(fact_of[a][0] for a in task.goal_pos)
     rank = {v: r for r, v in enumerate(causal_graph_order(len(variables), graph_ops, goal_vars))}
 
