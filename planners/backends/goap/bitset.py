@@ -11,6 +11,8 @@ Planning System", JAIR 26, section 5.3.1), also used by pyperplan: operators are
 decision tree that tests one atom per inner node, so a query visits only the branches whose
 tests the state passes instead of every operator. Here an inner node has three children,
 for the operators that need the atom true, need it false, or do not mention it.
+Operators come out in operator order, which the backend makes Fast Downward's successor order
+(``fd_order``).
 """
 
 from __future__ import annotations
