@@ -8,9 +8,7 @@ replaced together. Every new state is evaluated from scratch, as Fast Downward d
 values are the reference of ``tests/test_lmcut_fd.py``). The goal test is
 on expansion, so with an admissible heuristic the first goal expanded is cheapest; a closed
 state reached again more cheaply is reopened (LM-cut is admissible but not consistent).
-Ties on the priority go to the smaller ``h``, then to the older entry (as in pyperplan, and
-Fast Downward's ``tiebreaking([sum([g(), h]), h])`` with its FIFO buckets; with the operators
-in its successor order, ``fd_order``, the expansions are its own).
+Ties on the priority go to the smaller ``h``, then to the older entry (as in pyperplan).
 Dead ends (``h = inf``) are pruned. ``expansions`` counts popped states including the goal (as
 pyperplan does). Weighted A* orders by ``g + w*h`` (Pohl 1970); greedy
 best-first search by ``h`` alone.
