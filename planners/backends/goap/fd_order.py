@@ -98,15 +98,15 @@ def fd_operator_order(task: GroundTask, atom_sources: Mapping[str, str], action_
             for e in op.effects:    # a conditional effect's condition is a source of its targets too
                 graph_ops.append((list(cond) + [fact_of[a][0] for a in sorted(e.cond_pos)],
                                   effect_variables(e.add, e.delete, cond, fact_of, variables)))
-    goal_vars = frozenset(fact_of[a][0] for a in task.goal_pos)
+    goal_vars = frozenset(fact_of[a][0] for a in task.goal_pos | task.goal_neg)
     rank = {v: r for r, v in enumerate(causal_graph_order(len(variables), graph_ops, goal_vars))}
 
     def sort_key(j: int):
         cond, op = conditions[j], task.operators[j]
-        name = action_sources.get(op.action) or op.action
+        name = action_sources.get(op.action) or op.action     # "(stack b a)", as the translator's
         if cond is None:
-            return (1, (), name.strip("()"), j)
-        return (0, sorted((rank[v], value) for v, value in cond.items() if v in rank), name.strip("()"), j)
+            return (1, (), name, j)
+        return (0, sorted((rank[v], value) for v, value in cond.items() if v in rank), name, j)
 
     return sorted(range(len(task.operators)), key=sort_key)
 
