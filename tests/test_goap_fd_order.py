@@ -100,3 +100,64 @@ def test_the_reordered_task_has_the_same_operators():
     again = in_fd_order(task, model)
     assert sorted(again.operators, key=repr) == sorted(task.operators, key=repr)
     assert again.operators != task.operators and again.atoms == task.atoms
+
+
+def translator_order(domain, problem, scratch) -> list[str]:
+    """Fast Downward's operators in its successor order: its translator's ``output.sas``, the
+    operators stably sorted by their (variable, value) preconditions, as its factory sorts them."""
+    import subprocess
+    import sys
+
+    from benchmarks.fast_downward import driver
+
+    subprocess.run([sys.executable, str(driver()), "--translate", str(domain), str(problem)],
+                   cwd=scratch, capture_output=True, check=True)
+    lines = (scratch / "output.sas").read_text().splitlines()
+    ops, i = [], 0
+    while i < len(lines):
+        if lines[i] != "begin_operator":
+            i += 1
+            continue
+        name, n_pre = lines[i + 1], int(lines[i + 2])
+        pre = [tuple(map(int, lines[i + 3 + k].split())) for k in range(n_pre)]
+        j = i + 3 + n_pre
+        for k in range(int(lines[j])):
+            parts = list(map(int, lines[j + 1 + k].split()))
+            var, old = parts[1 + 2 * parts[0]], parts[2 + 2 * parts[0]]
+            if old != -1:
+                pre.append((var, old))
+        ops.append((sorted(pre), f"({name})"))
+        i = j + 1 + int(lines[j])
+    return [name for _, name in sorted(ops, key=lambda o: o[0])]   # stable: file order breaks ties
+
+
+@requires_shared
+@pytest.mark.parametrize("task", ["blocks/task03", "gripper/task02", "elevators/task01", "zenotravel/task03"])
+def test_the_order_is_the_one_fast_downwards_translator_gives(task, tmp_path):
+    from benchmarks.fast_downward import driver
+    from adlne.grounding import ground
+
+    if driver() is None:
+        pytest.skip("up-fast-downward (the peers extra) is not installed")
+    folder, name = task.split("/")
+    base = SHARED / "benchmarks" / "external" / "strips" / folder
+    model = load_pddl(base / "domain.pddl", base / f"{name}.pddl")
+    theirs = translator_order(base / "domain.pddl", base / f"{name}.pddl", tmp_path)
+    source = {a.name: a.source_name for a in model.actions}
+    ours = [source[o.action] for o in in_fd_order(ground(model, relevance=True), model).operators]
+    # ours may keep operators the translator proves never apply (blocks' stack b b): they go last
+    assert [n for n in ours if n in set(theirs)] == theirs
+    assert set(ours[:len(theirs)]) == set(theirs)
+
+
+def test_a_conditional_effects_condition_orders_the_variables_too():
+    from adlne.grounding.task import CondEffect
+
+    # "b" (precondition q) adds the goal where p holds, so p's variable matters to the goal and
+    # keeps its place in the order (after q's): "b" (q) before "a" (p). Without the condition
+    # as a source p's variable would be dropped and "a", with no precondition left, go first.
+    a = op("a", {P}, {R})
+    b = GroundOperator("b", "b", frozenset({Q}), frozenset(), frozenset(), frozenset(),
+                       effects=(CondEffect(frozenset({P}), frozenset(), frozenset({GOAL})),))
+    task = GroundTask(("p", "q", "r", "goal"), (b, a), frozenset({P, Q}), frozenset({GOAL}))
+    assert fd_operator_order(task, {}, {}) == [0, 1]
