@@ -102,49 +102,18 @@ def test_the_reordered_task_has_the_same_operators():
     assert again.operators != task.operators and again.atoms == task.atoms
 
 
-def translator_order(domain, problem, scratch) -> list[str]:
-    """Fast Downward's operators in its successor order: its translator's ``output.sas``, the
-    operators stably sorted by their (variable, value) preconditions, as its factory sorts them."""
-    import subprocess
-    import sys
-
-    from benchmarks.fast_downward import driver
-
-    subprocess.run([sys.executable, str(driver()), "--translate", str(domain), str(problem)],
-                   cwd=scratch, capture_output=True, check=True)
-    lines = (scratch / "output.sas").read_text().splitlines()
-    ops, i = [], 0
-    while i < len(lines):
-        if lines[i] != "begin_operator":
-            i += 1
-            continue
-        name, n_pre = lines[i + 1], int(lines[i + 2])
-        pre = [tuple(map(int, lines[i + 3 + k].split())) for k in range(n_pre)]
-        j = i + 3 + n_pre
-        for k in range(int(lines[j])):
-            parts = list(map(int, lines[j + 1 + k].split()))
-            var, old = parts[1 + 2 * parts[0]], parts[2 + 2 * parts[0]]
-            if old != -1:
-                pre.append((var, old))
-        ops.append((sorted(pre), f"({name})"))
-        i = j + 1 + int(lines[j])
-    return [name for _, name in sorted(ops, key=lambda o: o[0])]   # stable: file order breaks ties
-
-
 @requires_shared
 @pytest.mark.parametrize("task", ["blocks/task03", "gripper/task02", "elevators/task01", "zenotravel/task03"])
-def test_the_order_is_the_one_fast_downwards_translator_gives(task, tmp_path):
+def test_the_order_is_the_one_fast_downwards_translator_gives(task):
     from benchmarks.fast_downward import driver
-    from adlne.grounding import ground
+    from benchmarks.goap_expansions import our_order, translator_order
 
     if driver() is None:
         pytest.skip("up-fast-downward (the peers extra) is not installed")
     folder, name = task.split("/")
     base = SHARED / "benchmarks" / "external" / "strips" / folder
-    model = load_pddl(base / "domain.pddl", base / f"{name}.pddl")
-    theirs = translator_order(base / "domain.pddl", base / f"{name}.pddl", tmp_path)
-    source = {a.name: a.source_name for a in model.actions}
-    ours = [source[o.action] for o in in_fd_order(ground(model, relevance=True), model).operators]
+    theirs = translator_order(base / "domain.pddl", base / f"{name}.pddl")
+    ours = our_order(base / "domain.pddl", base / f"{name}.pddl")
     # ours may keep operators the translator proves never apply (blocks' stack b b): they go last
     assert [n for n in ours if n in set(theirs)] == theirs
     assert set(ours[:len(theirs)]) == set(theirs)
