@@ -27,7 +27,7 @@ The order depends on the translator's numbering (``translate/``, Helmert 2009, A
   variables a goal variable depends on are kept.
 
 Atoms are keyed by their source name (``Variable.source_name``, PDDL's ``(on b a)``), else by
-the model's variable name and value. Operators whose preconditions break a mutex group never
+the model's variable name and value; ``in_fd_order`` reorders only tasks read from PDDL. Operators whose preconditions break a mutex group never
 apply (the translator drops them); with those that touch no kept variable they go last.
 """
 
@@ -66,7 +66,12 @@ def atom_keys(task: GroundTask, sources: Mapping[str, str]) -> list[AtomKey]:
 
 
 def in_fd_order(task: GroundTask, model: Model, deadline: Deadline | None = None) -> GroundTask:
-    """``task`` with its operators numbered in Fast Downward's successor order (same operators)."""
+    """``task`` with its operators numbered in Fast Downward's successor order (same operators),
+    for a model read from PDDL (its actions have source names); any other model's task as it is
+    (Fast Downward's order means nothing there, and the invariant synthesis costs: 0.4 s on
+    examples/dynamic_navigation.adl's 10,954 operators)."""
+    if not any(a.source_name for a in model.actions):
+        return task
     order = fd_operator_order(task, {v.name: v.source_name for v in model.variables},
                               {a.name: a.source_name for a in model.actions}, deadline)
     if list(order) == list(range(len(task.operators))):
