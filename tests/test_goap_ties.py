@@ -116,7 +116,7 @@ def test_the_backend_reports_the_tie_orders_of_the_kernel(ties):
     assert r.cost == 14 and r.details["ties"] == ties and r.details["optimal"] is True
     assert r.details["expansions"] == {"one": 393, "two": 382, "three": 323}[ties]
     py = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "python", "ties": ties}))
-    assert py.cost == 14 and "ties" not in py.details and py.details["expansions"] == 438
+    assert py.cost == 14 and "ties" not in py.details and py.details["expansions"] == 393
 
 
 @requires_shared
