@@ -37,6 +37,7 @@ from .bitset import BitTask, SuccessorGenerator
 from .heuristics import INF, RelaxedTask
 from .search import kernel_unsupported
 from .kernels import OVERFLOW, UNREACHED, FlatRelaxed, hmax_value, lmcut_value
+from .numba_cache import lean
 
 #: expansions of the first kernel call; later calls double or halve it so that one call takes
 #: about ``SLICE_SECONDS`` (the deadline is checked in Python between calls)
@@ -478,3 +479,8 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             _heap_push(heap, ctr[1], p, ht, ctr[2], ng, target)
             ctr[1] += 1
     return SLICE_DONE
+
+
+# the two entry points called from Python read numba's cache without its full target refresh
+run = lean(run)
+_evaluate = lean(_evaluate)
