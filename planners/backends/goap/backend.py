@@ -43,15 +43,17 @@ from .task_planning import task_planning_search
 
 MODES = ("standard", "task_planning")
 #: ``kernel=auto`` runs the search kernel from the start on a task of this many atoms or more when
-#: its code is cached: numba's fixed ~1.2 s CPU then pays (elevators/task01, 61 atoms: 1.27 against
-#: 1.65 s CPU in all; every STRIPS task below 50 atoms but gripper/task03-04 and logistics/task04
-#: is solved in Python in under 0.7 s, where numba would add about 0.7 s)
+#: its code is cached: numba's fixed cost (about 0.5 s CPU since round 9: importing numpy and numba
+#: 0.35-0.38 s, loading the cached kernel 0.11-0.14 s, ``benchmarks.goap_fixed_cost``) then pays
+#: (elevators/task01, 61 atoms: 2.35 s of search in Python against 0.14 in the kernel; every STRIPS
+#: task below 50 atoms but gripper/task03-04 and logistics/task04 is solved in Python in under 0.4 s)
 KERNEL_FROM_ATOMS = 50
 #: CPU seconds of the Python loop after which ``kernel=auto`` hands over to the cached search
-#: kernel: numba's import, target set-up and cache load cost about 0.7 s CPU in a fresh process,
-#: which the searches solved in Python (all STRIPS tasks below 50 atoms but gripper/task03-05 and
-#: logistics/task04: under 0.25 s CPU of search each, satellite/task04 and gripper/task02 0.35 s)
-#: would not win back
+#: kernel: about what numba's import and cache load cost in a fresh process (0.45-0.5 s CPU since
+#: round 9), so a search costs at most about twice what the better of the two loops would have
+#: (the ski-rental rule: no estimate made at the start told the tasks apart, see the README's
+#: round 9); the searches solved in Python (all STRIPS tasks below 50 atoms but gripper/task03-05
+#: and logistics/task04) take under 0.4 s CPU of search, gripper/task02 0.39 s
 HANDOFF_AFTER = 0.4
 #: ``ties`` option -> the mask of LM-cut tie orders the search kernel maximises over
 #: (``kernels.lmcut_value``'s ``tie``: bit 0 last in, first out in the first exploration, bit 1
