@@ -49,12 +49,13 @@ MODES = ("standard", "task_planning")
 #: task below 50 atoms but gripper/task03-04 and logistics/task04 is solved in Python in under 0.4 s)
 KERNEL_FROM_ATOMS = 50
 #: CPU seconds of the Python loop after which ``kernel=auto`` hands over to the cached search
-#: kernel: about what numba's import and cache load cost in a fresh process (0.45-0.5 s CPU since
-#: round 9), so a search costs at most about twice what the better of the two loops would have
-#: (the ski-rental rule: no estimate made at the start told the tasks apart, see the README's
-#: round 9); the searches solved in Python (all STRIPS tasks below 50 atoms but gripper/task03-05
-#: and logistics/task04) take under 0.4 s CPU of search, gripper/task02 0.39 s
-HANDOFF_AFTER = 0.4
+#: kernel: what numba's import and cache load cost in a fresh process since round 9 (0.46-0.52 s
+#: CPU, ``benchmarks.goap_fixed_cost``), so a search costs at most about twice what the better of
+#: the two loops would have (the ski-rental rule: no estimate made early in the search told the
+#: tasks apart, see the README's round 9). The searches solved in Python (all STRIPS tasks below
+#: 50 atoms but gripper/task03-05 and logistics/task04) take under 0.26 s CPU of search, but
+#: gripper/task02 0.39 s, which handed over at round 8's 0.4 s under load (1.30 s CPU in all)
+HANDOFF_AFTER = 0.5
 #: ``ties`` option -> the mask of LM-cut tie orders the search kernel maximises over
 #: (``kernels.lmcut_value``'s ``tie``: bit 0 last in, first out in the first exploration, bit 1
 #: the later of equal preconditions in the update, bit 2 (``heuristics.PUBLISHED``) the published
@@ -120,7 +121,7 @@ class GOAPBackend:
         "heuristic": Option("lmcut", str, "blind, goalcount, hmax, lmcut (admissible: blind, "
                             "hmax, lmcut), hadd or hff", heuristics.NAMES),
         "kernel": Option("auto", str, "how h_max, LM-cut and the search loop run: auto (Python until "
-                         "the heuristic has spent 0.4 s, then the numba kernels, same values and "
+                         "the heuristic has spent 0.5 s, then the numba kernels, same values and "
                          "plans), numba or python",
                          heuristics.KERNELS),
         "ties": Option("three", str, "LM-cut's supporter ties in the search kernel: one (Fast "
