@@ -10,7 +10,9 @@ another commit, e.g. ``git archive main | tar -x -C DIR``) with this interpreter
 measured against its baseline in the same command, task by task, under the same load.
 
 Every planner runs on every task in its own process, one at a time, under the same wall-clock
-limit; CPU seconds are the child's (``resource.getrusage(RUSAGE_CHILDREN)``, which includes Fast
+limit, in an order rotated by one from task to task (``run_order``: the first process on a task
+took about 0.02 s more CPU on small tasks, round 9, which made the planner named first look
+slower); CPU seconds are the child's (``resource.getrusage(RUSAGE_CHILDREN)``, which includes Fast
 Downward's translator and search processes). Fast Downward runs ``astar(lmcut())`` from the
 ``up-fast-downward`` wheel (``benchmarks.fast_downward``), or the search of ``labels.csv`` where
 LM-cut refuses the task (conditional effects, axioms); pyperplan runs A* with LM-cut on the
@@ -74,6 +76,13 @@ def tasks(quick: bool) -> Iterator[dict]:
 def _child_cpu() -> float:
     u = resource.getrusage(resource.RUSAGE_CHILDREN)
     return u.ru_utime + u.ru_stime
+
+
+def run_order(planners: list[str], index: int) -> list[str]:
+    """The order the planners run in on the ``index``-th task: rotated by one per task, so that
+    none is always first."""
+    k = index % len(planners) if planners else 0
+    return planners[k:] + planners[:k]
 
 
 def run_one(planner: str, task: dict, timeout: float) -> dict:
@@ -154,12 +163,14 @@ def main() -> None:
         if task["set"] not in sets or (args.skip and re.search(args.skip, task["name"])):
             continue
         row = {k: (str(v) if isinstance(v, Path) else v) for k, v in task.items()}
-        for p in planners:
+        ran = {}
+        for p in run_order(planners, len(rows)):
             if p == "pyperplan" and task["set"] == "ipc-costs" and "psr-small" not in task["name"]:
-                row[p] = {"status": "unsupported", "cpu": 0.0, "wall": 0.0,
+                ran[p] = {"status": "unsupported", "cpu": 0.0, "wall": 0.0,
                           "reason": "pyperplan reads STRIPS without action costs"}
                 continue
-            row[p] = run_one(p, task, args.timeout)
+            ran[p] = run_one(p, task, args.timeout)
+        row.update((p, ran[p]) for p in planners)
         rows.append(row)
         print(task["set"], task["name"], " ".join(f"{p}={row[p]['status']}:{row[p].get('cost')}:{row[p]['cpu']:.2f}s"
                                                  for p in planners), flush=True)
