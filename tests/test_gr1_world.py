@@ -199,6 +199,22 @@ def test_determinism_by_halves():
     assert not deterministic(mgr, (p.equiv(a)) & (q | r), ("p", "q", "r"), Deadline(None))
 
 
+def test_first_hit_from_the_last_world_s_guess_is_the_binary_search_s():
+    from planners.backends.gr1.world import WorldStrategy
+    ws = WorldStrategy.__new__(WorldStrategy)
+    ws._last_hit = {}
+    for lo, hi in ((0, 0), (0, 1), (0, 5), (2, 9)):
+        for first in range(lo, hi + 1):               # the targets grow: hits from ``first`` on
+            for last in (None, *range(lo - 1, hi + 3)):
+                ws._last_hit = {} if last is None else {0: last}
+                asked: list[int] = []
+                hits = lambda k: asked.append(k) or k >= first    # noqa: E731
+                assert ws._first_hit(0, lo, hi, hits) == min(first, hi)
+                assert ws._last_hit[0] == min(first, hi)
+                if last is not None and lo < last - 1 < hi and last - 1 == first:
+                    assert len(asked) == 2               # the guess held: two tests, no search
+
+
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(world_specs())
 def test_world_choice_by_scan_equals_the_choice_world_by_world(spec):

@@ -284,6 +284,7 @@ class WorldStrategy:
         self.monotone = len(wg.fairness) == 1       # then the targets only grow (see ``_one``)
         self.reached: tuple[Any, ...] | None = None  # per goal, the states reached (after a call)
         self.rounds: tuple[list[Any], ...] | None = None  # per goal, the moves chosen in each round
+        self._last_hit: dict[int, int] = {}     # per goal, the target the last world took (``_first_hit``)
 
     def __call__(self, deadline: Deadline | None = None) -> tuple[Any, ...]:
         """Per goal: the determinized moves over (next inputs, next outputs) on the reachable worlds."""
@@ -384,17 +385,38 @@ class WorldStrategy:
         lazy = isinstance(paths, LazyTargets)    # layers.py: meet the few next worlds, rename no layer
         moves = world & succ
         if lazy:
-            moves_p = wg.prime(moves)            # a few worlds: renaming them is cheap
+            # prime(world & succ), from the two parts: each is over one side of the pairs, so its
+            # renaming keeps the order (renaming their conjunction moved every bit past its partner)
+            moves_p = wg.prime(world) & wg.prime(succ)
             hits = lambda k: paths.hits(k, moves, moves_p)           # noqa: E731
         else:
             hits = lambda k: (moves & paths[k][1]) != mgr.false      # noqa: E731
         if (world & wg.stuck) == mgr.false:      # else every target is reached (the environment is stuck)
             # a target (over x and x') is reached when it meets the world and its next worlds
-            lo = bisect_left(range(lo, hi), True, key=hits) + lo   # the targets grow with k
+            lo = self._first_hit(j, lo, hi, hits)
         if lazy:                                 # one target each (progress is all: no waiting)
             return self._into(world, None, paths.meet(lo, moves, moves_p))
         progress, p = paths[lo]
         return self._pick(world, progress, p)
+
+    def _first_hit(self, j: int, lo: int, hi: int, hits: Callable[[int], bool]) -> int:
+        """The first of the growing targets ``lo..hi`` that ``hits`` (the last if none before it does).
+
+        A run moves one rank down per step, so the target of this world is most often the one
+        below the previous world's: that guess is kept when ``hits`` is true there and false just
+        below it (exactly the first hit, as the targets only grow), else the binary search decides.
+        The guess costs two tests where the search costs about log2 of the targets (8 on the
+        vault at N = 100).
+        """
+        guess = self._last_hit.get(j, hi + 1) - 1      # one target per rank (``monotone``: one assumption)
+        if lo < guess < hi and hits(guess) and not hits(guess - 1):
+            found = guess
+        elif guess == lo and lo < hi and hits(lo):
+            found = lo
+        else:
+            found = bisect_left(range(lo, hi), True, key=hits) + lo   # the targets grow with k
+        self._last_hit[j] = found
+        return found
 
     def _scan(self, j: int, worlds: Any, deadline: Deadline | None) -> Any:
         """Every target in order, for the worlds not yet covered."""
