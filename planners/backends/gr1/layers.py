@@ -142,7 +142,8 @@ class LazyTargets(_PerAssumption):
 
     def hits(self, k: int, few: Any, few_plain: Any) -> bool:
         """Whether ``target_k`` meets ``few`` (as ``meet``, with nothing renamed: ``Y' & few`` is empty
-        exactly when ``Y & few_plain`` is)."""
+        exactly when ``Y & few_plain`` is; ``few_plain`` may also be the renamed next states of a
+        ``few`` that is one state times them, as ``world.WorldStrategy._one`` passes)."""
         false = self.layers.game.mgr.false
         if (self.reach & few) != false:
             return True
@@ -155,7 +156,9 @@ class LazyTargets(_PerAssumption):
     def meet(self, k: int, few: Any, few_plain: Any) -> Any:
         """``target_k & few`` for a small set ``few`` over next states (``few_plain`` the same, renamed),
         without renaming a layer: where ``Y_(k-1)`` is known as a set of states, ``Y_(k-1)' & few``
-        is ``prime(Y_(k-1) & few_plain)``, a renaming of a set no larger than ``few``."""
+        is ``prime(Y_(k-1) & few_plain)``, a renaming of a set no larger than ``few``. Where
+        ``few_plain`` is only the renamed next states of ``few = state & next states`` (``hits``),
+        that part is not cut to ``state``: the caller cuts the result to it."""
         near = self.reach & few
         k //= self.per
         if k == 0:

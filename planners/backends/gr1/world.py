@@ -385,9 +385,11 @@ class WorldStrategy:
         lazy = isinstance(paths, LazyTargets)    # layers.py: meet the few next worlds, rename no layer
         moves = world & succ
         if lazy:
-            # prime(world & succ), from the two parts: each is over one side of the pairs, so its
-            # renaming keeps the order (renaming their conjunction moved every bit past its partner)
-            moves_p = wg.prime(world) & wg.prime(succ)
+            # the next worlds as worlds stand in for prime(world & succ): a layer (a set of worlds)
+            # meets one exactly when it meets the other, and ``_into`` cuts ``meet``'s result to
+            # ``world`` again; renaming ``succ`` alone keeps the order (renaming ``world & succ``
+            # moved every bit past its partner)
+            moves_p = wg.prime(succ)
             hits = lambda k: paths.hits(k, moves, moves_p)           # noqa: E731
         else:
             hits = lambda k: (moves & paths[k][1]) != mgr.false      # noqa: E731
