@@ -163,6 +163,12 @@ def _pop(keys, items, size):
 def _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms):
     """The relevant facts of ``state`` (true atoms, then false ones, then ``I``) in that order."""
     out = np.empty(true_atoms.shape[0] + false_atoms.shape[0] + 1, dtype=np.int32)
+    return out[:_start_into(out, state, n_atoms, fact_i, true_atoms, false_atoms)]
+
+
+@njit(cache=True)
+def _start_into(out, state, n_atoms, fact_i, true_atoms, false_atoms):
+    """``_start_facts`` written to ``out`` (room for every relevant fact and ``I``); their number."""
     k = 0
     for a in true_atoms:
         if state[a >> 3] >> (a & 7) & 1:
@@ -173,7 +179,7 @@ def _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms):
             out[k] = n_atoms + a
             k += 1
     out[k] = fact_i
-    return out[:k + 1]
+    return k + 1
 
 
 @njit(cache=True)
@@ -231,14 +237,12 @@ def _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, f, o):
 
 
 @njit(cache=True)
-def _new_effects(full_ptr, full_idx, hf):
+def _new_effects(full_ptr, full_idx, hf, ptr, idx):
     """Each operator's effects without the facts of the state (``hf == 0`` before the
-    exploration): a fact of the state is reached at cost 0 and is never in the goal zone while
-    h_max(G) > 0, so an edge into it changes neither h_max nor a cut; on the vault (every move
-    adds "not at" each other cabinet) they are most edges."""
+    exploration), written to ``ptr``/``idx``: a fact of the state is reached at cost 0 and is
+    never in the goal zone while h_max(G) > 0, so an edge into it changes neither h_max nor a
+    cut; on the vault (every move adds "not at" each other cabinet) they are most edges."""
     n_ops = full_ptr.shape[0] - 1
-    ptr = np.empty(n_ops + 1, dtype=np.int32)
-    idx = np.empty(full_idx.shape[0], dtype=np.int32)
     k = 0
     for o in range(n_ops):
         ptr[o] = k
@@ -248,7 +252,6 @@ def _new_effects(full_ptr, full_idx, hf):
                 idx[k] = e
                 k += 1
     ptr[n_ops] = k
-    return ptr, idx
 
 
 @njit(cache=True)
@@ -291,14 +294,16 @@ def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, a
 
 @njit(cache=True)
 def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, supp_cost, zone,
-                  stack, pos, sup_head, sup_tail, ent_op, ent_next, n_ent, cap, detect):
+                  enters, mark, stack, pos, sup_head, sup_tail, ent_op, ent_next, n_ent, cap, detect):
     """Mark in ``zone`` the facts with a zero-cost path to ``G`` through supporters, depth first
     in the order of Fast Downward's recursive ``mark_goal_plateau``. With ``detect`` (bit 0 goal
     zone, bit 1 border detection; Lauer and Fickert 2020) a zero-cost achiever's supporter moves,
     among its preconditions of the supporter's h_max, to the first one that has no zero-cost
-    achiever (border) or is already in the zone. The entries used, or -1 when ``cap`` was too small."""
-    zone[:] = 0
-    zone[fact_g] = 1
+    achiever (border) or is already in the zone. ``zone[f] == mark`` says ``f`` is in the zone
+    (a stamp per round: nothing to clear), ``enters[o] == mark`` that operator ``o`` adds a fact of
+    the zone (every achiever of a zone fact is visited here, so ``_find_cut`` need not scan the
+    effects). The entries used, or -1 when ``cap`` was too small."""
+    zone[fact_g] = mark
     stack[0] = fact_g
     pos[0] = ach_ptr[fact_g]
     top = 1
@@ -310,6 +315,7 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
             continue
         pos[top - 1] = j + 1
         o = ach_idx[j]
+        enters[o] = mark
         if cost[o] != 0:
             continue
         if detect and supp[o] >= 0:
@@ -324,7 +330,7 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
                         if cost[ach_idx[x]] == 0:
                             chosen = False
                             break
-                if not chosen and detect & 1 and zone[q]:
+                if not chosen and detect & 1 and zone[q] == mark:
                     chosen = True
                 if chosen:
                     if q != supp[o]:
@@ -334,8 +340,8 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
                         n_ent = _sup_append(sup_head, sup_tail, ent_op, ent_next, n_ent, q, o)
                     break
         p = supp[o]
-        if p >= 0 and not zone[p]:
-            zone[p] = 1
+        if p >= 0 and zone[p] != mark:
+            zone[p] = mark
             stack[top] = p
             pos[top] = ach_ptr[p]
             top += 1
@@ -343,16 +349,16 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
 
 
 @njit(cache=True)
-def _find_cut(start, roots, supp, sup_head, ent_op, ent_next, add_ptr, add_idx, zone, reached,
-              in_cut, stack, cut):
-    """From the state along supporter edges without entering the zone: the operators whose edge
-    would enter it are written to ``cut`` (in the order found); their number."""
-    reached[:] = 0
-    for f in start:
-        reached[f] = 1
+def _find_cut(start, n_start, roots, n_roots, supp, sup_head, ent_op, ent_next, add_ptr, add_idx,
+              enters, mark, reached, in_cut, stack, cut):
+    """From the state along supporter edges without entering the zone (``enters[o] == mark``,
+    from ``_goal_plateau``): the operators whose edge would enter it are written to ``cut`` (in
+    the order found); their number. ``reached[f] == mark`` for a fact reached this round."""
+    for i in range(n_start):
+        reached[start[i]] = mark
     top = 0
-    for f in roots:
-        stack[top] = f
+    for i in range(n_roots):
+        stack[top] = roots[i]
         top += 1
     n_cut = 0
     while top:
@@ -364,20 +370,15 @@ def _find_cut(start, roots, supp, sup_head, ent_op, ent_next, add_ptr, add_idx, 
             x = ent_next[x]
             if supp[o] != f or in_cut[o]:
                 continue
-            enters = False
-            for k in range(add_ptr[o], add_ptr[o + 1]):
-                if zone[add_idx[k]]:
-                    enters = True
-                    break
-            if enters:
+            if enters[o] == mark:
                 cut[n_cut] = o
                 n_cut += 1
                 in_cut[o] = 1
                 continue
             for k in range(add_ptr[o], add_ptr[o + 1]):
                 e = add_idx[k]
-                if not reached[e]:
-                    reached[e] = 1
+                if reached[e] != mark:
+                    reached[e] = mark
                     stack[top] = e
                     top += 1
     return n_cut
@@ -443,8 +444,52 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
 
 
 @njit(cache=True)
+def lmcut_workspace(n_atoms, true_atoms, false_atoms, pre_ptr, full_idx, preof_ptr, cap):
+    """The arrays one LM-cut evaluation works in, made once per search and passed to
+    ``lmcut_into`` for every state (fresh arrays per call were about a tenth of an evaluation):
+    ``cap`` entries for the queue and the supporter lists, and ``epoch`` for the stamps of the
+    goal zone, the operators entering it and the facts reached, which need no clearing."""
+    n_facts = preof_ptr.shape[0] - 1
+    n_ops = pre_ptr.shape[0] - 1
+    n_start = true_atoms.shape[0] + false_atoms.shape[0] + 1
+    return (np.empty(n_ops, dtype=np.int64),            # 0 cost (the cuts lower it)
+            np.empty(n_facts, dtype=np.int64),          # 1 hf, h_max per fact
+            np.empty(n_ops, dtype=np.int32),            # 2 supp, the supporter per operator
+            np.empty(n_facts, dtype=np.int32),          # 3 sup_head
+            np.empty(n_facts, dtype=np.int32),          # 4 sup_tail
+            np.empty(cap, dtype=np.int32),              # 5 ent_op
+            np.empty(cap, dtype=np.int32),              # 6 ent_next
+            np.empty(cap, dtype=np.int64),              # 7 keys (the heap)
+            np.empty(cap, dtype=np.int32),              # 8 items
+            np.empty(n_ops, dtype=np.int32),            # 9 unsat
+            np.empty(n_ops, dtype=np.int64),            # 10 supp_cost
+            np.zeros(n_facts, dtype=np.int64),          # 11 zone (stamps)
+            np.zeros(n_facts, dtype=np.int64),          # 12 reached (stamps)
+            np.zeros(n_ops, dtype=np.int64),            # 13 enters (stamps)
+            np.zeros(n_ops, dtype=np.uint8),            # 14 in_cut
+            np.empty(n_facts + 1, dtype=np.int32),      # 15 stack
+            np.empty(n_facts + 1, dtype=np.int32),      # 16 pos
+            np.empty(n_ops, dtype=np.int32),            # 17 cut
+            np.empty(n_start, dtype=np.int32),          # 18 start
+            np.empty(n_start, dtype=np.int32),          # 19 roots
+            np.empty(n_ops + 1, dtype=np.int32),        # 20 add_ptr (the new effects)
+            np.empty(max(full_idx.shape[0], 1), dtype=np.int32),    # 21 add_idx
+            (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32),          # 22 preconditions per operator
+            np.zeros(1, dtype=np.int64))                # 23 epoch, the last stamp used
+
+
+@njit(cache=True)
 def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
                 full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, cap, tie=0):
+    """LM-cut of ``state`` in a workspace of its own (``lmcut_into``)."""
+    ws = lmcut_workspace(n_atoms, true_atoms, false_atoms, pre_ptr, full_idx, preof_ptr, cap)
+    return lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
+                      full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, tie)
+
+
+@njit(cache=True)
+def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
+               full_ptr, full_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, base_cost, tie=0):
     """LM-cut of ``state``: ``_compute_hmax``, then rounds of ``_goal_plateau``, ``_find_cut``, the
     cut's cheapest cost taken off every cut operator, and ``_update_hmax``, until h_max(G) is 0.
 
@@ -456,58 +501,49 @@ def lmcut_value(state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr
     choice (no detection: Fast Downward before its issue1228). Every choice is a valid h_max
     supporter, so every ``tie`` gives an admissible value (they differ: elevators/task04's
     initial state 12, 12, 9, 9 and 10, 10, 11, 12 with bit 2)."""
-    n_facts = preof_ptr.shape[0] - 1
+    (cost, hf, supp, sup_head, sup_tail, ent_op, ent_next, keys, items, unsat, supp_cost, zone,
+     reached, enters, in_cut, stack, pos, cut, start, roots, add_ptr, add_idx, n_pre, epoch) = ws
+    cap = ent_op.shape[0]
     n_ops = pre_ptr.shape[0] - 1
-    cost = base_cost.copy()
-    hf = np.full(n_facts, UNREACHED, dtype=np.int64)
-    supp = np.full(n_ops, -1, dtype=np.int32)
-    sup_head = np.full(n_facts, -1, dtype=np.int32)
-    sup_tail = np.full(n_facts, -1, dtype=np.int32)
-    ent_op = np.empty(cap, dtype=np.int32)
-    ent_next = np.empty(cap, dtype=np.int32)
-    keys = np.empty(cap, dtype=np.int64)
-    items = np.empty(cap, dtype=np.int32)
-    start = _start_facts(state, n_atoms, fact_i, true_atoms, false_atoms)
-    if start.shape[0] > cap:
+    cost[:] = base_cost
+    hf[:] = UNREACHED
+    supp[:] = -1
+    sup_head[:] = -1
+    unsat[:] = n_pre
+    n_start = _start_into(start, state, n_atoms, fact_i, true_atoms, false_atoms)
+    if n_start > cap:
         return OVERFLOW
-    for f in start:
-        hf[f] = 0
-    add_ptr, add_idx = _new_effects(full_ptr, full_idx, hf)
-    n_ent = _compute_hmax(start, hf, (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32), supp, cost,
-                          preof_ptr, preof_idx, add_ptr, add_idx, sup_head, sup_tail, ent_op,
-                          ent_next, keys, items, cap, tie & 1)
+    for i in range(n_start):
+        hf[start[i]] = 0
+    _new_effects(full_ptr, full_idx, hf, add_ptr, add_idx)
+    n_ent = _compute_hmax(start[:n_start], hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr,
+                          add_idx, sup_head, sup_tail, ent_op, ent_next, keys, items, cap, tie & 1)
     if n_ent < 0:
         return OVERFLOW
     if hf[fact_g] >= UNREACHED:
         return UNREACHED
-    supp_cost = np.full(n_ops, UNREACHED, dtype=np.int64)
     for o in range(n_ops):
-        if supp[o] >= 0:
-            supp_cost[o] = hf[supp[o]]
-    zone = np.zeros(n_facts, dtype=np.uint8)
-    reached = np.zeros(n_facts, dtype=np.uint8)
-    in_cut = np.zeros(n_ops, dtype=np.uint8)
-    stack = np.empty(n_facts + 1, dtype=np.int32)
-    pos = np.empty(n_facts + 1, dtype=np.int32)
+        supp_cost[o] = hf[supp[o]] if supp[o] >= 0 else UNREACHED
     detect = 0 if tie & 4 else 3
-    cut = np.empty(n_ops, dtype=np.int32)
     # the roots of the cut search: I first on the stack (so popped last), then the state's facts
-    roots = np.empty(start.shape[0], dtype=np.int32)
     n_roots = 0
     for first in (True, False):
-        for f in start:
+        for i in range(n_start):
+            f = start[i]
             if (f == fact_i) == first and sup_head[f] >= 0:
                 roots[n_roots] = f
                 n_roots += 1
     total = np.int64(0)
     while hf[fact_g]:
+        epoch[0] += 1
+        mark = epoch[0]
         n_ent = _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, supp_cost,
-                              zone, stack, pos, sup_head, sup_tail, ent_op, ent_next, n_ent, cap,
-                              detect)
+                              zone, enters, mark, stack, pos, sup_head, sup_tail, ent_op, ent_next,
+                              n_ent, cap, detect)
         if n_ent < 0:
             return OVERFLOW
-        n_cut = _find_cut(start, roots[:n_roots], supp, sup_head, ent_op, ent_next, add_ptr, add_idx,
-                          zone, reached, in_cut, stack, cut)
+        n_cut = _find_cut(start, n_start, roots, n_roots, supp, sup_head, ent_op, ent_next, add_ptr,
+                          add_idx, enters, mark, reached, in_cut, stack, cut)
         m = UNREACHED
         for c in range(n_cut):
             m = min(m, cost[cut[c]])
