@@ -596,8 +596,9 @@ class LMCut:
         in_cut = set()
         while stack:
             f = stack.pop()
+            sup[f] = [o for o in sup[f] if supp[o] == f]     # stale entries dropped, as the kernel does
             for o in sup[f]:
-                if supp[o] != f or o in in_cut:
+                if o in in_cut:
                     continue
                 if add_mask[o] & zone:
                     cut.append(o)
@@ -638,8 +639,12 @@ class LMCut:
                 f = b.pop()
                 if hf[f] != v:
                     continue
-                for o in sup[f]:
-                    if supp[o] != f or supp_cost[o] <= v:
+                live = []       # the entries still under f (the kernel unlinks the others)
+                for o in sup[f]:    # not appended to here: an operator moves to best != f
+                    if supp[o] != f:
+                        continue
+                    live.append(o)
+                    if supp_cost[o] <= v:
                         continue
                     old = supp_cost[o]
                     best = f
@@ -654,6 +659,7 @@ class LMCut:
                         nv = supp_cost[o] + cost[o]
                         for e in add[o]:
                             push(e, nv)
+                sup[f] = live
             del buckets[v]
 
 

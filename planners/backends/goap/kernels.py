@@ -349,11 +349,13 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
 
 
 @njit(cache=True)
-def _find_cut(start, n_start, roots, n_roots, supp, sup_head, ent_op, ent_next, add_ptr, add_idx,
-              enters, mark, reached, in_cut, stack, cut):
+def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, ent_next, add_ptr,
+              add_idx, enters, mark, reached, in_cut, stack, cut):
     """From the state along supporter edges without entering the zone (``enters[o] == mark``,
     from ``_goal_plateau``): the operators whose edge would enter it are written to ``cut`` (in
-    the order found); their number. ``reached[f] == mark`` for a fact reached this round."""
+    the order found); their number. ``reached[f] == mark`` for a fact reached this round. The
+    stale entries met (an operator whose supporter moved on) are unlinked from their list, as
+    ``heuristics.LMCut.find_cut`` drops them: every round walks these lists again."""
     for i in range(n_start):
         reached[start[i]] = mark
     top = 0
@@ -364,11 +366,23 @@ def _find_cut(start, n_start, roots, n_roots, supp, sup_head, ent_op, ent_next, 
     while top:
         top -= 1
         f = stack[top]
+        prev = -1
         x = sup_head[f]
         while x >= 0:
             o = ent_op[x]
-            x = ent_next[x]
-            if supp[o] != f or in_cut[o]:
+            nx = ent_next[x]
+            if supp[o] != f:
+                if prev < 0:
+                    sup_head[f] = nx
+                else:
+                    ent_next[prev] = nx
+                if nx < 0:
+                    sup_tail[f] = prev
+                x = nx
+                continue
+            prev = x
+            x = nx
+            if in_cut[o]:
                 continue
             if enters[o] == mark:
                 cut[n_cut] = o
@@ -408,11 +422,23 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
         v = key >> _SHIFT
         if hf[f] != v:
             continue
+        prev = -1
         x = sup_head[f]
         while x >= 0:
             o = ent_op[x]
-            x = ent_next[x]
-            if supp[o] != f or supp_cost[o] <= v:
+            nx = ent_next[x]
+            if supp[o] != f:    # stale: unlinked (as in ``_find_cut``)
+                if prev < 0:
+                    sup_head[f] = nx
+                else:
+                    ent_next[prev] = nx
+                if nx < 0:
+                    sup_tail[f] = prev
+                x = nx
+                continue
+            prev = x
+            x = nx
+            if supp_cost[o] <= v:
                 continue
             old = supp_cost[o]
             best = f
@@ -542,8 +568,8 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
                               n_ent, cap, detect)
         if n_ent < 0:
             return OVERFLOW
-        n_cut = _find_cut(start, n_start, roots, n_roots, supp, sup_head, ent_op, ent_next, add_ptr,
-                          add_idx, enters, mark, reached, in_cut, stack, cut)
+        n_cut = _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, ent_next,
+                          add_ptr, add_idx, enters, mark, reached, in_cut, stack, cut)
         m = UNREACHED
         for c in range(n_cut):
             m = min(m, cost[cut[c]])
