@@ -36,7 +36,8 @@ from numba import njit
 from .bitset import BitTask, SuccessorGenerator
 from .heuristics import INF, RelaxedTask
 from .search import kernel_unsupported
-from .kernels import OVERFLOW, UNREACHED, FlatRelaxed, hmax_value, lmcut_value
+from .kernels import (OVERFLOW, UNREACHED, FlatRelaxed, hmax_value, lmcut_into, lmcut_value,
+                      lmcut_workspace)
 
 #: expansions of the first kernel call; later calls double or halve it so that one call takes
 #: about ``SLICE_SECONDS`` (the deadline is checked in Python between calls)
@@ -130,7 +131,8 @@ class KernelSearch:
     def evaluate(self, s: int) -> int | float:
         """The heuristic value of state ``s`` as the kernel computes it (``INF`` for a dead end)."""
         cap = np.array([self.cap0], dtype=np.int64)
-        v = _evaluate(self.kind, words(s, self.n_words), self.task, self.rel, cap, 0)
+        v = _evaluate(self.kind, words(s, self.n_words), self.task, self.rel, cap, 0,
+                      _workspace(self.rel, cap))
         return INF if v >= UNREACHED else int(v)
 
     def search(self, s0: int, greedy: bool, weight: float, deadline: float | None,
@@ -253,9 +255,17 @@ def _rehash(table, states, n):
 
 
 @njit(cache=True)
-def _evaluate(kind, w, task, rel, cap, tie):
+def _workspace(rel, cap):
+    """LM-cut's arrays (``kernels.lmcut_workspace``) for ``rel``, made once per ``run``."""
+    return lmcut_workspace(rel[0], rel[4], rel[5], rel[6], rel[9], rel[10], cap[0])
+
+
+@njit(cache=True)
+def _evaluate(kind, w, task, rel, cap, tie, ws):
     """The heuristic value of the state with words ``w`` (``UNREACHED`` for a dead end); LM-cut
-    breaks its supporter ties as ``tie`` says (``kernels.lmcut_value``)."""
+    breaks its supporter ties as ``tie`` says (``kernels.lmcut_value``) and works in ``ws``
+    (``_workspace``; when its room is too small, in fresh arrays of twice ``cap`` until the
+    next ``run`` makes a larger one)."""
     gmask, gpos, step = task[5], task[6], task[11]
     if kind <= 1:
         miss = 0
@@ -270,6 +280,12 @@ def _evaluate(kind, w, task, rel, cap, tie):
     (n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms, pre_ptr, pre_idx, add_ptr,
      add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, cost) = rel
     st = w.view(np.uint8)
+    if kind == 3 and ws[5].shape[0] >= cap[0]:
+        v = lmcut_into(ws, st, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
+                       add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, cost, tie)
+        if v != OVERFLOW:
+            return v
+        cap[0] *= 2
     while True:
         if kind == 2:
             v = hmax_value(st, n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms, pre_ptr,
@@ -380,12 +396,13 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
     nw = states.shape[1]
     ops = np.empty(max(n_ops, 1), dtype=np.int32)
     stack = np.empty(tree_atom.shape[0] + 1, dtype=np.int32)
+    ws = _workspace(rel, cap)
     if ctr[15]:     # the arrays grew: the first ``ctr[15]`` states into the new hash table
         _rehash(table, states, ctr[15])
         ctr[15] = 0
     if ctr[13]:     # the first call: evaluate the initial state (row 0) and open it
         ctr[13] = 0
-        h0 = _evaluate(kind, states[0], task, rel, cap, 0)
+        h0 = _evaluate(kind, states[0], task, rel, cap, 0, ws)
         ctr[14] = h0
         if h0 >= UNREACHED:
             return NO_PLAN
@@ -411,7 +428,7 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             u = h_of[s]
             for tie in range(1, 8):
                 if ties >> tie & 1:
-                    u = max(u, _evaluate(kind, states[s], task, rel, cap, tie))
+                    u = max(u, _evaluate(kind, states[s], task, rel, cap, tie, ws))
                     ctr[5] += 1
             ctr[9] += 1
             if u > h_of[s]:
@@ -458,7 +475,7 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             slot = _find(table, states, states[t])
             old = table[slot]
             if old < 0:
-                ht = _evaluate(kind, states[t], task, rel, cap, 0)
+                ht = _evaluate(kind, states[t], task, rel, cap, 0, ws)
                 ctr[5] += 1
                 table[slot] = t
                 ctr[0] += 1
