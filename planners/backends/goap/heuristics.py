@@ -594,6 +594,10 @@ class LMCut:
         stack = [f for f in roots if f == rt.fact_i] + [f for f in roots if f != rt.fact_i]
         cut: list[int] = []
         in_cut = set()
+        # the operators the cut can hold (a supporter in the zone is never reached): the walk
+        # stops when all are found, as the kernel's ``_find_cut`` does
+        entering = {o for p in bits(zone) for o in rt.achievers[p]}
+        target = sum(1 for o in entering if supp[o] >= 0 and not zone >> supp[o] & 1)
         while stack:
             f = stack.pop()
             sup[f] = [o for o in sup[f] if supp[o] == f]     # stale entries dropped, as the kernel does
@@ -603,6 +607,8 @@ class LMCut:
                 if add_mask[o] & zone:
                     cut.append(o)
                     in_cut.add(o)
+                    if len(cut) == target:
+                        return cut
                     continue
                 for e in add[o]:
                     if not reached[e]:

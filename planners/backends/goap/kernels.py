@@ -294,7 +294,8 @@ def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, a
 
 @njit(cache=True)
 def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, supp_cost, zone,
-                  enters, mark, stack, pos, sup_head, sup_tail, ent_op, ent_next, n_ent, cap, detect):
+                  enters, mark, zops, n_zops, stack, pos, sup_head, sup_tail, ent_op, ent_next, n_ent,
+                  cap, detect):
     """Mark in ``zone`` the facts with a zero-cost path to ``G`` through supporters, depth first
     in the order of Fast Downward's recursive ``mark_goal_plateau``. With ``detect`` (bit 0 goal
     zone, bit 1 border detection; Lauer and Fickert 2020) a zero-cost achiever's supporter moves,
@@ -302,7 +303,9 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
     achiever (border) or is already in the zone. ``zone[f] == mark`` says ``f`` is in the zone
     (a stamp per round: nothing to clear), ``enters[o] == mark`` that operator ``o`` adds a fact of
     the zone (every achiever of a zone fact is visited here, so ``_find_cut`` need not scan the
-    effects). The entries used, or -1 when ``cap`` was too small."""
+    effects; they are listed in ``zops``, their number in ``n_zops[0]``). The entries used, or -1
+    when ``cap`` was too small."""
+    n_zops[0] = 0
     zone[fact_g] = mark
     stack[0] = fact_g
     pos[0] = ach_ptr[fact_g]
@@ -315,7 +318,10 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
             continue
         pos[top - 1] = j + 1
         o = ach_idx[j]
-        enters[o] = mark
+        if enters[o] != mark:
+            enters[o] = mark
+            zops[n_zops[0]] = o
+            n_zops[0] += 1
         if cost[o] != 0:
             continue
         if detect and supp[o] >= 0:
@@ -350,12 +356,13 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
 
 @njit(cache=True)
 def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, ent_next, add_ptr,
-              add_idx, enters, mark, reached, in_cut, stack, cut):
+              add_idx, enters, mark, reached, in_cut, stack, cut, target):
     """From the state along supporter edges without entering the zone (``enters[o] == mark``,
     from ``_goal_plateau``): the operators whose edge would enter it are written to ``cut`` (in
     the order found); their number. ``reached[f] == mark`` for a fact reached this round. The
     stale entries met (an operator whose supporter moved on) are unlinked from their list, as
-    ``heuristics.LMCut.find_cut`` drops them: every round walks these lists again."""
+    ``heuristics.LMCut.find_cut`` drops them: every round walks these lists again. The walk
+    stops once ``target`` operators are cut (``_cut_target``: no other can be found)."""
     for i in range(n_start):
         reached[start[i]] = mark
     top = 0
@@ -388,6 +395,8 @@ def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, 
                 cut[n_cut] = o
                 n_cut += 1
                 in_cut[o] = 1
+                if n_cut == target:
+                    return n_cut
                 continue
             for k in range(add_ptr[o], add_ptr[o + 1]):
                 e = add_idx[k]
@@ -396,6 +405,18 @@ def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, 
                     stack[top] = e
                     top += 1
     return n_cut
+
+
+@njit(cache=True)
+def _cut_target(zops, n_zops, supp, zone, mark):
+    """How many operators the cut can hold: those adding a zone fact whose supporter is outside
+    the zone (a supporter in the zone is never reached by ``_find_cut``)."""
+    n = 0
+    for i in range(n_zops):
+        p = supp[zops[i]]
+        if p >= 0 and zone[p] != mark:
+            n += 1
+    return n
 
 
 @njit(cache=True)
@@ -501,7 +522,9 @@ def lmcut_workspace(n_atoms, true_atoms, false_atoms, pre_ptr, full_idx, preof_p
             np.empty(n_ops + 1, dtype=np.int32),        # 20 add_ptr (the new effects)
             np.empty(max(full_idx.shape[0], 1), dtype=np.int32),    # 21 add_idx
             (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32),          # 22 preconditions per operator
-            np.zeros(1, dtype=np.int64))                # 23 epoch, the last stamp used
+            np.zeros(1, dtype=np.int64),                # 23 epoch, the last stamp used
+            np.empty(n_ops, dtype=np.int32),            # 24 zops, the operators entering the zone
+            np.zeros(1, dtype=np.int64))                # 25 their number
 
 
 @njit(cache=True)
@@ -528,7 +551,8 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
     supporter, so every ``tie`` gives an admissible value (they differ: elevators/task04's
     initial state 12, 12, 9, 9 and 10, 10, 11, 12 with bit 2)."""
     (cost, hf, supp, sup_head, sup_tail, ent_op, ent_next, keys, items, unsat, supp_cost, zone,
-     reached, enters, in_cut, stack, pos, cut, start, roots, add_ptr, add_idx, n_pre, epoch) = ws
+     reached, enters, in_cut, stack, pos, cut, start, roots, add_ptr, add_idx, n_pre, epoch, zops,
+     n_zops) = ws
     cap = ent_op.shape[0]
     n_ops = pre_ptr.shape[0] - 1
     cost[:] = base_cost
@@ -564,12 +588,13 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
         epoch[0] += 1
         mark = epoch[0]
         n_ent = _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, supp_cost,
-                              zone, enters, mark, stack, pos, sup_head, sup_tail, ent_op, ent_next,
-                              n_ent, cap, detect)
+                              zone, enters, mark, zops, n_zops, stack, pos, sup_head, sup_tail,
+                              ent_op, ent_next, n_ent, cap, detect)
         if n_ent < 0:
             return OVERFLOW
         n_cut = _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, ent_next,
-                          add_ptr, add_idx, enters, mark, reached, in_cut, stack, cut)
+                          add_ptr, add_idx, enters, mark, reached, in_cut, stack, cut,
+                          _cut_target(zops, n_zops[0], supp, zone, mark))
         m = UNREACHED
         for c in range(n_cut):
             m = min(m, cost[cut[c]])
