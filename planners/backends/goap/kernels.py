@@ -8,8 +8,13 @@ compressed rows (``FlatRelaxed``): per operator its preconditions and effects, p
 operators it is a precondition of and those that add it. The priority queue is a binary heap
 of ``value << 32 | sequence`` keys, which pops equal values first in, first out in the
 exploration and last in, first out in the incremental update, as the buckets of the Python
-formulation did; the supporter lists are linked lists in insertion order. So ties break the
-same way and the values are the same, only about a hundred times faster per evaluation.
+formulation did; the supporter lists are linked lists in insertion order, whose stale entries
+(an operator whose supporter moved on) the cut search and the update unlink where the Python
+formulation drops them. So ties break the same way and the values are the same, only about a
+hundred times faster per evaluation. The search calls ``lmcut_into`` in a workspace made once
+(``lmcut_workspace``): the goal zone, the facts reached and the operators entering the zone are
+stamps of a round (nothing cleared per round or per state), and the cut search stops when every
+operator that can be cut is found.
 
 A state reaches a kernel as its bytes (``int.to_bytes``, little-endian, bit ``i`` = atom ``i``).
 """
