@@ -600,20 +600,27 @@ class LMCut:
         target = sum(1 for o in entering if supp[o] >= 0 and not zone >> supp[o] & 1)
         while stack:
             f = stack.pop()
-            sup[f] = [o for o in sup[f] if supp[o] == f]     # stale entries dropped, as the kernel does
-            for o in sup[f]:
+            entries = sup[f]
+            stale = False
+            for o in entries:
+                if supp[o] != f:
+                    stale = True
+                    continue
                 if o in in_cut:
                     continue
                 if add_mask[o] & zone:
                     cut.append(o)
                     in_cut.add(o)
-                    if len(cut) == target:
+                    if len(cut) == target:  # (the kernel unlinks the rest of this list too)
+                        sup[f] = [x for x in entries if supp[x] == f]
                         return cut
                     continue
                 for e in add[o]:
                     if not reached[e]:
                         reached[e] = 1
                         stack.append(e)
+            if stale:       # stale entries dropped, as the kernel unlinks them
+                sup[f] = [x for x in entries if supp[x] == f]
         return cut
 
     def update_hmax(self, hf: list, supp: list[int], supp_cost: list, sup: list[list[int]], cost: list[int],
@@ -645,11 +652,15 @@ class LMCut:
                 f = b.pop()
                 if hf[f] != v:
                     continue
-                live = []       # the entries still under f (the kernel unlinks the others)
-                for o in sup[f]:    # not appended to here: an operator moves to best != f
+                entries = sup[f]    # not appended to here: an operator moves to best != f
+                live = None         # from the first stale entry: those still under f then
+                for k, o in enumerate(entries):
                     if supp[o] != f:
+                        if live is None:
+                            live = entries[:k]
                         continue
-                    live.append(o)
+                    if live is not None:
+                        live.append(o)
                     if supp_cost[o] <= v:
                         continue
                     old = supp_cost[o]
@@ -665,7 +676,8 @@ class LMCut:
                         nv = supp_cost[o] + cost[o]
                         for e in add[o]:
                             push(e, nv)
-                sup[f] = live
+                if live is not None:    # stale entries dropped, as the kernel unlinks them
+                    sup[f] = live
             del buckets[v]
 
 

@@ -401,6 +401,15 @@ def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, 
                 n_cut += 1
                 in_cut[o] = 1
                 if n_cut == target:
+                    while x >= 0:   # the rest of this list's stale entries unlinked too
+                        nx = ent_next[x]
+                        if supp[ent_op[x]] != f:
+                            ent_next[prev] = nx
+                            if nx < 0:
+                                sup_tail[f] = prev
+                        else:
+                            prev = x
+                        x = nx
                     return n_cut
                 continue
             for k in range(add_ptr[o], add_ptr[o + 1]):
