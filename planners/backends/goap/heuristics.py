@@ -594,19 +594,33 @@ class LMCut:
         stack = [f for f in roots if f == rt.fact_i] + [f for f in roots if f != rt.fact_i]
         cut: list[int] = []
         in_cut = set()
+        # the operators the cut can hold (a supporter in the zone is never reached): the walk
+        # stops when all are found, as the kernel's ``_find_cut`` does
+        entering = {o for p in bits(zone) for o in rt.achievers[p]}
+        target = sum(1 for o in entering if supp[o] >= 0 and not zone >> supp[o] & 1)
         while stack:
             f = stack.pop()
-            for o in sup[f]:
-                if supp[o] != f or o in in_cut:
+            entries = sup[f]
+            stale = False
+            for o in entries:
+                if supp[o] != f:
+                    stale = True
+                    continue
+                if o in in_cut:
                     continue
                 if add_mask[o] & zone:
                     cut.append(o)
                     in_cut.add(o)
+                    if len(cut) == target:  # (the kernel unlinks the rest of this list too)
+                        sup[f] = [x for x in entries if supp[x] == f]
+                        return cut
                     continue
                 for e in add[o]:
                     if not reached[e]:
                         reached[e] = 1
                         stack.append(e)
+            if stale:       # stale entries dropped, as the kernel unlinks them
+                sup[f] = [x for x in entries if supp[x] == f]
         return cut
 
     def update_hmax(self, hf: list, supp: list[int], supp_cost: list, sup: list[list[int]], cost: list[int],
@@ -638,8 +652,16 @@ class LMCut:
                 f = b.pop()
                 if hf[f] != v:
                     continue
-                for o in sup[f]:
-                    if supp[o] != f or supp_cost[o] <= v:
+                entries = sup[f]    # not appended to here: an operator moves to best != f
+                live = None         # from the first stale entry: those still under f then
+                for k, o in enumerate(entries):
+                    if supp[o] != f:
+                        if live is None:
+                            live = entries[:k]
+                        continue
+                    if live is not None:
+                        live.append(o)
+                    if supp_cost[o] <= v:
                         continue
                     old = supp_cost[o]
                     best = f
@@ -654,6 +676,8 @@ class LMCut:
                         nv = supp_cost[o] + cost[o]
                         for e in add[o]:
                             push(e, nv)
+                if live is not None:    # stale entries dropped, as the kernel unlinks them
+                    sup[f] = live
             del buckets[v]
 
 
