@@ -359,6 +359,17 @@ def _goal_plateau(fact_g, ach_ptr, ach_idx, pre_ptr, pre_idx, cost, hf, supp, su
     return n_ent
 
 
+@njit(cache=True, inline="always")
+def _unlink(f, prev, nx, sup_head, sup_tail, ent_next):
+    """Drop the supporter-list entry between ``prev`` and ``nx`` of fact ``f`` (a stale one)."""
+    if prev < 0:
+        sup_head[f] = nx
+    else:
+        ent_next[prev] = nx
+    if nx < 0:
+        sup_tail[f] = prev
+
+
 @njit(cache=True)
 def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, ent_next, add_ptr,
               add_idx, enters, mark, reached, in_cut, stack, cut, target):
@@ -384,12 +395,7 @@ def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, 
             o = ent_op[x]
             nx = ent_next[x]
             if supp[o] != f:
-                if prev < 0:
-                    sup_head[f] = nx
-                else:
-                    ent_next[prev] = nx
-                if nx < 0:
-                    sup_tail[f] = prev
+                _unlink(f, prev, nx, sup_head, sup_tail, ent_next)
                 x = nx
                 continue
             prev = x
@@ -463,12 +469,7 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
             o = ent_op[x]
             nx = ent_next[x]
             if supp[o] != f:    # stale: unlinked (as in ``_find_cut``)
-                if prev < 0:
-                    sup_head[f] = nx
-                else:
-                    ent_next[prev] = nx
-                if nx < 0:
-                    sup_tail[f] = prev
+                _unlink(f, prev, nx, sup_head, sup_tail, ent_next)
                 x = nx
                 continue
             prev = x
