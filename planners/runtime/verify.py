@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from typing import Any, Hashable, Mapping, Protocol, Sequence
 
 from adlne.expr import current_names, holds, next_names
+from adlne.graphs import components
 from adlne.limits import Deadline
 from adlne.model import Model
 from adlne.semantics import State, enabled, initial_states, make_state
@@ -302,47 +303,9 @@ def verify(model: Model, ctl: Explorable, deadline: Deadline | None = None,
 
 
 def _sccs(members: Sequence[int], edges: Sequence[Sequence[int]], inside: set[int]) -> list[list[int]]:
-    """Tarjan's strongly connected components of the subgraph on ``inside`` (iterative)."""
-    index: dict[int, int] = {}
-    low: dict[int, int] = {}
-    on_stack: set[int] = set()
-    stack: list[int] = []
-    out: list[list[int]] = []
-    counter = 0
-    for root in members:
-        if root in index:
-            continue
-        work = [(root, 0)]
-        while work:
-            v, i = work.pop()
-            if i == 0:
-                index[v] = low[v] = counter
-                counter += 1
-                stack.append(v)
-                on_stack.add(v)
-            succ = edges[v]
-            while i < len(succ) and (succ[i] not in inside or succ[i] in index):
-                w = succ[i]
-                if w in inside and w in on_stack:
-                    low[v] = min(low[v], index[w])
-                i += 1
-            if i < len(succ):
-                work.append((v, i + 1))
-                work.append((succ[i], 0))
-                continue
-            if low[v] == index[v]:
-                comp = []
-                while True:
-                    w = stack.pop()
-                    on_stack.discard(w)
-                    comp.append(w)
-                    if w == v:
-                        break
-                out.append(comp)
-            if work:
-                u = work[-1][0]
-                low[u] = min(low[u], low[v])
-    return out
+    """Tarjan's strongly connected components of the subgraph on ``inside``, each from its root
+    down (``adlne.graphs.components`` gives them in stack order)."""
+    return [comp[::-1] for comp in components(members, edges, inside)]
 
 
 def _fair_cycle_avoiding(model: Model, graph: _Graph, goal: int,

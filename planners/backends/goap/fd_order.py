@@ -15,8 +15,9 @@ The order depends on the translator's numbering (``translate/``, Helmert 2009, A
 
 - operators are numbered by name (``sas_tasks.SASTask`` sorts them by ``(name, prevail,
   pre_post)``), e.g. ``stack b a``;
-- variables come from the chosen mutex groups (ours: ``adlne.grounding.fdr.choose_groups``),
-  each group's atoms sorted by ``(predicate, arguments)`` and the groups sorted as lists
+- variables come from the chosen mutex groups (the translator's greedy cover, ``choose_groups``
+  here: ``adlne.grounding.fdr.choose_groups``, which our finite-domain tasks use, puts
+  exactly-one groups first and takes the first of equals, so its variables differ), each group's atoms sorted by ``(predicate, arguments)`` and the groups sorted as lists
   (``fact_groups.sort_groups``); a value is the atom's place in its sorted group, "none of
   those" (on a one-atom variable: the atom false) last;
 - the variables are then ordered by the causal graph (``variable_order.py``; Helmert 2006,
@@ -38,6 +39,7 @@ from collections import defaultdict, deque
 from dataclasses import replace
 from typing import Mapping, Sequence
 
+from adlne.graphs import components
 from adlne.grounding.invariants import mutex_groups
 from adlne.grounding.task import GroundTask
 from adlne.limits import Deadline
@@ -232,45 +234,10 @@ def causal_graph_order(n_vars: int, ops: Sequence[tuple[list[int], list[int]]],
 
 
 def strongly_connected(n: int, graph: Sequence[Sequence[int]]) -> list[list[int]]:
-    """Tarjan's components of ``graph`` (nodes ``0..n-1``), in topological order, each as its
-    nodes were pushed on Tarjan's stack (the input order of ``max_dag``)."""
-    index: dict[int, int] = {}
-    low: dict[int, int] = {}
-    on_stack: dict[int, int] = {}
-    stack: list[int] = []
-    out: list[list[int]] = []
-    for root in range(n):
-        if root in index:
-            continue
-        work = [(root, 0)]
-        index[root] = low[root] = len(index)
-        on_stack[root] = len(stack)
-        stack.append(root)
-        while work:
-            v, i = work.pop()
-            succ = graph[v]
-            if i < len(succ):
-                work.append((v, i + 1))
-                w = succ[i]
-                if w not in index:
-                    index[w] = low[w] = len(index)
-                    on_stack[w] = len(stack)
-                    stack.append(w)
-                    work.append((w, 0))
-                elif w in on_stack:
-                    low[v] = min(low[v], index[w])
-                continue
-            if low[v] == index[v]:
-                scc = stack[on_stack[v]:]
-                del stack[on_stack[v]:]
-                for x in scc:
-                    del on_stack[x]
-                out.append(scc)
-            if work:
-                parent = work[-1][0]
-                low[parent] = min(low[parent], low[v])
-    out.reverse()
-    return out
+    """Tarjan's components of ``graph`` (nodes ``0..n-1``, ``adlne.graphs.components``), in
+    topological order, each as its nodes were pushed on Tarjan's stack (the input order of
+    ``max_dag``), as the translator's ``graph.py`` gives them."""
+    return components(range(n), graph)[::-1]
 
 
 def max_dag(edges: Mapping[int, Sequence[tuple[int, int]]], input_order: Sequence[int]) -> list[int]:
