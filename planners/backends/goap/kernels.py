@@ -410,9 +410,7 @@ def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, 
                     while x >= 0:   # the rest of this list's stale entries unlinked too
                         nx = ent_next[x]
                         if supp[ent_op[x]] != f:
-                            ent_next[prev] = nx
-                            if nx < 0:
-                                sup_tail[f] = prev
+                            _unlink(f, prev, nx, sup_head, sup_tail, ent_next)
                         else:
                             prev = x
                         x = nx
