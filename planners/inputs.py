@@ -42,8 +42,10 @@ def group_files(paths: Sequence[str]) -> list[tuple[str, ...]]:
     """Group the arguments: a ``.pddl`` domain goes with the ``.pddl`` problem after it.
 
     A PDDL problem named alone goes with the domain file found beside it (``adlne.pddl.discover``,
-    as Fast Downward and pyperplan find it). A ``.pddl`` file left without its partner stays a
-    group of its own, which ``load_problem`` reports as an input error (the other inputs still run).
+    as Fast Downward and pyperplan find it). A ``.pddl`` file that does not exist takes no partner
+    (else the next input would be read as its problem and get no answer of its own), and one left
+    without its partner stays a group of its own: ``load_problem`` reports either as an input
+    error (the other inputs still run).
     """
     groups: list[tuple[str, ...]] = []
     i = 0
@@ -56,7 +58,7 @@ def group_files(paths: Sequence[str]) -> list[tuple[str, ...]]:
             groups.append((str(domain), p) if domain is not None else (p,))
             i += 1
             continue
-        if p.endswith(".pddl") and i + 1 < len(paths) and paths[i + 1].endswith(".pddl"):
+        if p.endswith(".pddl") and i + 1 < len(paths) and paths[i + 1].endswith(".pddl") and Path(p).is_file():
             groups.append((p, paths[i + 1]))
             i += 2
         else:

@@ -172,3 +172,13 @@ def test_costs_conditional_effects_and_derived_predicates_in_the_validator(tmp_p
 def test_read_plan_steps():
     steps = read_plan("(a x)\n\n(B Y z)\n")
     assert [(s.name, s.args, s.line) for s in steps] == [("a", ("x",), 1), ("b", ("y", "z"), 3)]
+
+
+def test_a_missing_pddl_file_does_not_take_the_next_input_as_its_problem(blocks, monkeypatch):
+    # regression: "missing.pddl p01.pddl" was read as one DOMAIN PROBLEM pair, one record for two inputs
+    monkeypatch.chdir(blocks)
+    r = CliRunner().invoke(main, ["solve", "missing.pddl", "p01.pddl", "--json"])
+    records = [json.loads(x) for x in r.output.splitlines()]
+    assert [(x["file"], x["status"]) for x in records] == [("missing.pddl", "error"), ("p01.pddl", "plan")]
+    assert records[0]["details"]["reason"] == "no such file"
+    assert records[1]["length"] == 2
