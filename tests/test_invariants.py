@@ -242,3 +242,40 @@ def test_vault_places_are_one_group():
     assert not var.none and exactly_one(task, var.atoms)
     # every effect of the finite-domain operators is unconditional
     assert all(not e.cond and not e.cond_not for op in fd.operators for e in op.effects)
+
+
+GRIPPER = """(define (domain gripper-strips)
+  (:predicates (room ?r) (ball ?b) (gripper ?g) (at-robby ?r) (at ?b ?r) (free ?g) (carry ?o ?g))
+  (:action move :parameters (?from ?to) :precondition (and (room ?from) (room ?to) (at-robby ?from))
+    :effect (and (at-robby ?to) (not (at-robby ?from))))
+  (:action pick :parameters (?obj ?room ?gripper)
+    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (at ?obj ?room) (at-robby ?room) (free ?gripper))
+    :effect (and (carry ?obj ?gripper) (not (at ?obj ?room)) (not (free ?gripper))))
+  (:action drop :parameters (?obj ?room ?gripper)
+    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (carry ?obj ?gripper) (at-robby ?room))
+    :effect (and (at ?obj ?room) (free ?gripper) (not (carry ?obj ?gripper)))))
+"""
+
+
+def test_a_group_larger_than_the_seed_budget_is_found(tmp_path):
+    # regression: a refinement adds one atom a step, so "free left or carrying one of 140 balls
+    # in it" (141 atoms) needs 140 steps, more than SEED_BUDGET's 128 candidates: the group was
+    # missed, and every one of the 280 seeds that lead to it spent its whole budget (gripper with
+    # 200 balls: 40 s instead of 0.3)
+    from adlne.pddl import load_pddl
+
+    n = 140
+    balls = " ".join(f"b{i}" for i in range(n))
+    init = " ".join(f"(ball b{i}) (at b{i} ra)" for i in range(n))
+    goal = " ".join(f"(at b{i} rb)" for i in range(n))
+    (tmp_path / "d.pddl").write_text(GRIPPER, encoding="utf-8")
+    (tmp_path / "p.pddl").write_text(
+        f"(define (problem g) (:domain gripper-strips) (:objects ra rb {balls} left right)"
+        f" (:init (room ra) (room rb) {init} (at-robby ra) (free left) (free right) (gripper left) (gripper right))"
+        f" (:goal (and {goal})))", encoding="utf-8")
+    task = ground(load_pddl(tmp_path / "d.pddl", tmp_path / "p.pddl", Deadline(60)), relevance=True)
+    groups = mutex_groups(task, Deadline(60))
+    names = [{task.atoms[a] for a in g} for g in groups]
+    left = [g for g in names if any("free" in a and "left" in a for a in g)]
+    assert len(left) == 1 and len(left[0]) == n + 1
+    assert len(groups) == n + 3     # each ball's place, the robot's room, the two grippers

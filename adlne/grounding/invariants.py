@@ -41,7 +41,9 @@ from .task import GroundTask
 
 log = logging.getLogger(__name__)
 
-#: candidates checked per seed atom, and in all (Fast Downward: 100,000 candidates in all)
+#: candidates checked per seed atom (at least the task's atoms: a refinement adds one atom a
+#: step, so a group of k atoms needs k - 1 steps from its seed; gripper with 200 balls has two of
+#: 201), and in all (Fast Downward: 100,000 candidates in all)
 SEED_BUDGET = 128
 TOTAL_BUDGET = 100_000
 
@@ -154,7 +156,8 @@ def mutex_groups(task: GroundTask, deadline: Deadline | None = None) -> tuple[fr
 
     Every group is an invariant of the reachable states (at most one atom true); together they
     cover every atom that some group can cover, in the order the seeds were tried. The search
-    is bounded (``SEED_BUDGET`` candidates per seed, ``TOTAL_BUDGET`` in all) and checks
+    is bounded (``SEED_BUDGET`` candidates per seed or the number of atoms if larger,
+    ``TOTAL_BUDGET`` in all) and checks
     ``deadline``.
     """
     deadline = deadline or Deadline.never()
@@ -163,6 +166,7 @@ def mutex_groups(task: GroundTask, deadline: Deadline | None = None) -> tuple[fr
     seen: set[frozenset[int]] = set()
     covered: set[int] = set()
     budget = [TOTAL_BUDGET]
+    per_seed = max(SEED_BUDGET, len(task.atoms))
     seeds: list[frozenset[int]] = [frozenset(g) for g in task.groups if len(g) > 1]
     seeds += list(prover.exchanges)   # the ground form of Fast Downward's initial candidates
     seeds += _replacements(prover.units)
@@ -171,7 +175,7 @@ def mutex_groups(task: GroundTask, deadline: Deadline | None = None) -> tuple[fr
             deadline.check("invariant synthesis")
         if seed <= covered or budget[0] <= 0:
             continue
-        for group in _refine(prover, seed, seen, covered, budget, deadline):
+        for group in _refine(prover, seed, seen, covered, budget, deadline, per_seed):
             if len(group) > 1 and group not in found:
                 found.append(group)
                 covered |= group
@@ -209,12 +213,11 @@ def _replacements(all_units: list[tuple[_Unit, ...]]) -> list[frozenset[int]]:
 
 
 def _refine(prover: _Prover, seed: frozenset[int], seen: set[frozenset[int]], covered: AbstractSet[int],
-            budget: list[int], deadline: Deadline) -> list[frozenset[int]]:
-    """The first invariant reached from ``seed`` by refinement (or none), depth first: each
-    repair is a branch, in the order of ``_Prover.check``."""
+            budget: list[int], deadline: Deadline, local: int = SEED_BUDGET) -> list[frozenset[int]]:
+    """The first invariant reached from ``seed`` by refinement (or none) within ``local``
+    candidates, depth first: each repair is a branch, in the order of ``_Prover.check``."""
     out = []
     stack = [seed]
-    local = SEED_BUDGET
     while stack and local > 0 and budget[0] > 0:
         group = stack.pop()
         if group in seen:
