@@ -47,7 +47,7 @@ def load_text(text: str, file: str = "<text>", defines: Mapping[str, int] | None
     """Load ADLnE source text (``file`` names it in diagnostics)."""
     limit = Deadline.of(deadline)
     limit.progress("loading: parsing")
-    doc = parse.parse_text(text, file)
+    doc = parse.parse_text(text, file, limit)
     return _Loader(doc, dict(defines or {}), limit).model()
 
 

@@ -119,3 +119,49 @@ def test_formula_walks_take_any_depth():
         chain = Implies(Var("y"), chain)
     assert holds(chain, {"x": 0, "y": 0}) and not holds(chain, {"x": 0, "y": 1})
     assert to_text(map_vars(chain, lambda v: Var(v.name.upper()))).startswith("Y -> (Y -> (Y")
+
+
+def test_the_parse_itself_checks_a_limited_deadline():
+    """Regression: ``compare``/``check`` load in their own process, where lark's parse of a big
+    file (2 s for 100,000 tokens) ran past ``--timeout`` (5.97 s wall for ``--timeout 3``)."""
+    class ExpiresOnceParsing(Deadline):
+        """A limit that passes while the parse runs: its first check (before the parse) passes."""
+
+        __slots__ = ("checks",)
+
+        def check(self, phase: str = "") -> None:
+            self.checks = getattr(self, "checks", 0) + 1
+            if self.checks > 1:
+                raise TimeLimitExceeded(self.seconds or 0.0, phase)
+
+        progress = check
+
+    limit = ExpiresOnceParsing(600)
+    with pytest.raises(TimeLimitExceeded) as info:
+        load_text(with_goal(" | ".join(["y"] * 20_000)), "wide.adl", deadline=limit)
+    assert info.value.phase == "loading: parsing" and limit.checks == 2
+
+
+def test_the_checked_parse_reads_what_the_plain_one_reads():
+    text = with_goal("(x | (y & " * 10 + "y" + "))" * 10 + " | " + " | ".join(["x & y"] * 3_000))
+    assert load_text(text, "a.adl", deadline=Deadline(600)) == load_text(text, "a.adl")
+    broken = text.replace("Action(b", "Action(b b", 1)
+    errors = []
+    for limit in (None, Deadline(600)):
+        with pytest.raises(LoadError) as info:
+            load_text(broken, "a.adl", deadline=limit)
+        errors.append(info.value.diagnostics)
+    assert errors[0] == errors[1] and errors[0][0].pos.line == 6
+
+
+def test_compare_stops_a_long_parse_at_its_timeout(tmp_path):
+    """Every input gets its answer: the long one a timeout naming the parse, the next one its verdict."""
+    big = tmp_path / "big.adl"
+    big.write_text(with_goal(" | ".join(["y"] * 200_000)))
+    small = tmp_path / "small.adl"
+    small.write_text(with_goal("y"))
+    r = CliRunner().invoke(main, ["compare", str(big), str(small), "--timeout", "0.2", "--json"])
+    assert "time limit of 0.2 s reached while loading: parsing" in r.stderr
+    recs = [json.loads(line) for line in r.stdout.splitlines()]
+    assert recs[-1]["file"].endswith("small.adl")
+    assert "Traceback" not in r.stderr
