@@ -180,6 +180,21 @@ def test_reader_integers_comparisons_next_and_prefix_lines() -> None:
     assert s.sys_trans[0].origin == "q:11" and (s.sys_trans[0].pos.line, s.sys_trans[0].pos.col) == (11, 1)
 
 
+def test_reader_reads_a_chain_far_deeper_than_pythons_recursion() -> None:
+    """Regression: a 300,000-term infix line ended in a RecursionError traceback (lark's tree of a
+    chain is as deep as the chain, and its conversion recursed)."""
+    n = 5_000
+    text = "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n" + " | ".join(["b'"] * (n - 1) + ["!a"]) + "\n"
+    (part,) = read_structuredslugs_text(text, "long.structuredslugs").sys_trans
+    depth, f = 0, part.formula
+    while isinstance(f, Or):
+        assert f.args[1] == (Not(Var("a")) if depth == 0 else Var("b", True))
+        f, depth = f.args[0], depth + 1
+    assert f == Var("b", True) and depth == n - 1
+    assert _error(text.replace("!a", "!c"), file="long.structuredslugs") == \
+        f"6:{len(text.splitlines()[5])}: unknown variable 'c' (expected a variable declared under [INPUT] or [OUTPUT])"
+
+
 def test_reader_takes_the_comment_above_a_line_as_its_origin() -> None:
     s = read_structuredslugs_text("[INPUT]\na\n[ENV_TRANS]\n# a stays\na' <-> a\n\nTRUE\n", "o")
     assert [p.origin for p in s.env_trans] == ["a stays", "o:7"]

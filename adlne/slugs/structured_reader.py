@@ -157,8 +157,24 @@ class _Converter:
         return t.node
 
     def convert(self, tree: Tree | Token) -> _Typed:
-        if isinstance(tree, str):  # pragma: no cover - every token (a str) sits in a named rule
-            raise self.fail(tree.column, f"unexpected {tree!s}")
+        """The typed tree of ``tree``, bottom-up with a stack of its own: a generated line may chain
+        100,000 operators, and lark's tree of a chain is as deep as the chain (past Python's recursion)."""
+        done: list[_Typed] = []
+        todo: list[tuple[Any, bool]] = [(tree, False)]
+        while todo:
+            node, ready = todo.pop()
+            subtrees = [k for k in node.children if not isinstance(k, str)]
+            if ready or not subtrees:
+                args = done[len(done) - len(subtrees):]
+                del done[len(done) - len(subtrees):]
+                done.append(self._typed(node, iter(args)))
+                continue
+            todo.append((node, True))
+            todo.extend((k, False) for k in reversed(subtrees))
+        return done[0]
+
+    def _typed(self, tree: Tree, converted: Any) -> _Typed:
+        """One node of the tree, its sub-trees already typed (``converted``, in order)."""
         kind, kids, col = tree.data, tree.children, tree.meta.column
         if kind == "name":
             tok: Token = kids[0]
@@ -175,29 +191,29 @@ class _Converter:
         if kind in ("true", "false"):
             return _Typed("f", TRUE if kind == "true" else FALSE, col)
         if kind == "negate":
-            op, arg = kids[0], self.integer(self.convert(kids[1]))
+            op, arg = kids[0], self.integer(next(converted))
             if op == "+":
                 return _Typed("i", arg, col)
             return _Typed("i", Const(-arg.value) if isinstance(arg, Const) else Arith("-", Const(0), arg), col)
         if kind == "arith":
-            left, op, right = self.convert(kids[0]), str(kids[1]), self.convert(kids[2])
+            left, op, right = next(converted), str(kids[1]), next(converted)
             l, r = self.integer(left), self.integer(right)
             if op == "*" and var_refs(l) and var_refs(r):
                 raise self.fail(kids[1].column, "a product of two variable expressions",
                                 "'*' with a constant on one side")
             return _Typed("i", Arith(op, l, r), col)
         if kind == "cmp":
-            l, r = self.integer(self.convert(kids[0])), self.integer(self.convert(kids[2]))
+            l, r = self.integer(next(converted)), self.integer(next(converted))
             return _Typed("f", Cmp(str(kids[1]), l, r), col)
         if kind == "not_":
-            return _Typed("f", Not(self.formula(self.convert(kids[1]))), col)
+            return _Typed("f", Not(self.formula(next(converted))), col)
         if kind == "next_":
-            sub = self.formula(self.convert(kids[1]))
+            sub = self.formula(next(converted))
             if has_prime(sub):
                 raise self.fail(kids[0].column, "a next operator over a primed variable",
                                 "'X' over current-state names only")
             return _Typed("f", prime(sub), col)
-        left, right = self.formula(self.convert(kids[0])), self.formula(self.convert(kids[2]))
+        left, right = self.formula(next(converted)), self.formula(next(converted))
         if kind == "and_":
             return _Typed("f", And((left, right)), col)
         if kind == "or_":
