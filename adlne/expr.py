@@ -211,13 +211,15 @@ def has_prime(node: Node) -> bool:
     return any(isinstance(n, Var) and n.primed for n in walk(node))
 
 
-def fold(node: Node, visit: Callable[[Node, list[T]], T]) -> T:
-    """Bottom-up fold with an explicit stack: ``visit(n, values of n's children)``, for any depth."""
+def fold(node: Node, visit: Callable[[Node, list[T]], T],
+         kids_of: Callable[[Node], tuple[Node, ...]] = children) -> T:
+    """Bottom-up fold with an explicit stack: ``visit(n, values of n's children)``, for any depth
+    (``kids_of`` says what a node's children are: ``children`` unless told)."""
     stack: list[tuple[Node, bool]] = [(node, False)]
     out: list[T] = []
     while stack:
         n, ready = stack.pop()
-        kids = children(n)
+        kids = kids_of(n)
         if ready:
             args = out[len(out) - len(kids):]
             del out[len(out) - len(kids):]
@@ -226,6 +228,26 @@ def fold(node: Node, visit: Callable[[Node, list[T]], T]) -> T:
             stack.append((n, True))
             stack.extend((c, False) for c in reversed(kids))
     return out[0]
+
+
+def flatten_chains(node: Node) -> Node:
+    """``node`` with every ``And`` nested in an ``And`` (``Or`` in ``Or``) merged into one n-ary node,
+    operands in order; nothing else changes. Linear time at any depth: a reader's chain of 100,000
+    binary ``&`` becomes one node, which printers and writers then take in one step."""
+    def chain_kids(n: Node) -> tuple[Node, ...]:
+        if not isinstance(n, (And, Or)):
+            return children(n)
+        kind, out, stack = type(n), [], list(reversed(n.args))
+        while stack:
+            x = stack.pop()
+            if type(x) is kind:
+                stack.extend(reversed(x.args))
+            else:
+                out.append(x)
+        return tuple(out)
+
+    return fold(node, lambda n, args: type(n)(tuple(args)) if isinstance(n, (And, Or)) else rebuild(n, args),
+                chain_kids)
 
 
 def rebuild(node: Node, args: list[Node]) -> Node:

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from adlne.errors import LoadError, UnsupportedError
-from adlne.expr import (FALSE, TRUE, And, Arith, Cmp, Const, Iff, Implies, Not, Or, Var, holds,
-                        var_refs)
+from adlne.expr import (FALSE, TRUE, And, Arith, Cmp, Const, Iff, Implies, Not, Or, Var,
+                        flatten_chains, holds, var_refs)
 from adlne.gr1spec import GR1Spec, GR1Variable, Part
 from adlne.load import load_file
 from adlne.slugs import (SLUGSIN, STRUCTURED, detect_format, read_slugs_file, read_slugs_text,
@@ -144,7 +144,7 @@ def test_names_slugs_cannot_read_get_legal_unique_names() -> None:
     back = roundtrip(GR1Spec(inputs=spec.inputs, outputs=(),
                              env_init=(Part(And((Var("q[1]"), Not(Var("q_1")), Var("X")))),)))
     assert [v.name for v in back.inputs] == ["q[1]", "q_1", "X", "m[-2]", "next"]
-    assert back.env_init[0].formula == And((And((Var("q[1]"), Not(Var("q_1")))), Var("X")))
+    assert back.env_init[0].formula == And((Var("q[1]"), Not(Var("q_1")), Var("X")))  # chains read back flat
 
 
 def test_non_linear_products_are_refused() -> None:
@@ -182,15 +182,11 @@ def test_reader_integers_comparisons_next_and_prefix_lines() -> None:
 
 def test_reader_reads_a_chain_far_deeper_than_pythons_recursion() -> None:
     """Regression: a 300,000-term infix line ended in a RecursionError traceback (lark's tree of a
-    chain is as deep as the chain, and its conversion recursed)."""
+    chain is as deep as the chain, and its conversion recursed); the chain is one n-ary node."""
     n = 5_000
     text = "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n" + " | ".join(["b'"] * (n - 1) + ["!a"]) + "\n"
     (part,) = read_structuredslugs_text(text, "long.structuredslugs").sys_trans
-    depth, f = 0, part.formula
-    while isinstance(f, Or):
-        assert f.args[1] == (Not(Var("a")) if depth == 0 else Var("b", True))
-        f, depth = f.args[0], depth + 1
-    assert f == Var("b", True) and depth == n - 1
+    assert part.formula == Or((Var("b", True),) * (n - 1) + (Not(Var("a")),))  # read as one n-ary node
     assert _error(text.replace("!a", "!c"), file="long.structuredslugs") == \
         f"6:{len(text.splitlines()[5])}: unknown variable 'c' (expected a variable declared under [INPUT] or [OUTPUT])"
 
@@ -351,7 +347,7 @@ def test_slugs_examples_read_to_hand_checked_specifications() -> None:
     assert [(v.name, v.lo, v.hi, v.is_bool) for v in water.outputs] == [("level", 3, 107, False), ("outflow", 0, 1, True)]
     assert [len(water.env_init), len(water.sys_init), len(water.env_trans), len(water.sys_trans)] == [2, 2, 2, 10]
     assert water.sys_trans[0].formula == Implies(
-        And((And((Var("inflow1"), Var("inflow2"))), Var("outflow"))),
+        And((Var("inflow1"), Var("inflow2"), Var("outflow"))),
         Cmp("=", Var("level", True), Arith("+", Var("level"), Const(1))))
     evasion = read_slugs_file(SLUGS_DIR / "EvasionOnGrid" / "basicEvasion.structuredslugs")
     # its [SYS_TRANS] and [ENV_TRANS] sections appear several times; their lines add up
@@ -375,3 +371,27 @@ def test_slugs_structured_examples_survive_our_writer(path: Path) -> None:
 def test_printer_is_total_on_rewritten_formulas() -> None:
     assert slugs_text(Implies(Var("a"), Not(Var("b")))) == "a -> !b"
     assert slugs_text(Not(Not(Var("a")))) == "!!a"
+
+
+def test_a_formula_nested_past_the_writers_recursion_is_refused_at_its_line() -> None:
+    """Regression: ``planners show``/``export`` of a 200,000-level alternation was a RecursionError traceback."""
+    depth = 5_000
+    text = "[INPUT]\na\n\n[OUTPUT]\nb\n\n[SYS_TRANS]\n" + "& a | b " * (depth // 2) + "b'\n"
+    spec = read_slugs_text(text, "deep.slugsin")
+    with pytest.raises(UnsupportedError) as info:
+        to_structuredslugs(spec)
+    assert str(info.value).startswith(f"deep.slugsin:8:1: a formula (deep.slugsin:8) nested {depth + 1} levels deep")
+
+
+def test_flatten_chains_merges_only_chains_of_one_operator() -> None:
+    a, b, c, d = (Var(x) for x in "abcd")
+    inner = Or((a, And((b, And((c, d))))))
+    negated = Not(Or((a, Or((b, c)))))
+    nested = Or((Or((inner, negated)), d))
+    assert flatten_chains(nested) == Or((a, And((b, c, d)), Not(Or((a, b, c))), d))
+    chain = a
+    for _ in range(50_000):
+        chain = And((chain, b))
+    assert flatten_chains(chain) == And((a,) + (b,) * 50_000)
+    alternating = Or((And((a, b)), c))
+    assert flatten_chains(alternating) == alternating

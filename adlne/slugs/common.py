@@ -12,7 +12,7 @@ import re
 from dataclasses import dataclass, field
 
 from ..errors import Diagnostic, LoadError
-from ..expr import Formula, Var
+from ..expr import Formula, Var, flatten_chains
 from ..gr1spec import GR1Spec, GR1Variable, Part
 from ..model import Pos
 
@@ -160,7 +160,7 @@ class SpecBuilder:
     def add(self, section: str, line: SourceLine, formula: Formula) -> None:
         """Add the formula of one line to its part."""
         origin = line.comment or f"{self.raw.file}:{line.number}"
-        self.parts[section].append(Part(formula, origin, self.raw.pos(line)))
+        self.parts[section].append(Part(flatten_chains(formula), origin, self.raw.pos(line)))
 
     def build(self, name: str) -> GR1Spec:
         """The specification read."""

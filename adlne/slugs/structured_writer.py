@@ -22,7 +22,7 @@ import re
 
 from ..errors import UnsupportedError
 from ..expr import (FALSE, TRUE, And, Arith, BoolConst, Cmp, Const, Formula, Iff, Implies,
-                    IntExpr, Node, Not, Or, Var, conj, disj)
+                    IntExpr, Node, Not, Or, Var, conj, disj, fold)
 from ..gr1spec import GR1Spec, GR1Variable, Part
 
 SLUGS_KEYWORDS = frozenset({"X", "F", "G", "U", "W", "next", "TRUE", "FALSE",
@@ -277,5 +277,19 @@ def to_structuredslugs(spec: GR1Spec) -> str:
         for part in getattr(spec, attr):
             if part.origin:
                 out.append(_comment(part.origin))
-            out.append(slugs_text(rw.formula(part.formula)))
+            out.append(_part_text(rw, part))
     return "\n".join(out) + "\n"
+
+
+def _part_text(rw: _Rewriter, part: Part) -> str:
+    """The Slugs line of one part; a formula nested past Python's recursion is refused at its line.
+
+    Chains of one operator are read flat (``flatten_chains``), so only real nesting gets here:
+    hundreds of alternating levels (``a & (b | (a & ...))``), written by no tool we know of.
+    """
+    try:
+        return slugs_text(rw.formula(part.formula))
+    except RecursionError:
+        depth = fold(part.formula, lambda n, args: 1 + max(args, default=0))
+        raise UnsupportedError(f"{part.pos}: a formula ({part.origin}) nested {depth} levels deep, "
+                               "deeper than the Slugs writer recurses (Python's recursion limit)") from None
