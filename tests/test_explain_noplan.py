@@ -227,3 +227,24 @@ def test_first_responders_p_2_1_has_no_plan_even_with_every_outcome(shared_dir):
     assert code == 11
     assert out == FIRST_RESPONDERS_OUT
 
+
+
+def test_the_search_checks_its_deadline_at_every_expansion():
+    """Regression: the limit was checked only when the number of states seen was a multiple of
+    1,024, which a search adding hundreds of states per expansion skips (gripper with 200 balls:
+    ``planners explain --timeout 2`` answered after 4.5-5.8 s)."""
+    from adlne.errors import TimeLimitExceeded
+    from adlne.limits import Deadline
+
+    class ExpiresAfterGrounding(Deadline):
+        __slots__ = ("checks",)
+
+        def check(self, phase: str = "") -> None:
+            self.checks = getattr(self, "checks", 0) + 1
+            if self.checks > 1:
+                raise TimeLimitExceeded(self.seconds or 0.0, phase)
+
+    model = load_file(VAULT, {"NO_SURVEY": 2})      # 20 reachable states, never 1,024
+    with pytest.raises(TimeLimitExceeded) as info:
+        explain_no_plan(model, ExpiresAfterGrounding(600))
+    assert info.value.phase == "exploring the reachable states"

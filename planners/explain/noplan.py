@@ -141,8 +141,7 @@ def _explore(model: Model, task: GroundTask, parts: Sequence[Formula], deadline:
         if m == every:
             return masks | {m}, len(depth), False, depth[s]
         masks.add(m)
-        if len(depth) % 1024 == 0:
-            deadline.check("exploring the reachable states")
+        deadline.check("exploring the reachable states")   # each expansion: one may add hundreds of states
         for op in task.operators:
             if applicable(op, s):
                 s2 = apply(op, s)
