@@ -46,6 +46,7 @@ from adlne.gr1spec import GR1Spec, Part
 from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
+from .image import CLUSTER_NODES, partition
 from .layers import LazyTargets, MirroredPaths, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
@@ -107,6 +108,7 @@ class Game:
     fairness: tuple[Any, ...]
     goal_names: tuple[str, ...]
     fairness_names: tuple[str, ...]
+    env_parts: Any = None     # image.Partition of rho_e and its mirror, where rho_e is split (else None)
 
     @property
     def mgr(self) -> Manager:
@@ -129,7 +131,10 @@ class Game:
         """``within & cpre(target)``, for a ``within`` already inside ``safe_pre``."""
         stats.cpre += 1
         e = self.mgr.and_exists(self.rho_s_out, target, self.enc.next_outputs)
-        out = within & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
+        if self.env_parts is not None:
+            out = within & self.env_parts[0].forall(self.mgr, e)
+        else:
+            out = within & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
         self.mgr.tick()
         return out
 
@@ -138,7 +143,10 @@ class Game:
         stats.cpre += 1
         rho_s_out, not_rho_e = self.mirror
         e = self.mgr.and_exists(rho_s_out, target, self.enc.cur_outputs)
-        out = within_next & self.mgr.or_forall(not_rho_e, e, self.enc.cur_inputs)
+        if self.env_parts is not None:
+            out = within_next & self.env_parts[1].forall(self.mgr, e)
+        else:
+            out = within_next & self.mgr.or_forall(not_rho_e, e, self.enc.cur_inputs)
         self.mgr.tick()
         return out
 
@@ -150,7 +158,10 @@ class Game:
         """
         stats.epre += 1
         a = self.mgr.or_forall(~self.rho_s_out, target, self.enc.next_outputs)
-        out = ~self.safe_pre | self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
+        if self.env_parts is not None:
+            out = ~self.safe_pre | self.env_parts[0].exists(self.mgr, a)
+        else:
+            out = ~self.safe_pre | self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
         self.mgr.tick()
         return out
 
@@ -168,11 +179,16 @@ class Game:
 
 def _conj(enc: Encoding, parts: tuple[Part, ...], deadline: Deadline) -> Any:
     """The conjunction of the formulas of ``parts`` (balanced), one deadline check per formula."""
+    return conjoin(enc.mgr, _formulas(enc, parts, deadline))
+
+
+def _formulas(enc: Encoding, parts: tuple[Part, ...], deadline: Deadline) -> list[Any]:
+    """The BDDs of the formulas of ``parts``, one deadline check per formula."""
     items = []
     for k, p in enumerate(parts):
         deadline.progress("gr1 encoding", k, len(parts))
         items.append(enc.formula(p.formula, deadline))
-    return conjoin(enc.mgr, items)
+    return items
 
 
 def short_text(f: Any, limit: int = 120) -> str:
@@ -195,11 +211,14 @@ def part_name(p: Part, kind: str, index: int) -> str:
 
 
 def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
-               deadline: Deadline | None = None) -> Game:
-    """Encode a specification: domains, the two transition relations, initial sets and liveness."""
+               deadline: Deadline | None = None, partitioned: str = "auto") -> Game:
+    """Encode a specification: domains, the two transition relations, initial sets and liveness.
+
+    ``partitioned`` (``auto``, ``on``, ``off``): ENV_TRANS kept as clusters (``_env_partition``)."""
     deadline = deadline or Deadline.never()
     enc = Encoding(spec, mgr, heuristic_order, deadline)
-    rho_e = _conj(enc, spec.env_trans, deadline) & enc.domains(enc.inputs, True)
+    env_conjuncts = _formulas(enc, spec.env_trans, deadline) + [enc.domain(v, True) for v in enc.inputs]
+    rho_e = conjoin(mgr, list(env_conjuncts))
     _check_env_trans(enc, spec, rho_e)
     dom_x, dom_y = enc.domains(enc.inputs, False), enc.domains(enc.outputs, False)
     rho_s_out, rho_s_in = _split_sys_trans(enc, spec, deadline)
@@ -214,10 +233,30 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
                   or ("Fairness: TRUE",))
     enc.clear_cache()
     mirror = (mgr.swap(rho_s_out, enc.prime_pairs), mgr.swap(~rho_e, enc.prime_pairs))
+    env_parts = _env_partition(enc, env_conjuncts, rho_e, partitioned)
     mgr.start_reordering(enc.prime_pairs, min_gain=WARMUP_MIN_GAIN, first_check=WARMUP_FIRST_CHECK,
                          last_check=WARMUP_LAST_CHECK)
     return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, mirror, theta_e, theta_s,
-                dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names)
+                dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names, env_parts)
+
+
+def _env_partition(enc: Encoding, conjuncts: list[Any], rho_e: Any, partitioned: str) -> Any:
+    """ENV_TRANS as clusters with early quantification of the next inputs (``image.partition``), and
+    mirrored; None where it stays monolithic.
+
+    ``auto`` splits only a relation larger than ``image.CLUSTER_NODES``: on dynamic navigation
+    (326 nodes), the grid and the switching cases the whole relation is one cluster, and splitting
+    them below that bound was slower (README, "Dynamic navigation under 1 s"). Only ENV_TRANS is
+    split: ``rho_s_out`` is small on every family measured (48-649 nodes) and core extraction
+    (``cores.py``) replaces it in a copy of the game.
+    """
+    mgr = enc.mgr
+    if partitioned == "off" or (partitioned == "auto" and rho_e.dag_size <= CLUSTER_NODES):
+        return None
+    part = partition(mgr, conjuncts, enc.next_inputs, 0 if partitioned == "on" else CLUSTER_NODES)
+    if len(part.clusters) < 2:
+        return None
+    return part, part.mirrored(mgr, enc.prime_pairs)
 
 
 def _check_env_trans(enc: Encoding, spec: GR1Spec, rho_e: Any) -> None:
