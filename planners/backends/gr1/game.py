@@ -211,10 +211,11 @@ def part_name(p: Part, kind: str, index: int) -> str:
 
 
 def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
-               deadline: Deadline | None = None, partitioned: str = "auto") -> Game:
+               deadline: Deadline | None = None, partitioned: str = "off") -> Game:
     """Encode a specification: domains, the two transition relations, initial sets and liveness.
 
-    ``partitioned`` (``auto``, ``on``, ``off``): ENV_TRANS kept as clusters (``_env_partition``)."""
+    ``partitioned`` (``off``, ``auto``, ``on``): ENV_TRANS kept as clusters (``_env_partition``);
+    ``off`` by default, as no family measured gained from it."""
     deadline = deadline or Deadline.never()
     enc = Encoding(spec, mgr, heuristic_order, deadline)
     env_conjuncts = _formulas(enc, spec.env_trans, deadline) + [enc.domain(v, True) for v in enc.inputs]
@@ -244,10 +245,12 @@ def _env_partition(enc: Encoding, conjuncts: list[Any], rho_e: Any, partitioned:
     """ENV_TRANS as clusters with early quantification of the next inputs (``image.partition``), and
     mirrored; None where it stays monolithic.
 
-    ``auto`` splits only a relation larger than ``image.CLUSTER_NODES``: on dynamic navigation
-    (326 nodes), the grid and the switching cases the whole relation is one cluster, and splitting
-    them below that bound was slower (README, "Dynamic navigation under 1 s"). Only ENV_TRANS is
-    split: ``rho_s_out`` is small on every family measured (48-649 nodes) and core extraction
+    ``auto`` splits only a relation larger than ``image.CLUSTER_NODES``, ``on`` into one cluster
+    per conjunct. Measured (README, "Dynamic navigation under 1 s"): on dynamic navigation (326
+    nodes), the grid at N = 64 and switching case 9 the whole relation is one cluster under the
+    bound, and split below it the fixpoint was slower; basicEvasion's (1,324 nodes, two clusters
+    under ``auto``) was slower too; so the default is ``off``. Only ENV_TRANS is split:
+    ``rho_s_out`` is small on every family measured (48-649 nodes) and core extraction
     (``cores.py``) replaces it in a copy of the game.
     """
     mgr = enc.mgr
