@@ -47,7 +47,7 @@ from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
 from .image import CLUSTER_NODES, partition
-from .layers import LazyTargets, MirroredPaths, applies, mirrored_attractor
+from .layers import LazyTargets, MirroredPaths, SplitTargets, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
 
@@ -485,12 +485,16 @@ def _targets(game: Game, paths: list[tuple[tuple[Any, Any, Any], ...]],
              zp: Any) -> tuple[tuple[tuple[Any, Any], ...], ...]:
     """The last round's ``(progress, all)`` targets from ``(Y', X', ~A)`` (built once, not every round):
     progress reaches the goal inside ``Z`` or a lower rank, ``all`` also waits in ``X`` while ``~A``."""
-    out = []
+    out: list[Any] = []
+    next_out = set(game.enc.next_outputs)
     for goal, p in zip(game.goals, paths):
-        reach = goal & zp
         if isinstance(p, MirroredPaths):             # built when read (layers.py)
-            out.append(LazyTargets(reach, p.layers, p.per))  # type: ignore[arg-type]
+            out.append(LazyTargets(goal & zp, p.layers, p.per))  # type: ignore[arg-type]
             continue
+        if all(game.mgr.support(u).isdisjoint(next_out) for u in (goal, *(w for _, _, w in p if w is not None))):
+            out.append(SplitTargets(goal, zp, p))   # kept as parts (strategy.positional's products)
+            continue
+        reach = goal & zp
         row = []
         for yp, xp, waiting in p:
             live = reach | yp

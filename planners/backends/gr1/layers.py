@@ -169,6 +169,38 @@ class LazyTargets(_PerAssumption):
         return near | self.layers.game.prime(layer & few_plain)
 
 
+class SplitTargets(LazySequence):
+    """``game._targets``' ``(progress, all)`` pairs kept as their parts ``(Y', X', ~A)`` with
+    ``reach = J & Z'`` (``progress = reach | Y'``, ``all = progress | (X' & ~A)``), built when read.
+
+    Made where the goal and every ``~A`` read no next output, so ``strategy.positional`` can take
+    each case set from products on the next-state sets ``Z'``, ``Y'``, ``X'`` alone
+    (``exists y'. rho_s_out & (c & T) = c & exists y'. rho_s_out & T`` for a ``c`` without ``y'``)
+    instead of on 54 sets of transitions (dynamic navigation).
+    """
+
+    def __init__(self, goal: Any, zp: Any, rows: Sequence[tuple[Any, Any, Any]]):
+        self.goal, self.zp, self.rows = goal, zp, tuple(rows)
+        self.layers = self.rows                  # one item per row (LazySequence's length)
+        self._reach: Any = None
+        self.cache: dict[int, tuple[Any, Any]] = {}
+
+    @property
+    def reach(self) -> Any:
+        """``J & Z'``: the goal reached inside ``Z``."""
+        if self._reach is None:
+            self._reach = self.goal & self.zp
+        return self._reach
+
+    def item(self, k: int) -> Any:
+        """Target ``k`` as ``(progress, all)``, made once."""
+        if k not in self.cache:
+            yp, xp, waiting = self.rows[k]
+            live = self.reach | yp
+            self.cache[k] = (live, live if waiting is None else live | (xp & waiting))
+        return self.cache[k]
+
+
 def applies(game: Any, j: int, y: Any, fair: Any) -> bool:
     """The mirrored attractor serves goal ``j``: a game that asks for it (``mirrored_layers``, the
     world form), from ``FALSE`` (no hint), no fair groups, a current-state goal, no waiting."""

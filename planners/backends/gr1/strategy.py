@@ -24,6 +24,7 @@ from planners.base import Automaton as ProtocolAutomaton
 from planners.base import AutomatonState, Move
 
 from .game import Game, Stats, SysFixpoint
+from .layers import SplitTargets
 
 
 class StrategyError(PlannersError):
@@ -68,6 +69,8 @@ def positional(game: Game, paths: tuple[tuple[Any, Any], ...], deadline: Any = N
     ``&`` distributes over the union of the targets' moves (dynamic navigation: 54 products
     with it saved).
     """
+    if isinstance(paths, SplitTargets):
+        return _positional_split(game, paths, deadline)
     mgr = game.mgr
     out = game.enc.next_outputs
     covered = mgr.false
@@ -83,6 +86,40 @@ def positional(game: Game, paths: tuple[tuple[Any, Any], ...], deadline: Any = N
         else:
             ahead = mgr.and_exists(game.rho_s_out, progress, out) & cases
             strat |= (ahead & progress) | ((cases & ~ahead) & p)
+        covered |= cases
+    return strat & game.rho_s
+
+
+def _positional_split(game: Game, paths: SplitTargets, deadline: Any = None) -> Any:
+    """``positional`` on targets kept as parts ``(Y', X', ~A)`` (``layers.SplitTargets``): the same
+    strategy from products on next-state sets.
+
+    With ``E(T) = exists y'. rho_s_out & T`` and ``c & E(T) = E(c & T)`` for the goal ``J`` and
+    ``~A``, which read no next output: ``E(progress) = (J & E(Z')) | E(Y')``, made once per rank
+    (the rank's assumptions share ``Y'``), and ``E(all) = E(progress) | (~A & E(X'))``. Where no
+    progress move exists (``cases & ~ahead``, inside ``~A``), the moves kept are ``X'`` alone:
+    ``all``'s other transitions there break ``rho_s_out``, and ``rho_s`` is conjoined at the end,
+    so the result is ``positional``'s.
+    """
+    mgr = game.mgr
+    out = game.enc.next_outputs
+    reach_e = paths.goal & mgr.and_exists(game.rho_s_out, paths.zp, out)   # E(J & Z')
+    covered = strat = mgr.false
+    last_yp = prog = progress = None
+    for k, (yp, xp, waiting) in enumerate(paths.rows):
+        if deadline is not None:
+            deadline.progress("gr1 strategy (targets)", k, len(paths.rows))
+        if last_yp is None or yp != last_yp:
+            last_yp, progress = yp, None
+            prog = reach_e | mgr.and_exists(game.rho_s_out, yp, out)
+        ahead = prog & ~covered
+        cases = ahead if waiting is None else ahead | (waiting & mgr.and_exists(game.rho_s_out, xp, out) & ~covered)
+        if ahead != mgr.false:
+            if progress is None:
+                progress = paths.reach | yp
+            strat |= ahead & progress
+        if waiting is not None:
+            strat |= (cases & ~ahead) & xp
         covered |= cases
     return strat & game.rho_s
 
