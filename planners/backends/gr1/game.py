@@ -578,7 +578,9 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
                 gcz = rnd.once(("goal", j), lambda: (goal & rnd.cz, goal_p & rnd.czp))
                 fixed = (gcz[0] | (cy & fair) | y, gcz[1] | (cyp & fair_p) | yp)
                 wait = rnd.once(("wait", j, i), lambda: (rnd.zs & ~goal & ~fair, rnd.zsp & ~goal_p & ~fair_p))
-                first = (fixed[1] | (wait[1] & rnd.czp)) if start is rnd.z else None   # F(Z), no product
+                first = None                     # F(Z) without a product; its rank-free part once per round
+                if start is rnd.z:
+                    first = fixed[1] | rnd.once(("wait cz", j, i), lambda: wait[1] & rnd.czp)
                 x, xp = _wait_fixpoint(game, start, fixed, wait, stats, deadline, first)
             else:
                 x, xp = _wait_transitions(game, rnd, start, live_y, ~fair, stats, deadline)
