@@ -46,7 +46,7 @@ from adlne.gr1spec import GR1Spec, Part
 from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
-from .image import CLUSTER_NODES, partition
+from .image import env_partition
 from .layers import LazyTargets, MirroredPaths, SplitTargets, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
@@ -214,7 +214,7 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
                deadline: Deadline | None = None, partitioned: str = "off") -> Game:
     """Encode a specification: domains, the two transition relations, initial sets and liveness.
 
-    ``partitioned`` (``off``, ``auto``, ``on``): ENV_TRANS kept as clusters (``_env_partition``);
+    ``partitioned`` (``off``, ``auto``, ``on``): ENV_TRANS kept as clusters (``image.env_partition``);
     ``off`` by default, as no family measured gained from it."""
     deadline = deadline or Deadline.never()
     enc = Encoding(spec, mgr, heuristic_order, deadline)
@@ -234,32 +234,11 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
                   or ("Fairness: TRUE",))
     enc.clear_cache()
     mirror = (mgr.swap(rho_s_out, enc.prime_pairs), mgr.swap(~rho_e, enc.prime_pairs))
-    env_parts = _env_partition(enc, env_conjuncts, rho_e, partitioned)
+    env_parts = env_partition(enc, env_conjuncts, rho_e, partitioned)
     mgr.start_reordering(enc.prime_pairs, min_gain=WARMUP_MIN_GAIN, first_check=WARMUP_FIRST_CHECK,
                          last_check=WARMUP_LAST_CHECK)
     return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, mirror, theta_e, theta_s,
                 dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names, env_parts)
-
-
-def _env_partition(enc: Encoding, conjuncts: list[Any], rho_e: Any, partitioned: str) -> Any:
-    """ENV_TRANS as clusters with early quantification of the next inputs (``image.partition``), and
-    mirrored; None where it stays monolithic.
-
-    ``auto`` splits only a relation larger than ``image.CLUSTER_NODES``, ``on`` into one cluster
-    per conjunct. Measured (README, "Dynamic navigation under 1 s"): on dynamic navigation (326
-    nodes), the grid at N = 64 and switching case 9 the whole relation is one cluster under the
-    bound, and split below it the fixpoint was slower; basicEvasion's (1,324 nodes, two clusters
-    under ``auto``) was slower too; so the default is ``off``. Only ENV_TRANS is split:
-    ``rho_s_out`` is small on every family measured (48-649 nodes) and core extraction
-    (``cores.py``) replaces it in a copy of the game.
-    """
-    mgr = enc.mgr
-    if partitioned == "off" or (partitioned == "auto" and rho_e.dag_size <= CLUSTER_NODES):
-        return None
-    part = partition(mgr, conjuncts, enc.next_inputs, 0 if partitioned == "on" else CLUSTER_NODES)
-    if len(part.clusters) < 2:
-        return None
-    return part, part.mirrored(mgr, enc.prime_pairs)
 
 
 def _check_env_trans(enc: Encoding, spec: GR1Spec, rho_e: Any) -> None:

@@ -91,3 +91,24 @@ def partition(mgr: Any, conjuncts: Sequence[Any], qvars: Iterable[str],
         clusters.append((rel, tuple(sorted(supports[k] - later))))
     first = tuple(sorted(q - set().union(*supports)))
     return Partition(first, tuple(clusters))
+
+
+def env_partition(enc: Any, conjuncts: list[Any], rho_e: Any, partitioned: str) -> Any:
+    """ENV_TRANS (``conjuncts``, their conjunction ``rho_e``) as clusters with early quantification
+    of the next inputs (``partition``), and mirrored; None where it stays monolithic.
+
+    ``auto`` splits only a relation larger than ``CLUSTER_NODES``, ``on`` into one cluster
+    per conjunct. Measured (README, "Dynamic navigation under 1 s"): on dynamic navigation (326
+    nodes), the grid at N = 64 and switching case 9 the whole relation is one cluster under the
+    bound, and split below it the fixpoint was slower; basicEvasion's (1,324 nodes, two clusters
+    under ``auto``) was slower too; so the default is ``off``. Only ENV_TRANS is split:
+    ``rho_s_out`` is small on every family measured (48-649 nodes) and core extraction
+    (``cores.py``) replaces it in a copy of the game.
+    """
+    mgr = enc.mgr
+    if partitioned == "off" or (partitioned == "auto" and rho_e.dag_size <= CLUSTER_NODES):
+        return None
+    part = partition(mgr, conjuncts, enc.next_inputs, 0 if partitioned == "on" else CLUSTER_NODES)
+    if len(part.clusters) < 2:
+        return None
+    return part, part.mirrored(mgr, enc.prime_pairs)
