@@ -110,3 +110,21 @@ def test_partitioned_game_solves_as_the_monolithic_one(name, args):
     assert g1.mgr.count(f1.winning & g1.dom, len(g1.enc.cur_bits)) == \
         g2.mgr.count(f2.winning & g2.dom, len(g2.enc.cur_bits))
     assert s1.size() == s2.size()
+
+
+@pytest.mark.parametrize("name", ["dynamic_navigation.adl", "switching/case1.adl", "slippery.adl"])
+def test_partitioned_predecessors_are_the_monolithic_ones(name):
+    """``cpre``, ``cpre_mirrored`` and ``epre`` on one manager with and without the clusters."""
+    from dataclasses import replace
+
+    game = build_game(to_gr1(load_file(EXAMPLES / name)), Manager(), partitioned="on")
+    assert game.env_parts is not None
+    mono = replace(game, env_parts=None)
+    stats = Stats()
+    targets = [game.prime(g) for g in game.goals] + [game.prime(~a) for a in game.fairness] + [game.dom]
+    for t in targets:
+        assert game.cpre(t, stats) == mono.cpre(t, stats)
+        assert game.epre(t, stats) == mono.epre(t, stats)
+        flipped = game.prime(t)
+        assert game.cpre_mirrored(flipped, game.mgr.true, stats) == mono.cpre_mirrored(flipped, game.mgr.true, stats)
+        assert game.prime(game.cpre_mirrored(flipped, game.mgr.true, stats)) == game.cpre_within(t, game.mgr.true, stats)
