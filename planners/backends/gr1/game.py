@@ -273,7 +273,8 @@ class SysFixpoint:
     realizable: bool
     complete: bool                        # False when the loop stopped on a lost initial state
     paths: tuple[tuple[tuple[Any, Any], ...], ...]  # per goal, per (rank, assumption): (progress, all) targets
-                                                    # (with ``moves``: world.py's targets, over worlds and next worlds)
+                                                    # (with ``moves``: world.py's targets, over worlds and next worlds;
+                                                    # layers.SplitTargets / LazyTargets: built when read)
     ranks: tuple[tuple[Any, ...], ...]     # per goal: Y_1 <= Y_2 <= ... (attractor layers)
     moves: Any = None   # world.py: a call giving, per goal, the strategy already determinized (else None)
 
@@ -463,7 +464,8 @@ def _safety_region(game: Game, stats: Stats, deadline: Deadline) -> Any:
 def _targets(game: Game, paths: list[tuple[tuple[Any, Any, Any], ...]],
              zp: Any) -> tuple[tuple[tuple[Any, Any], ...], ...]:
     """The last round's ``(progress, all)`` targets from ``(Y', X', ~A)`` (built once, not every round):
-    progress reaches the goal inside ``Z`` or a lower rank, ``all`` also waits in ``X`` while ``~A``."""
+    progress reaches the goal inside ``Z`` or a lower rank, ``all`` also waits in ``X`` while ``~A``.
+    Where the goal and every ``~A`` read no next output they stay parts (``layers.SplitTargets``)."""
     out: list[Any] = []
     next_out = set(game.enc.next_outputs)
     for goal, p in zip(game.goals, paths):
