@@ -46,7 +46,8 @@ from adlne.gr1spec import GR1Spec, Part
 from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
-from .layers import LazyTargets, MirroredPaths, applies, mirrored_attractor
+from .image import env_partition
+from .layers import LazyTargets, MirroredPaths, SplitTargets, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
 
@@ -107,6 +108,7 @@ class Game:
     fairness: tuple[Any, ...]
     goal_names: tuple[str, ...]
     fairness_names: tuple[str, ...]
+    env_parts: Any = None     # image.Partition of rho_e and its mirror, where rho_e is split (else None)
 
     @property
     def mgr(self) -> Manager:
@@ -129,7 +131,10 @@ class Game:
         """``within & cpre(target)``, for a ``within`` already inside ``safe_pre``."""
         stats.cpre += 1
         e = self.mgr.and_exists(self.rho_s_out, target, self.enc.next_outputs)
-        out = within & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
+        if self.env_parts is not None:
+            out = within & self.env_parts[0].forall(self.mgr, e)
+        else:
+            out = within & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
         self.mgr.tick()
         return out
 
@@ -138,7 +143,10 @@ class Game:
         stats.cpre += 1
         rho_s_out, not_rho_e = self.mirror
         e = self.mgr.and_exists(rho_s_out, target, self.enc.cur_outputs)
-        out = within_next & self.mgr.or_forall(not_rho_e, e, self.enc.cur_inputs)
+        if self.env_parts is not None:
+            out = within_next & self.env_parts[1].forall(self.mgr, e)
+        else:
+            out = within_next & self.mgr.or_forall(not_rho_e, e, self.enc.cur_inputs)
         self.mgr.tick()
         return out
 
@@ -150,7 +158,10 @@ class Game:
         """
         stats.epre += 1
         a = self.mgr.or_forall(~self.rho_s_out, target, self.enc.next_outputs)
-        out = ~self.safe_pre | self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
+        if self.env_parts is not None:
+            out = ~self.safe_pre | self.env_parts[0].exists(self.mgr, a)
+        else:
+            out = ~self.safe_pre | self.mgr.and_exists(self.rho_e, a, self.enc.next_inputs)
         self.mgr.tick()
         return out
 
@@ -168,11 +179,16 @@ class Game:
 
 def _conj(enc: Encoding, parts: tuple[Part, ...], deadline: Deadline) -> Any:
     """The conjunction of the formulas of ``parts`` (balanced), one deadline check per formula."""
+    return conjoin(enc.mgr, _formulas(enc, parts, deadline))
+
+
+def _formulas(enc: Encoding, parts: tuple[Part, ...], deadline: Deadline) -> list[Any]:
+    """The BDDs of the formulas of ``parts``, one deadline check per formula."""
     items = []
     for k, p in enumerate(parts):
         deadline.progress("gr1 encoding", k, len(parts))
         items.append(enc.formula(p.formula, deadline))
-    return conjoin(enc.mgr, items)
+    return items
 
 
 def short_text(f: Any, limit: int = 120) -> str:
@@ -195,11 +211,15 @@ def part_name(p: Part, kind: str, index: int) -> str:
 
 
 def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
-               deadline: Deadline | None = None) -> Game:
-    """Encode a specification: domains, the two transition relations, initial sets and liveness."""
+               deadline: Deadline | None = None, partitioned: str = "off") -> Game:
+    """Encode a specification: domains, the two transition relations, initial sets and liveness.
+
+    ``partitioned`` (``off``, ``auto``, ``on``): ENV_TRANS kept as clusters (``image.env_partition``);
+    ``off`` by default, as no family measured gained from it."""
     deadline = deadline or Deadline.never()
     enc = Encoding(spec, mgr, heuristic_order, deadline)
-    rho_e = _conj(enc, spec.env_trans, deadline) & enc.domains(enc.inputs, True)
+    env_conjuncts = _formulas(enc, spec.env_trans, deadline) + [enc.domain(v, True) for v in enc.inputs]
+    rho_e = conjoin(mgr, list(env_conjuncts))
     _check_env_trans(enc, spec, rho_e)
     dom_x, dom_y = enc.domains(enc.inputs, False), enc.domains(enc.outputs, False)
     rho_s_out, rho_s_in = _split_sys_trans(enc, spec, deadline)
@@ -214,10 +234,11 @@ def build_game(spec: GR1Spec, mgr: Manager, heuristic_order: bool = True,
                   or ("Fairness: TRUE",))
     enc.clear_cache()
     mirror = (mgr.swap(rho_s_out, enc.prime_pairs), mgr.swap(~rho_e, enc.prime_pairs))
+    env_parts = env_partition(enc, env_conjuncts, rho_e, partitioned)
     mgr.start_reordering(enc.prime_pairs, min_gain=WARMUP_MIN_GAIN, first_check=WARMUP_FIRST_CHECK,
                          last_check=WARMUP_LAST_CHECK)
     return Game(enc, rho_e, rho_s, ~rho_e, ~rho_s, rho_s_out, safe_pre, mirror, theta_e, theta_s,
-                dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names)
+                dom_x & dom_y, dom_x, goals, fairness, goal_names, fair_names, env_parts)
 
 
 def _check_env_trans(enc: Encoding, spec: GR1Spec, rho_e: Any) -> None:
@@ -252,7 +273,8 @@ class SysFixpoint:
     realizable: bool
     complete: bool                        # False when the loop stopped on a lost initial state
     paths: tuple[tuple[tuple[Any, Any], ...], ...]  # per goal, per (rank, assumption): (progress, all) targets
-                                                    # (with ``moves``: world.py's targets, over worlds and next worlds)
+                                                    # (with ``moves``: world.py's targets, over worlds and next worlds;
+                                                    # layers.SplitTargets / LazyTargets: built when read)
     ranks: tuple[tuple[Any, ...], ...]     # per goal: Y_1 <= Y_2 <= ... (attractor layers)
     moves: Any = None   # world.py: a call giving, per goal, the strategy already determinized (else None)
 
@@ -442,13 +464,18 @@ def _safety_region(game: Game, stats: Stats, deadline: Deadline) -> Any:
 def _targets(game: Game, paths: list[tuple[tuple[Any, Any, Any], ...]],
              zp: Any) -> tuple[tuple[tuple[Any, Any], ...], ...]:
     """The last round's ``(progress, all)`` targets from ``(Y', X', ~A)`` (built once, not every round):
-    progress reaches the goal inside ``Z`` or a lower rank, ``all`` also waits in ``X`` while ``~A``."""
-    out = []
+    progress reaches the goal inside ``Z`` or a lower rank, ``all`` also waits in ``X`` while ``~A``.
+    Where the goal and every ``~A`` read no next output they stay parts (``layers.SplitTargets``)."""
+    out: list[Any] = []
+    next_out = set(game.enc.next_outputs)
     for goal, p in zip(game.goals, paths):
-        reach = goal & zp
         if isinstance(p, MirroredPaths):             # built when read (layers.py)
-            out.append(LazyTargets(reach, p.layers, p.per))  # type: ignore[arg-type]
+            out.append(LazyTargets(goal & zp, p.layers, p.per))  # type: ignore[arg-type]
             continue
+        if all(game.mgr.support(u).isdisjoint(next_out) for u in (goal, *(w for _, _, w in p if w is not None))):
+            out.append(SplitTargets(goal, zp, p))   # kept as parts (strategy.positional's products)
+            continue
+        reach = goal & zp
         row = []
         for yp, xp, waiting in p:
             live = reach | yp
@@ -532,7 +559,9 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
                 gcz = rnd.once(("goal", j), lambda: (goal & rnd.cz, goal_p & rnd.czp))
                 fixed = (gcz[0] | (cy & fair) | y, gcz[1] | (cyp & fair_p) | yp)
                 wait = rnd.once(("wait", j, i), lambda: (rnd.zs & ~goal & ~fair, rnd.zsp & ~goal_p & ~fair_p))
-                first = (fixed[1] | (wait[1] & rnd.czp)) if start is rnd.z else None   # F(Z), no product
+                first = None                     # F(Z) without a product; its rank-free part once per round
+                if start is rnd.z:
+                    first = fixed[1] | rnd.once(("wait cz", j, i), lambda: wait[1] & rnd.czp)
                 x, xp = _wait_fixpoint(game, start, fixed, wait, stats, deadline, first)
             else:
                 x, xp = _wait_transitions(game, rnd, start, live_y, ~fair, stats, deadline)
