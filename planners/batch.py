@@ -124,6 +124,9 @@ def solve_input(group: tuple[str, ...], backend: Any, options: Mapping[str, str]
     finally:
         if checks is not None:
             checks.stop()
+            later = getattr(backend, "start_checks_after_fixpoint", None)
+            if later is not None:
+                later(None)     # a synthesis that never reached its fixpoint leaves no hook behind
     warnings += found
     result, plan_text = with_pddl_plan(result, loaded)
     if warnings:
@@ -145,14 +148,31 @@ def with_pddl_plan(result: Result, loaded: Problem) -> tuple[Result, str | None]
 
 
 class Checks:
-    """The assumption checks of one input, running in a worker beside its synthesis (``start_checks``)."""
+    """The assumption checks of one input, in a worker beside its synthesis (``start_checks``).
+
+    They start at once, or, for a backend that says when (``start_checks_after_fixpoint``),
+    when its synthesis' fixpoint is decided; ``start`` forks them only if a core is idle then.
+    """
 
     def __init__(self, backend: Any, problem: Any, options: Mapping[str, str], deadline: Deadline):
-        self.started = time.perf_counter()
-        self.job = Background(Task("assumption checks", _checks_body, (backend, problem, dict(options), deadline)))
+        self.args = (backend, problem, dict(options), deadline)
+        self.started = 0.0
+        self.job: Background | None = None
+
+    def start(self) -> None:
+        """Fork the checks' worker (once), when a core is idle and time is left."""
+        if self.job is None and not self.args[3].expired() and idle_core():
+            self.started = time.perf_counter()
+            self.job = Background(Task("assumption checks", _checks_body, self.args))
+
+    @property
+    def running(self) -> bool:
+        """True once ``start`` forked the worker."""
+        return self.job is not None
 
     def findings(self, until: float) -> tuple[tuple[Any, ...], str]:
         """The findings, and a note when they could not be computed by ``until`` (``perf_counter`` time)."""
+        assert self.job is not None, "the checks were started"
         outcome = self.job.outcome(until)
         if outcome.failure is Failure.TIMEOUT:
             return (), f"assumption checks (well-separation, vacuity) not finished within {until - self.started:.3g} s"
@@ -169,7 +189,8 @@ class Checks:
 
     def stop(self) -> None:
         """Stop the worker if it still runs (an undecided answer, or an error)."""
-        self.job.stop()
+        if self.job is not None:
+            self.job.stop()
 
 
 def _checks_body(backend: Any, problem: Any, options: Mapping[str, str], deadline: Deadline,
@@ -215,8 +236,12 @@ def memory_limited() -> bool:
 
 
 def start_checks(backend: Any, loaded: Problem, options: Mapping[str, str], deadline: Deadline) -> Checks | None:
-    """Start the assumption checks of a game beside its synthesis when a core is idle (``idle_core``;
-    None: it has none, no core is idle, or no time is left: they run after the answer)."""
+    """The assumption checks of a game, to run beside its synthesis when a core is idle (``idle_core``;
+    None: it has none, no core is idle, or no time is left: they run after the answer).
+
+    A backend with ``start_checks_after_fixpoint`` (gr1) starts them when its fixpoint is decided,
+    from the variable order it found; any other at once.
+    """
     if not isinstance(backend, ExplainingBackend) or deadline.expired() or not idle_core():
         return None
     from .explain.hooks import has_assumptions
@@ -224,10 +249,16 @@ def start_checks(backend: Any, loaded: Problem, options: Mapping[str, str], dead
     problem = loaded.model if loaded.model is not None else loaded.spec
     if not has_assumptions(problem):
         return None
+    checks = Checks(backend, problem, options, deadline)
+    later = getattr(backend, "start_checks_after_fixpoint", None)
+    if later is not None:
+        later(checks.start)
+        return checks
     prepare = getattr(backend, "prepare_checks", None)
     if prepare is not None:
         prepare()               # the imports both workers need, made once before the fork
-    return Checks(backend, problem, options, deadline)
+    checks.start()
+    return checks
 
 
 def assumption_findings(backend: Any, loaded: Problem, options: Mapping[str, str], deadline: Deadline,
@@ -244,7 +275,7 @@ def assumption_findings(backend: Any, loaded: Problem, options: Mapping[str, str
 
     problem = loaded.model if loaded.model is not None else loaded.spec
     budget = deadline.within(solve_check_seconds(result.seconds))
-    if checks is not None:
+    if checks is not None and checks.running:
         found, skipped = checks.findings(budget.at if budget.at is not None else float("inf"))
     else:
         found, skipped = assumption_warnings(problem, budget, backend, options)

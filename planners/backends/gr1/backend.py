@@ -13,7 +13,7 @@ import logging
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Mapping
+from typing import Any, Callable, Iterator, Mapping
 
 from adlne.expr import holds
 from adlne.gr1spec import GR1Spec
@@ -105,8 +105,13 @@ class Synthesis:
     details: dict[str, Any] = field(default_factory=dict)
 
 
-def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLike = None) -> Synthesis:
-    """Run the pipeline on a parsed-options dict; raises ``TimeLimitExceeded`` on the time limit."""
+def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLike = None,
+                    on_fixpoint: Callable[[Manager], None] | None = None) -> Synthesis:
+    """Run the pipeline on a parsed-options dict; raises ``TimeLimitExceeded`` on the time limit.
+
+    ``on_fixpoint(manager)`` is called once the fixpoint is decided (its reordering warm-up over),
+    before the strategy or the counter-strategy is extracted.
+    """
     deadline = Deadline.of(deadline)
     stats = Stats()
     details: dict[str, Any] = {"turn_model": TURN_MODEL, "initial_semantics": INITIAL_SEMANTICS}
@@ -132,6 +137,8 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLi
         if fix is None:
             fix = solve_game(game, stats, deadline, recycle=options["recycle"],
                              targets=not options["realizability_only"], fair=fair)
+    if on_fixpoint is not None:
+        on_fixpoint(mgr)
     if fix.realizable:
         strategy = Strategy(spec, game, fix, stats, deadline=deadline)
         details["winning_initial_states"] = strategy.winning_initial_count()
@@ -267,6 +274,7 @@ class GR1Backend:
         # the problem last solved and the variable order its synthesis ended with: its assumption
         # checks, run after the answer in a fork of this process, start from that order
         self._answered: tuple[Any, dict[str, int]] | None = None
+        self._after_fixpoint: Callable[[], None] | None = None
 
     def _solve(self, model: Model, options: Mapping[str, Any], deadline: Deadline) -> Result:
         """Translate the model (spec section 6) and synthesize; a FOND PDDL problem goes to ``fond``."""
@@ -303,6 +311,27 @@ class GR1Backend:
         from .explain import explain_checked
         return explain_checked(self, problem, options, deadline, cores)
 
+    def start_checks_after_fixpoint(self, start: Callable[[], None] | None) -> None:
+        """Have the next synthesis call ``start`` once, when its fixpoint is decided (None: not).
+
+        ``planners solve`` forks the assumption checks there, beside the strategy's extraction,
+        so that they start from the variable order the fixpoint's sifting found (as after the
+        answer) instead of sifting again from the static order: fastslow_ICRA's checks from the
+        static order took 0.4-0.55 s, longer than its whole answer, against 0.07-0.13 s.
+        """
+        self._after_fixpoint = start
+
+    def _fixpoint_done(self, problem: Any) -> Callable[[Manager], None] | None:
+        """The ``on_fixpoint`` of a synthesis of ``problem``: records its order, then starts the checks."""
+        start, self._after_fixpoint = self._after_fixpoint, None
+        if start is None:
+            return None
+
+        def done(mgr: Manager) -> None:
+            self._answered = (problem, mgr.levels()) if mgr.kind == "cudd" else None
+            start()
+        return done
+
     def prepare_checks(self) -> None:
         """Import what the synthesis and the assumption checks share (``dd.cudd``, ``separation``)
         once, before ``planners solve`` forks the checks to run beside the synthesis."""
@@ -323,7 +352,7 @@ class GR1Backend:
     def _run(self, spec: GR1Spec, options: Mapping[str, Any], deadline: Deadline,
              model: Model | None) -> Result:
         start = time.perf_counter()
-        syn = synthesize_spec(spec, options, deadline)
+        syn = synthesize_spec(spec, options, deadline, self._fixpoint_done(model if model is not None else spec))
         mgr = syn.strategy.game.mgr
         self._answered = (model if model is not None else spec, mgr.levels()) if mgr.kind == "cudd" else None
         details = syn.details
