@@ -1,6 +1,6 @@
 """``python -m planners``: the same command line as the ``planners`` script."""
 
-from planners.cli import run
+from planners.lean import run
 
 if __name__ == "__main__":
     run(prog_name="planners")

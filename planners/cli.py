@@ -2,64 +2,31 @@
 
 from __future__ import annotations
 
-import atexit
 import logging
-import os
 import sys
-import threading
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterator, NoReturn, Sequence
+from typing import Any, Iterator, NoReturn, Sequence
 
 import click
 
-from adlne.errors import BackendError, LoadError, OptionError, PlannersError, TimeLimitExceeded, UnsupportedError
+from adlne.errors import LoadError, PlannersError, TimeLimitExceeded
 from adlne.limits import Deadline
 
 from . import __version__
-from .base import Result
-from .exitcodes import ExitCode, help_text, worst
-from .inputs import PDDL_READER_OPTIONS, Problem, group_files, load_problem, parse_defines, parse_opts
+from .exitcodes import ExitCode, help_text
+from .inputs import Problem, group_files, load_problem, parse_defines
+from .lean import COMMAND_START as _COMMAND_START
+from .lean import exit_now, process_start as _process_start  # noqa: F401 - the names cli gave before
+from .solve_command import diagnostic_text as _diagnostic_text  # noqa: F401
+from .solve_command import error_code, format_result, memory_limit, solve_files  # noqa: F401
+from .solve_command import guard as _guard
 
-def _process_start() -> float:
-    """When this process started, on the ``perf_counter`` clock (Linux: from ``/proc/self/stat``).
-
-    The command's one ``Deadline`` counts from here, so the interpreter's own start-up and the
-    imports are inside the limit too; elsewhere it counts from this module's import.
-    """
-    now = time.perf_counter()
-    try:
-        with open("/proc/self/stat", "rb") as f:
-            fields = f.read().rsplit(b")", 1)[1].split()
-        started = int(fields[19]) / os.sysconf("SC_CLK_TCK")  # seconds after boot
-        age = time.clock_gettime(time.CLOCK_BOOTTIME) - started
-    except (OSError, ValueError, IndexError, AttributeError):
-        return now
-    return now - age if 0 <= age < 60 else now
-
-
-_COMMAND_START = _process_start()  # the command's one clock
 log = logging.getLogger("planners")
 
 define_option = click.option(
     "-D", "defines", multiple=True, metavar="NAME=INT",
     help="Override a `const` of the file (repeatable), e.g. -D N=20.")
-
-
-def error_code(exc: PlannersError) -> int:
-    """Print one of our errors (a load error: its diagnostics); its exit code (23 time, 34 unsupported, 32 backend, else 33)."""
-    if isinstance(exc, LoadError):
-        for d in exc.diagnostics:
-            click.echo(d.format(), err=True)
-        return ExitCode.INPUT_ERROR
-    click.echo(f"planners: {exc}", err=True)
-    if isinstance(exc, TimeLimitExceeded):
-        return ExitCode.OUT_OF_TIME
-    if isinstance(exc, UnsupportedError):
-        return ExitCode.UNSUPPORTED
-    if isinstance(exc, BackendError):
-        return ExitCode.CRITICAL_ERROR
-    return ExitCode.INPUT_ERROR
 
 
 def error_record(files: tuple[str, ...], exc: PlannersError) -> dict[str, Any]:
@@ -73,14 +40,6 @@ def error_record(files: tuple[str, ...], exc: PlannersError) -> dict[str, Any]:
             "column": first.pos.col if first is not None else 0,
             "diagnostics": [{"message": d.message, "line": d.pos.line, "column": d.pos.col,
                              "expected": d.expected} for d in diagnostics]}
-
-
-def _guard(fn: Callable[[], Any]) -> Any:
-    """Run ``fn``; our errors become a message and an exit code (33: input), never a traceback."""
-    try:
-        return fn()
-    except PlannersError as exc:
-        sys.exit(error_code(exc))
 
 
 def _problems(files: Sequence[str], defines: Sequence[str], deadline: Deadline
@@ -107,16 +66,6 @@ def positive_seconds(ctx: click.Context, param: click.Parameter, value: float | 
     if value is not None and not 0 < value < float("inf"):
         raise click.BadParameter(f"{value} is not a positive number of seconds", ctx, param)
     return value
-
-
-def memory_limit(text: str | None) -> int | None:
-    """``--memory`` in megabytes (``planners.runner.parse_memory``); a bad size is an ``OptionError`` (33)."""
-    from .runner import parse_memory
-
-    try:
-        return parse_memory(text)
-    except ValueError as exc:
-        raise OptionError(f"--memory: {exc}") from None
 
 
 timeout_option = click.option(
@@ -334,34 +283,6 @@ def backends(as_json: bool) -> None:
     Console().print(table)
 
 
-def format_result(r: Result) -> str:
-    """Readable text of one result (a PDDL problem's plan under its PDDL names)."""
-    head = f"{r.file}: {r.backend}: {r.status.value}"
-    if r.length is not None:
-        head += f", {r.length} steps"
-    if r.cost is not None:
-        head += f", cost {r.cost}"
-    head += f", {r.seconds:.3f} s"
-    lines = [head]
-    if r.plan is not None:
-        width = len(str(len(r.plan)))
-        names = r.details.get("pddl_plan") or r.plan
-        lines += [f"  {i:>{width}}  {a}" for i, a in enumerate(names, 1)]
-    d = dict(r.details)
-    d.pop("pddl_plan", None)
-    for key in ("reason", "explanation", "guarantee", "witness_text"):
-        if key in d:
-            text = str(d.pop(key))
-            label = "why" if key == "witness_text" else key
-            lines.append(f"  {label}: " + text.replace("\n", "\n    "))
-    shown = str(r.details.get("reason", ""))
-    simple = {k: v for k, v in d.items()
-              if isinstance(v, (int, float, str, bool)) and len(str(v)) < 80 and str(v) != shown}
-    if simple:
-        lines.append("  " + ", ".join(f"{k}={v}" for k, v in simple.items()))
-    return "\n".join(lines)
-
-
 @main.command("solve", epilog=help_text())
 @click.argument("files", nargs=-1, required=True)
 @click.option("-b", "--backend", "backend_name", default=None,
@@ -387,68 +308,8 @@ def solve_cmd(files: tuple[str, ...], backend_name: str | None, opts: tuple[str,
     the other inputs still run. Without --backend, each input gets goap when it is a classical
     problem and gr1 when it is a game.
     """
-    def run() -> int:
-        from .base import parse_options
-        from .batch import Limits, exit_code, solve_all
-        from .progress import Display
-        from .registry import get
-
-        limits = Limits(timeout, memory_limit(memory))
-        options = parse_opts(opts)
-        backend = None
-        if backend_name is not None:
-            backend = get(backend_name)  # an unknown backend or option fails before any file is read
-            parse_options(backend, {k: v for k, v in options.items() if k not in PDDL_READER_OPTIONS})
-        defs = parse_defines(defines)
-        codes: list[ExitCode] = []
-        written = 0
-
-        def show(result: Result, warnings: list[str], plan_text: str | None = None) -> None:
-            nonlocal written
-            codes.append(exit_code(result))
-            if plan_file and plan_text is not None:
-                written += 1
-                target = plan_file if len(groups) == 1 else f"{plan_file}.{written}"
-                Path(target).write_text(plan_text, encoding="utf-8")
-                log.info("wrote the plan of %s to %s", result.file, target)
-            if as_json:
-                import json
-
-                click.echo(json.dumps(result.to_json()))
-                return
-            for w in warnings:
-                click.echo(w, err=True)
-            if result.details.get("input_error"):
-                for d in result.details["diagnostics"]:
-                    click.echo(_diagnostic_text(d), err=True)
-                if not result.details["diagnostics"]:          # a bad option: its reason
-                    click.echo(f"{result.file}: {result.details.get('reason', '')}", err=True)
-                return
-            click.echo(format_result(result))
-
-        groups = group_files(list(files))
-        if policy_file:
-            if backend_name not in (None, "gr1"):
-                raise PlannersError("--policy: only the gr1 backend writes FOND policies")
-            if "policy" in options:
-                raise PlannersError("--policy and --opt policy=... name the policy file twice")
-            if len(groups) > 1:
-                raise PlannersError("--policy: one input at a time (the policy names its problem)")
-            options["policy"] = str(Path(policy_file).resolve())
-        labels = {f"solve:{i}": f"{g[-1]} ({backend_name or 'default backend'})" for i, g in enumerate(groups)}
-        with Display(not as_json, labels) as display:
-            solve_all(groups, backend, options, defs, limits, command_started(), display, show)
-        return worst(codes)
-
-    sys.exit(_guard(run))
-
-
-def _diagnostic_text(d: dict[str, Any]) -> str:
-    from adlne.errors import Diagnostic
-    from adlne.model import Pos
-
-    return Diagnostic(d["severity"], d["message"], Pos(d["file"], d["line"], d["column"]),
-                      d.get("expected", "")).format()
+    sys.exit(_guard(lambda: solve_files(files, backend_name, opts, timeout, memory, as_json, plan_file, defines,
+                                        policy_file, command_started())))
 
 
 def run(args: Sequence[str] | None = None, prog_name: str = "planners") -> NoReturn:
@@ -458,28 +319,6 @@ def run(args: Sequence[str] | None = None, prog_name: str = "planners") -> NoRet
     except SystemExit as exc:
         exit_now(exc.code)
     exit_now(0)
-
-
-def exit_now(code: Any) -> NoReturn:
-    """End the process with ``code`` as ``sys.exit`` would, without tearing down its modules.
-
-    The exit functions run (``logging`` flushes its handlers) and the standard streams are
-    flushed; what is skipped is the interpreter's teardown of every module and object (about
-    70 ms of CPU after the imports of a ``gr1`` solve, a quarter of a small problem's process).
-    A code that is not a number, or a thread that is still running, takes the ordinary way.
-    """
-    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
-    if not (code is None or isinstance(code, int)) or any(t.is_alive() for t in others):
-        raise SystemExit(code)
-    atexit._run_exitfuncs()
-    status = int(code or 0)
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            if stream is not None:
-                stream.flush()
-        except (OSError, ValueError):   # a closed pipe: Python's own exit status for it
-            status = status or 120
-    os._exit(status)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -57,7 +57,8 @@ grant
 #: Not needed to solve a game with gr1 (numpy: the explicit automaton's arrays, only on request).
 NOT_ON_THE_GR1_PATH = ("numpy", "rich", "z3", "pysat", "numba", "matplotlib", "hypothesis", "comparisons",
                        "benchmarks", "importlib.metadata", "planners.backends.sat", "planners.backends.goap",
-                       "multiprocessing")   # workers by os.fork (planners.runner._Fork)
+                       "multiprocessing",   # workers by os.fork (planners.runner._Fork)
+                       "click", "planners.cli")   # a plain solve's command line: planners.lean
 
 # A command run with a hook: the parent's modules when it exits (``exit_now`` runs the exit
 # functions) and each worker's when its body returns, one JSON line each, into a file.
@@ -78,7 +79,7 @@ def child(*a, **k):
     finally:
         dump("worker")
 runner._child = child
-from planners.cli import run
+from planners.lean import run
 run(sys.argv[1:])
 """
 
