@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from adlne.errors import PlannersError
 from adlne.limits import Deadline
 from adlne.load import load_file
 from planners.backends.gr1 import GR1Backend
@@ -85,6 +86,25 @@ def test_checks_beside_the_answer_find_what_the_checks_after_it_find(idle):
     assert payload["warnings"] == [finding_text(f) for f in found]
     assert payload["result"]["details"]["findings"] == [f.to_json() for f in found]
     assert "assumption_checks" not in payload["result"]["details"]
+
+
+class OrderSeen(GR1Backend):
+    """gr1 whose assumption checks fail unless they start from the answer's variable order."""
+
+    def check_assumptions(self, problem, options=None, deadline=None):
+        answered = self._answered
+        if answered is None or answered[0] is not problem or not answered[1]:
+            raise PlannersError("the checks did not get the order of the answer's fixpoint")
+        return super().check_assumptions(problem, options, deadline)
+
+
+def test_the_checks_start_from_the_order_of_the_answer_s_fixpoint(idle):
+    """Beside the synthesis they fork once its fixpoint is decided (not at load, before any order is known)."""
+    backend = OrderSeen()
+    payload = solve_input((str(VACUOUS),), backend, {}, {}, Deadline(60.0))
+    details = payload["result"]["details"]
+    assert "assumption_checks" not in details and len(details["findings"]) == 5
+    assert backend._after_fixpoint is None                  # no hook left for a later synthesis
 
 
 class SlowChecks(GR1Backend):
