@@ -8,9 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable
+from typing import TYPE_CHECKING, Iterable
 
-from .model import NOWHERE, Model, Pos
+from .pos import NOWHERE, Pos
+
+if TYPE_CHECKING:
+    from .model import Model
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .expr import Formula
-from .model import NOWHERE, Pos
+from .pos import NOWHERE, Pos
 
 
 @dataclass(frozen=True)

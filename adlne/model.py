@@ -15,6 +15,7 @@ from types import MappingProxyType
 from typing import Any, Iterator, Mapping
 
 from .expr import TRUE, Const, Formula, IntExpr, conj, disj
+from .pos import NOWHERE, Pos  # noqa: F401 - model's names since before adlne.pos
 
 
 def _invalid(message: str) -> Exception:
@@ -24,21 +25,6 @@ def _invalid(message: str) -> Exception:
     return InvalidModelError(message)
 
 
-@dataclass(frozen=True, order=True)
-class Pos:
-    """A place in a source file (1-based line and column)."""
-
-    file: str
-    line: int
-    col: int
-
-    def __str__(self) -> str:
-        if self.line <= 0:  # the file as a whole (it is missing, or cannot be read)
-            return self.file
-        return f"{self.file}:{self.line}:{self.col}"
-
-
-NOWHERE = Pos("<generated>", 0, 0)
 
 
 class VarKind(str, Enum):

@@ -17,9 +17,13 @@ with the settled points of section 8 and docs/architecture.md readings 1-4 and 7
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .expr import Cmp, Const, Formula, Implies, Var, conj, disj, prime
 from .gr1spec import GR1Spec, GR1Variable, Part
-from .model import Action, Model, Outcome
+
+if TYPE_CHECKING:
+    from .model import Action, Model, Outcome
 
 ACTION_PREFIX = "act_"
 

@@ -12,12 +12,14 @@ import math
 import time
 from dataclasses import dataclass, field, replace
 from enum import Enum
-from typing import Any, Callable, Hashable, Mapping, Protocol, Sequence, runtime_checkable
+from typing import TYPE_CHECKING, Any, Callable, Hashable, Mapping, Protocol, Sequence, runtime_checkable
 
 from adlne.errors import BackendError, OptionError, TimeLimitExceeded, UnsupportedError
 from adlne.gr1spec import GR1Spec
 from adlne.limits import Deadline, LimitLike
-from adlne.model import Model
+
+if TYPE_CHECKING:
+    from adlne.model import Model
 
 
 class Status(str, Enum):

@@ -25,7 +25,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from adlne.errors import Diagnostic, LoadError, OptionError, PlannersError, TimeLimitExceeded
 from adlne.limits import Deadline
-from adlne.model import Pos
+from adlne.pos import Pos
 
 from .base import ExplainingBackend, Result, SpecBackend, Status, solve
 from .exitcodes import ExitCode, of_status

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 from adlne.errors import LoadError, PlannersError
 from adlne.gr1spec import GR1Spec
 from adlne.limits import Deadline, LimitLike
-from adlne.model import Model, Pos
+from adlne.pos import Pos
+
+if TYPE_CHECKING:
+    from adlne.model import Model
 
 SLUGS_SUFFIXES = (".structuredslugs", ".structureslugs", ".slugsin")
 

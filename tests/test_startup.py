@@ -151,6 +151,8 @@ def test_solve_on_a_slugs_file_imports_only_what_gr1_needs(tmp_path: Path, form:
     # adlne.slugs loads its modules on first use: a solve writes no .structuredslugs, and a
     # .slugsin file needs no infix reader
     assert loaded(seen, "adlne.slugs.structured_writer") == []
+    # nor the ADLnE model's classes (adlne.pos holds the places; adlne gives the model's names lazily)
+    assert loaded(seen, "adlne.model") == [] and loaded(seen, "adlne.translate_gr1") != []
     assert loaded(seen, "adlne.slugs.structured_reader") == ([] if form == "slugsin" else ["worker", "worker"])
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from ..errors import Diagnostic, LoadError
 from ..expr import Formula, Var
 from ..gr1spec import GR1Spec, GR1Variable, Part
-from ..model import Pos
+from ..pos import Pos
 
 FORMULA_SECTIONS = ("ENV_INIT", "SYS_INIT", "ENV_TRANS", "SYS_TRANS", "ENV_LIVENESS", "SYS_LIVENESS")
 VARIABLE_SECTIONS = ("INPUT", "OUTPUT")

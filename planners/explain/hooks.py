@@ -10,14 +10,16 @@
 from __future__ import annotations
 
 import logging
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from adlne.errors import PlannersError, TimeLimitExceeded
 from adlne.gr1spec import GR1Spec
 from adlne.limits import Deadline
-from adlne.model import Model
 from planners.base import Backend, ExplainingBackend, Finding, Obligation
 from planners.bounded import bounded
+
+if TYPE_CHECKING:
+    from adlne.model import Model
 
 log = logging.getLogger(__name__)
 

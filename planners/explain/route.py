@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import logging
 from dataclasses import replace
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from adlne.errors import BackendError, PlannersError, TimeLimitExceeded, UnsupportedError
 from adlne.limits import Deadline
-from adlne.model import Model
 from planners.base import Backend, ExplainingBackend, Explanation, Status
 from planners.inputs import Problem
+
+if TYPE_CHECKING:
+    from adlne.model import Model
 
 log = logging.getLogger(__name__)
 

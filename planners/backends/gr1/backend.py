@@ -13,12 +13,11 @@ import logging
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Mapping
 
 from adlne.expr import holds
 from adlne.gr1spec import GR1Spec
 from adlne.limits import Deadline, LimitLike
-from adlne.model import Model
 from planners.base import Capabilities, Option, Result, Status, parse_bool, parse_options, run_checked
 
 from .fair import fair_groups
@@ -26,6 +25,9 @@ from .game import Stats, SysFixpoint, build_game, solve_game
 from .world import applicability, solve_world
 from planners.bdd.manager import KINDS, REORDER_MODES, WARMUP_NODES, Manager
 from .strategy import Strategy, StrategyError
+
+if TYPE_CHECKING:
+    from adlne.model import Model
 
 log = logging.getLogger(__name__)
 

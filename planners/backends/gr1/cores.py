@@ -32,18 +32,20 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
 from adlne.conditions import source_line
 from adlne.expr import TRUE, Cmp, Const, Formula, Implies, Var, prime
 from adlne.gr1spec import GR1Spec, Part
 from adlne.limits import Deadline
-from adlne.model import Model
 from adlne.translate_gr1 import action_variable_names
 from planners.base import Obligation
 from planners.bdd.manager import Manager
 
 from .game import Game, Stats, build_game, short_text, solve_game
+
+if TYPE_CHECKING:
+    from adlne.model import Model
 
 
 @dataclass(frozen=True)

@@ -22,11 +22,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import replace
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from adlne.gr1spec import GR1Spec, Part
 from adlne.limits import Deadline
-from adlne.model import Model
 from adlne.translate_gr1 import to_gr1
 from planners.base import Finding
 from planners.bdd.manager import Manager
@@ -34,6 +33,9 @@ from planners.bdd.manager import Manager
 from .cores import SubGames, model_elements, spec_elements
 from .game import Game, Stats, short_text, solve_game
 from .strategy import Strategy, StrategyError
+
+if TYPE_CHECKING:
+    from adlne.model import Model
 
 MAX_PLAY = 40
 
@@ -46,9 +48,9 @@ def assumption_findings(problem: Model | GR1Spec, options: Mapping[str, Any],
     checks' games then start in it, with no reordering of their own (``reorder=off``), instead
     of sifting again (fastslow_ICRA: about 0.17 s of CPU). The findings do not depend on it.
     """
-    model = problem if isinstance(problem, Model) else None
-    spec = to_gr1(problem) if isinstance(problem, Model) else problem
-    elements = model_elements(problem, spec) if isinstance(problem, Model) else spec_elements(spec)
+    model = None if isinstance(problem, GR1Spec) else problem     # else a Model (not imported for a spec)
+    spec = problem if model is None else to_gr1(model)
+    elements = spec_elements(spec) if model is None else model_elements(model, spec)
     reorder = "off" if levels and options["reorder"] == "warmup" else options["reorder"]
     mgr = Manager(options["bdd"], reorder, levels=levels)
     games = SubGames(spec, elements, mgr, options["order"] == "heuristic", keep_cache=True)
