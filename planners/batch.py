@@ -124,9 +124,8 @@ def solve_input(group: tuple[str, ...], backend: Any, options: Mapping[str, str]
     finally:
         if checks is not None:
             checks.stop()
-            later = getattr(backend, "start_checks_after_fixpoint", None)
-            if later is not None:
-                later(None)     # a synthesis that never reached its fixpoint leaves no hook behind
+            if hasattr(backend, "after_fixpoint"):
+                backend.after_fixpoint(None)   # a synthesis that never reached its fixpoint leaves none behind
     warnings += found
     result, plan_text = with_pddl_plan(result, loaded)
     if warnings:
@@ -148,11 +147,7 @@ def with_pddl_plan(result: Result, loaded: Problem) -> tuple[Result, str | None]
 
 
 class Checks:
-    """The assumption checks of one input, in a worker beside its synthesis (``start_checks``).
-
-    They start at once, or, for a backend that says when (``start_checks_after_fixpoint``),
-    when its synthesis' fixpoint is decided; ``start`` forks them only if a core is idle then.
-    """
+    """The assumption checks of one input, in a worker beside its synthesis (``start_checks``)."""
 
     def __init__(self, backend: Any, problem: Any, options: Mapping[str, str], deadline: Deadline):
         self.args = (backend, problem, dict(options), deadline)
@@ -164,6 +159,14 @@ class Checks:
         if self.job is None and not self.args[3].expired() and idle_core():
             self.started = time.perf_counter()
             self.job = Background(Task("assumption checks", _checks_body, self.args))
+
+    def restart(self, sifted: bool) -> None:
+        """At the synthesis' fixpoint (``after_fixpoint``): when it sifted, the checks started from
+        the static order start again, forked from the synthesis with the order it found."""
+        if sifted and self.job is not None:
+            self.job.stop()
+            self.job = None
+            self.start()
 
     @property
     def running(self) -> bool:
@@ -239,8 +242,8 @@ def start_checks(backend: Any, loaded: Problem, options: Mapping[str, str], dead
     """The assumption checks of a game, to run beside its synthesis when a core is idle (``idle_core``;
     None: it has none, no core is idle, or no time is left: they run after the answer).
 
-    A backend with ``start_checks_after_fixpoint`` (gr1) starts them when its fixpoint is decided,
-    from the variable order it found; any other at once.
+    A backend with ``after_fixpoint`` (gr1) has them started again when its fixpoint is decided
+    after sifting, from the variable order it found (``Checks.restart``).
     """
     if not isinstance(backend, ExplainingBackend) or deadline.expired() or not idle_core():
         return None
@@ -249,15 +252,13 @@ def start_checks(backend: Any, loaded: Problem, options: Mapping[str, str], dead
     problem = loaded.model if loaded.model is not None else loaded.spec
     if not has_assumptions(problem):
         return None
-    checks = Checks(backend, problem, options, deadline)
-    later = getattr(backend, "start_checks_after_fixpoint", None)
-    if later is not None:
-        later(checks.start)
-        return checks
     prepare = getattr(backend, "prepare_checks", None)
     if prepare is not None:
         prepare()               # the imports both workers need, made once before the fork
+    checks = Checks(backend, problem, options, deadline)
     checks.start()
+    if checks.running and hasattr(backend, "after_fixpoint"):
+        backend.after_fixpoint(checks.restart)
     return checks
 
 

@@ -89,7 +89,7 @@ def test_checks_beside_the_answer_find_what_the_checks_after_it_find(idle):
 
 
 class OrderSeen(GR1Backend):
-    """gr1 whose assumption checks fail unless they start from the answer's variable order."""
+    """gr1 whose assumption checks fail unless they start from the order its answer's fixpoint ended with."""
 
     def check_assumptions(self, problem, options=None, deadline=None):
         answered = self._answered
@@ -98,13 +98,27 @@ class OrderSeen(GR1Backend):
         return super().check_assumptions(problem, options, deadline)
 
 
-def test_the_checks_start_from_the_order_of_the_answer_s_fixpoint(idle):
-    """Beside the synthesis they fork once its fixpoint is decided (not at load, before any order is known)."""
+def test_checks_beside_a_sifted_fixpoint_start_again_from_its_order(idle):
+    """fastslow_ICRA sifts: the checks forked at load (static order) start again at its fixpoint."""
+    path = SLUGS / "fastslow" / "fastslow_ICRA.slugsin"
+    if not path.is_file():
+        pytest.skip(f"{path} absent (../shared not mounted)")
     backend = OrderSeen()
-    payload = solve_input((str(VACUOUS),), backend, {}, {}, Deadline(60.0))
+    payload = solve_input((str(path),), backend, {}, {}, Deadline(120.0))
     details = payload["result"]["details"]
-    assert "assumption_checks" not in details and len(details["findings"]) == 5
-    assert backend._after_fixpoint is None                  # no hook left for a later synthesis
+    assert payload["result"]["status"] == "realizable"
+    assert "assumption_checks" not in details and len(details["findings"]) == 33
+    assert backend._after_fixpoint is None                  # no call left for a later synthesis
+
+
+def test_checks_beside_an_unsifted_fixpoint_go_on_from_the_static_order(monkeypatch):
+    """vacuous.adl never sifts: the checks forked at load are the ones read (no second start)."""
+    monkeypatch.setattr(batch, "idle_core", lambda: True)
+    starts: list[float] = []
+    start = batch.Checks.start
+    monkeypatch.setattr(batch.Checks, "start", lambda self: (starts.append(time.perf_counter()), start(self)))
+    payload = solve_input((str(VACUOUS),), GR1Backend(), {}, {}, Deadline(60.0))
+    assert len(payload["result"]["details"]["findings"]) == 5 and len(starts) == 1
 
 
 class SlowChecks(GR1Backend):

@@ -276,7 +276,7 @@ class GR1Backend:
         # the problem last solved and the variable order its synthesis ended with: its assumption
         # checks, run after the answer in a fork of this process, start from that order
         self._answered: tuple[Any, dict[str, int]] | None = None
-        self._after_fixpoint: Callable[[], None] | None = None
+        self._after_fixpoint: Callable[[bool], None] | None = None
 
     def _solve(self, model: Model, options: Mapping[str, Any], deadline: Deadline) -> Result:
         """Translate the model (spec section 6) and synthesize; a FOND PDDL problem goes to ``fond``."""
@@ -313,25 +313,26 @@ class GR1Backend:
         from .explain import explain_checked
         return explain_checked(self, problem, options, deadline, cores)
 
-    def start_checks_after_fixpoint(self, start: Callable[[], None] | None) -> None:
-        """Have the next synthesis call ``start`` once, when its fixpoint is decided (None: not).
+    def after_fixpoint(self, call: Callable[[bool], None] | None) -> None:
+        """Have the next synthesis call ``call(sifted)`` once, when its fixpoint is decided (None: not).
 
-        ``planners solve`` forks the assumption checks there, beside the strategy's extraction,
-        so that they start from the variable order the fixpoint's sifting found (as after the
-        answer) instead of sifting again from the static order: fastslow_ICRA's checks from the
-        static order took 0.4-0.55 s, longer than its whole answer, against 0.07-0.13 s.
+        ``sifted``: its manager reordered the variables, so the order it ended with is no longer
+        the static one the checks started from. ``planners solve`` then starts the checks it
+        forked beside the synthesis again, from that order (as after the answer): fastslow_ICRA's
+        checks from the static order sifted again for 0.4-0.55 s, longer than its whole answer,
+        against 0.06-0.13 s from the fixpoint's order.
         """
-        self._after_fixpoint = start
+        self._after_fixpoint = call
 
     def _fixpoint_done(self, problem: Any) -> Callable[[Manager], None] | None:
-        """The ``on_fixpoint`` of a synthesis of ``problem``: records its order, then starts the checks."""
-        start, self._after_fixpoint = self._after_fixpoint, None
-        if start is None:
+        """The ``on_fixpoint`` of a synthesis of ``problem``: records its order, then makes the call."""
+        call, self._after_fixpoint = self._after_fixpoint, None
+        if call is None:
             return None
 
         def done(mgr: Manager) -> None:
             self._answered = (problem, mgr.levels()) if mgr.kind == "cudd" else None
-            start()
+            call(mgr.reordering_seconds() > 0)
         return done
 
     def prepare_checks(self) -> None:
