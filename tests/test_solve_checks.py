@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from adlne.errors import PlannersError
 from adlne.limits import Deadline
 from adlne.load import load_file
 from planners.backends.gr1 import GR1Backend
@@ -85,6 +86,39 @@ def test_checks_beside_the_answer_find_what_the_checks_after_it_find(idle):
     assert payload["warnings"] == [finding_text(f) for f in found]
     assert payload["result"]["details"]["findings"] == [f.to_json() for f in found]
     assert "assumption_checks" not in payload["result"]["details"]
+
+
+class OrderSeen(GR1Backend):
+    """gr1 whose assumption checks fail unless they start from the order its answer's fixpoint ended with."""
+
+    def check_assumptions(self, problem, options=None, deadline=None):
+        answered = self._answered
+        if answered is None or answered[0] is not problem or not answered[1]:
+            raise PlannersError("the checks did not get the order of the answer's fixpoint")
+        return super().check_assumptions(problem, options, deadline)
+
+
+def test_checks_beside_a_sifted_fixpoint_start_again_from_its_order(idle):
+    """fastslow_ICRA sifts: the checks forked at load (static order) start again at its fixpoint."""
+    path = SLUGS / "fastslow" / "fastslow_ICRA.slugsin"
+    if not path.is_file():
+        pytest.skip(f"{path} absent (../shared not mounted)")
+    backend = OrderSeen()
+    payload = solve_input((str(path),), backend, {}, {}, Deadline(120.0))
+    details = payload["result"]["details"]
+    assert payload["result"]["status"] == "realizable"
+    assert "assumption_checks" not in details and len(details["findings"]) == 33
+    assert backend._after_fixpoint is None                  # no call left for a later synthesis
+
+
+def test_checks_beside_an_unsifted_fixpoint_go_on_from_the_static_order(monkeypatch):
+    """vacuous.adl never sifts: the checks forked at load are the ones read (no second start)."""
+    monkeypatch.setattr(batch, "idle_core", lambda: True)
+    starts: list[float] = []
+    start = batch.Checks.start
+    monkeypatch.setattr(batch.Checks, "start", lambda self: (starts.append(time.perf_counter()), start(self)))
+    payload = solve_input((str(VACUOUS),), GR1Backend(), {}, {}, Deadline(60.0))
+    assert len(payload["result"]["details"]["findings"]) == 5 and len(starts) == 1
 
 
 class SlowChecks(GR1Backend):
