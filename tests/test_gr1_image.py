@@ -128,3 +128,24 @@ def test_partitioned_predecessors_are_the_monolithic_ones(name):
         flipped = game.prime(t)
         assert game.cpre_mirrored(flipped, game.mgr.true, stats) == mono.cpre_mirrored(flipped, game.mgr.true, stats)
         assert game.prime(game.cpre_mirrored(flipped, game.mgr.true, stats)) == game.cpre_within(t, game.mgr.true, stats)
+
+
+def test_the_partition_is_a_backend_option():
+    """``--opt partition=on``: the same answer and automaton as the default, the clusters reported."""
+    import json
+
+    from click.testing import CliRunner
+
+    from planners.cli import main
+
+    runs = {}
+    for mode in ("off", "on"):
+        r = CliRunner().invoke(main, ["solve", str(EXAMPLES / "dynamic_navigation.adl"), "--backend", "gr1",
+                                      "--opt", f"partition={mode}", "--json"])
+        runs[mode] = json.loads(r.stdout)
+    off, on = runs["off"], runs["on"]
+    assert off["status"] == on["status"] == "realizable" and off["plan"] == on["plan"]
+    assert off["details"]["strategy_states"] == on["details"]["strategy_states"]
+    assert "env_trans_clusters" not in off["details"] and on["details"]["env_trans_clusters"] >= 2
+    bad = CliRunner().invoke(main, ["solve", str(EXAMPLES / "vault.adl"), "--backend", "gr1", "--opt", "partition=yes"])
+    assert bad.exit_code == 33 and "option partition='yes' of backend 'gr1': expected one of off, auto, on" in bad.stderr

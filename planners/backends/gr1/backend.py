@@ -22,6 +22,7 @@ from planners.base import Capabilities, Option, Result, Status, parse_bool, pars
 
 from .fair import fair_groups
 from .game import Stats, SysFixpoint, build_game, solve_game
+from .image import CLUSTER_NODES
 from .world import applicability, solve_world
 from planners.bdd.manager import KINDS, REORDER_MODES, WARMUP_NODES, Manager
 from .strategy import Strategy, StrategyError
@@ -34,6 +35,7 @@ log = logging.getLogger(__name__)
 TURN_MODEL = "Mealy: the environment picks its next inputs, then the system answers having seen them"
 INITIAL_SEMANTICS = "for every initial environment state there is an initial system choice that wins"
 ORDERS = ("heuristic", "declaration")
+PARTITIONS = ("off", "auto", "on")
 
 
 def _positive_int(text: str) -> int:
@@ -81,6 +83,10 @@ OPTIONS: dict[str, Option] = {
     "strategy_dot": Option("", str, "write the explicit strategy as Graphviz DOT"),
     "order": Option("heuristic", _choice("order", ORDERS), "static variable order: heuristic (outputs first, "
                     "inputs by FORCE) or declaration (outputs first, inputs as declared)", ORDERS),
+    "partition": Option("off", _choice("partition", PARTITIONS), "ENV_TRANS as one relation (off) or as "
+                        "clusters with early quantification of the next inputs: auto (only a relation over "
+                        f"{CLUSTER_NODES} nodes) or on (one cluster per conjunct); off by default, as it paid "
+                        "on no family measured (image.py)", PARTITIONS),
     "bdd": Option("cudd", _choice("bdd", KINDS), "BDD package: cudd (dd.cudd) or autoref (pure Python)", KINDS),
     "max_strategy_states": Option(100_000, _positive_int, "largest explicit automaton to build"),
     "minimize": Option(False, parse_bool, "minimise the explicit strategy (its Mealy machine's "
@@ -122,7 +128,9 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLi
         details["bdd"] = mgr.kind
         if mgr.kind != options["bdd"]:
             details["bdd_fallback"] = f"{options['bdd']} unavailable, used {mgr.kind}"
-        game = build_game(spec, mgr, options["order"] == "heuristic", deadline)
+        game = build_game(spec, mgr, options["order"] == "heuristic", deadline, partitioned=options["partition"])
+        if game.env_parts is not None:
+            details["env_trans_clusters"] = len(game.env_parts[0].clusters)
         fair = fair_groups(spec, game, deadline)
     details["variables"] = {"inputs": len(spec.inputs), "outputs": len(spec.outputs),
                             "bits": len(game.enc.cur_bits)}
