@@ -20,6 +20,10 @@ import os
 import sys
 import zlib
 from types import ModuleType
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .limits import Deadline
 
 log = logging.getLogger(__name__)
 
@@ -122,3 +126,24 @@ def _load(module_name: str, compiled: str) -> ModuleType | None:
             pass
         return None
     return module
+
+
+CHECK_EVERY = 2048
+"""Tokens read between two checks of a limited ``Deadline`` while parsing (about 40 ms of lark's work)."""
+
+
+def parse_within(parser: Any, text: str, deadline: "Deadline | None", phase: str) -> Any:
+    """``parser.parse(text)``; under a limited ``deadline``, read token by token (lark's interactive
+    parser, the same tables and errors) with the limit checked every ``CHECK_EVERY`` tokens.
+
+    lark reads about 50,000 tokens a second, so a generated file of a million tokens is 20 s of
+    one ``parse`` call; a command that loads in its own process (``check``, ``compare``,
+    ``explain``) has no worker to stop, so the parse itself must give up in time.
+    """
+    if deadline is None or not deadline.limited:
+        return parser.parse(text)
+    interactive = parser.parse_interactive(text)
+    for k, _ in enumerate(interactive.iter_parse(), 1):
+        if k % CHECK_EVERY == 0:
+            deadline.check(phase)
+    return interactive.resume_parse()       # the end of input, as ``parse`` ends it

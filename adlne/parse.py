@@ -16,6 +16,7 @@ from functools import cache
 from typing import TYPE_CHECKING, Any, Callable
 
 from .errors import Diagnostic, LoadError
+from .lalr_standalone import parse_within
 from .limits import Deadline
 from .model import Pos
 from .syntax import (ActionStmt, AgentDecl, Bin, Binding, Bool, ClauseE, ClauseList,  # noqa: F401
@@ -115,38 +116,17 @@ def _cache_file(grammar: str) -> str | None:
     return os.path.join(folder, f"adlne-grammar-{key}.lark-cache")
 
 
-CHECK_EVERY = 2048
-"""Tokens read between two checks of a limited ``Deadline`` while parsing (about 20 ms of lark's work)."""
-
-
 def parse_text(text: str, file: str = "<text>", deadline: Deadline | None = None) -> Document:
-    """Parse ADLnE source text; raise ``LoadError`` on a syntax error.
-
-    Under a limited ``deadline`` the text is read token by token (lark's interactive parser, the
-    same tables) and the limit is checked every ``CHECK_EVERY`` tokens: a generated file of a
-    million tokens takes lark tens of seconds, and a command that loads in its own process
-    (``compare``, ``check``) has no worker to stop, so the parse itself must give up in time.
-    """
+    """Parse ADLnE source text; raise ``LoadError`` on a syntax error (``deadline``: checked while
+    lark reads, ``lalr_standalone.parse_within``)."""
     if text.startswith("\ufeff"):  # a UTF-8 byte order mark is not part of the text
         text = text[1:]
     lines = tuple(text.splitlines())
     try:
-        if deadline is None or not deadline.limited:
-            tree = _parser().parse(text)
-        else:
-            tree = _parse_checked(text, deadline)
+        tree = parse_within(_parser(), text, deadline, "loading: parsing")
     except _errors().UnexpectedInput as e:
         raise LoadError(_syntax_diagnostic(e, text, file, lines)) from None
     return Document(tuple(_Builder(file, lines).statements(tree)), file, lines)
-
-
-def _parse_checked(text: str, deadline: Deadline) -> Any:
-    """``_parser().parse(text)``, checking ``deadline`` every ``CHECK_EVERY`` tokens."""
-    interactive = _parser().parse_interactive(text)
-    for k, _ in enumerate(interactive.iter_parse(), 1):
-        if k % CHECK_EVERY == 0:
-            deadline.check("loading: parsing")
-    return interactive.resume_parse()       # the end of input, as ``parse`` ends it
 
 
 _OPS = {"≠": "!=", "≤": "<=", "≥": ">=", "∧": "&", "∨": "|", "→": "->", "⇒": "->",

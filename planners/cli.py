@@ -6,7 +6,7 @@ import logging
 import sys
 import time
 from pathlib import Path
-from typing import Any, Iterator, NoReturn, Sequence
+from typing import Any, Callable, Iterator, NoReturn, Sequence
 
 import click
 
@@ -42,14 +42,15 @@ def error_record(files: tuple[str, ...], exc: PlannersError) -> dict[str, Any]:
                              "expected": d.expected} for d in diagnostics]}
 
 
-def _problems(files: Sequence[str], defines: Sequence[str], deadline: Deadline
-              ) -> Iterator[tuple[tuple[str, ...], Problem | LoadError]]:
-    """Load every file group in turn; a group that fails keeps its diagnostics so the others go on."""
+def _problems(files: Sequence[str], defines: Sequence[str], limit: Callable[[], Deadline]
+              ) -> Iterator[tuple[tuple[str, ...], Problem | LoadError | TimeLimitExceeded]]:
+    """Load every file group in turn, each under its own ``limit()``; a group that fails keeps its
+    diagnostics (or its timeout) so the others go on."""
     defs = parse_defines(defines)
     for group in group_files(list(files)):
         try:
-            yield group, load_problem(group, defs, deadline=deadline)
-        except LoadError as exc:
+            yield group, load_problem(group, defs, deadline=limit())
+        except (LoadError, TimeLimitExceeded) as exc:
             yield group, exc
 
 
@@ -134,12 +135,17 @@ def check(files: tuple[str, ...], defines: tuple[str, ...], timeout: float | Non
     def run() -> int:
         from adlne.check import check_model
 
-        bad = 0
-        deadline = Deadline(timeout, start=command_started())
-        for group, loaded in _problems(files, defines, deadline):
+        code = ExitCode.SUCCESS
+        start: float | None = command_started()     # the first input's limit counts from the command's start
+        for group, loaded in _problems(files, defines, lambda: Deadline(timeout, start=start)):
+            start = None                             # each later one from the start of its loading
             name = group[-1]
+            if isinstance(loaded, TimeLimitExceeded):
+                code = max(code, ExitCode.OUT_OF_TIME)
+                click.echo(f"{name}: timeout: {loaded}", err=True)
+                continue
             if isinstance(loaded, LoadError):
-                bad += 1
+                code = max(code, ExitCode.INPUT_ERROR)
                 for d in loaded.diagnostics:
                     click.echo(d.format(), err=True)
                 continue
@@ -160,9 +166,9 @@ def check(files: tuple[str, ...], defines: tuple[str, ...], timeout: float | Non
             count = len(warnings) + len(found)
             note = f", {count} warning(s)" if count else ""
             click.echo(f"{name}: ok ({what}{note})")
-        return bad
+        return code
 
-    sys.exit(ExitCode.INPUT_ERROR if _guard(run) else ExitCode.SUCCESS)
+    sys.exit(_guard(run))
 
 
 @main.command()

@@ -119,7 +119,7 @@ def load_problem(files: tuple[str, ...], defines: Mapping[str, int] | None = Non
             raise PlannersError(f"{path}: -D overrides constants of ADLnE files only")
         from adlne.slugs import read_slugs_file
 
-        return Problem(path, spec=read_slugs_file(path))
+        return Problem(path, spec=read_slugs_file(path, deadline=limit))
     from adlne.load import load_file
 
     return Problem(path, model=load_file(path, defines, limit))

@@ -51,6 +51,19 @@ def test_a_pddl_domain_needs_its_problem(tmp_path: Path) -> None:
     assert code == 33 and "needs its problem file after it" in err
 
 
+def test_check_gives_every_input_its_answer_under_the_limit(tmp_path: Path) -> None:
+    """Regression: ``check --timeout`` (help: "Time limit of each input") held one limit for the
+    whole command and stopped at the first input past it, so the inputs after it got no answer."""
+    big = tmp_path / "big.slugsin"
+    big.write_text("[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n" + "| " * 400_000 + "b' " * 400_001 + "\n")
+    code, out, err = run("check", str(big), VAULT, "--timeout", "0.2")
+    assert code == 23
+    assert f"{big}: timeout: time limit of 0.2 s reached while loading: reading the Slugs file" in err
+    assert f"{VAULT}: ok (13 variables, 14 actions)" in out
+    code, out, err = run("check", str(tmp_path / "absent.adl"), str(big), VAULT, "--timeout", "0.2")
+    assert code == 33 and "absent.adl: error: no such file" in err and out.count(": ok (") == 1
+
+
 def test_check_reports_the_error_position(tmp_path: Path) -> None:
     bad = tmp_path / "bad.adl"
     bad.write_text("var x: bool\nGoal({y})\n")

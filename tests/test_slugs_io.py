@@ -395,3 +395,28 @@ def test_flatten_chains_merges_only_chains_of_one_operator() -> None:
     assert flatten_chains(chain) == And((a,) + (b,) * 50_000)
     alternating = Or((And((a, b)), c))
     assert flatten_chains(alternating) == alternating
+
+
+@pytest.mark.parametrize("fmt,line", [("slugsin", "| " * 20_000 + "b' " * 20_001),
+                                      ("structuredslugs", " | ".join(["b'"] * 20_000))])
+def test_reading_checks_a_limited_deadline(fmt: str, line: str) -> None:
+    """Regression: ``planners check big.slugsin --timeout 1`` read for 3.8 s and said ok (the
+    readers took no limit); now the limit is checked per line and inside a long one."""
+    from adlne.errors import TimeLimitExceeded
+    from adlne.limits import Deadline
+
+    class ExpiresOnceReading(Deadline):
+        __slots__ = ("checks",)
+
+        def check(self, phase: str = "") -> None:
+            self.checks = getattr(self, "checks", 0) + 1
+            if self.checks > 1:
+                raise TimeLimitExceeded(self.seconds or 0.0, phase)
+
+    text = f"[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n{line}\n"
+    limit = ExpiresOnceReading(600)
+    with pytest.raises(TimeLimitExceeded) as info:
+        read_slugs_text(text, f"big.{fmt}", deadline=limit)
+    assert info.value.phase == "loading: reading the Slugs file" and limit.checks == 2
+    assert len(read_slugs_text(text, f"big.{fmt}", deadline=Deadline(600)).sys_trans[0].formula.args) == 20_001 \
+        or fmt == "structuredslugs"

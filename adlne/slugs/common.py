@@ -18,6 +18,10 @@ from ..pos import Pos
 
 FORMULA_SECTIONS = ("ENV_INIT", "SYS_INIT", "ENV_TRANS", "SYS_TRANS", "ENV_LIVENESS", "SYS_LIVENESS")
 VARIABLE_SECTIONS = ("INPUT", "OUTPUT")
+READING = "loading: reading the Slugs file"
+"""The phase a time limit names when it passes while a Slugs file is read."""
+CHECK_EVERY = 4096
+"""Tokens of a prefix line read between two checks of a limited ``Deadline``."""
 SECTIONS = VARIABLE_SECTIONS + FORMULA_SECTIONS
 
 REFUSED_SECTIONS = {

@@ -12,11 +12,15 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from ..expr import FALSE, TRUE, And, Formula, Iff, Not, Or, Var
 from ..gr1spec import GR1Spec, GR1Variable
-from .common import FORMULA_SECTIONS, VARIABLE_SECTIONS, RawFile, SourceLine, SpecBuilder, split_sections
+from .common import (CHECK_EVERY, FORMULA_SECTIONS, READING, VARIABLE_SECTIONS, RawFile, SourceLine, SpecBuilder,
+                     split_sections)
+
+if TYPE_CHECKING:
+    from ..limits import Deadline
 
 _TOKEN = re.compile(r"\S+")
 BINARY = {"&", "|", "^"}
@@ -71,8 +75,9 @@ def is_prefix_formula(toks: list[str], is_bool_name: Callable[[str], bool] = lam
 
 
 def parse_prefix(raw: RawFile, line: SourceLine, variables: dict[str, GR1Variable],
-                 text: str | None = None) -> tuple[Formula, list[tuple[Var, int]]]:
-    """Parse one prefix formula (iteratively: lines may nest thousands of operators)."""
+                 text: str | None = None, deadline: Deadline | None = None) -> tuple[Formula, list[tuple[Var, int]]]:
+    """Parse one prefix formula (iteratively: lines may nest thousands of operators; ``deadline``
+    checked every ``CHECK_EVERY`` tokens)."""
     toks = tokens(line.text if text is None else text)
     refs: list[tuple[Var, int]] = []
     stack: list[_Frame] = []
@@ -94,6 +99,8 @@ def parse_prefix(raw: RawFile, line: SourceLine, variables: dict[str, GR1Variabl
 
     while i < len(toks):
         tok, off = toks[i]
+        if deadline is not None and i % CHECK_EVERY == 0:
+            deadline.check(READING)
         if result is not None:
             raise raw.error(line, off, f"stray text after the formula: {tok!r}",
                             "one prefix formula per line")
@@ -167,15 +174,15 @@ def read_declarations(raw: RawFile, builder: SpecBuilder) -> None:
             builder.declare(section, line, GR1Variable(name))
 
 
-def read_slugsin_text(text: str, file: str = "<text>") -> GR1Spec:
-    """Read ``.slugsin`` text into a GR(1) specification."""
+def read_slugsin_text(text: str, file: str = "<text>", deadline: Deadline | None = None) -> GR1Spec:
+    """Read ``.slugsin`` text into a GR(1) specification (``deadline``: checked while it is read)."""
     raw = split_sections(text, file)
     builder = SpecBuilder(raw)
     read_declarations(raw, builder)
     variables = builder.variables
     for section in FORMULA_SECTIONS:
         for line in raw.sections[section]:
-            formula, refs = parse_prefix(raw, line, variables)
+            formula, refs = parse_prefix(raw, line, variables, deadline=deadline)
             builder.check_scope(section, line, refs)
             builder.add(section, line, formula)
     return builder.build(Path(file).stem)

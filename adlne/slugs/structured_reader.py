@@ -21,11 +21,12 @@ from ..errors import LoadError
 from ..expr import (FALSE, TRUE, Arith, Cmp, Const, Formula, Iff, Implies, IntExpr, Not, Var,
                     And, Or, has_prime, map_vars, prime, var_refs)
 from ..gr1spec import GR1Spec, GR1Variable, Part
-from .common import (FORMULA_SECTIONS, VARIABLE_SECTIONS, RawFile, SourceLine, SpecBuilder,
+from .common import (FORMULA_SECTIONS, READING, VARIABLE_SECTIONS, RawFile, SourceLine, SpecBuilder,
                      split_sections)
 from .slugsin_reader import is_prefix_formula, parse_prefix, tokens
 
 if TYPE_CHECKING:   # the infix parser is made at the first infix line (a .slugsin file needs none)
+    from ..limits import Deadline
     from lark import Token, Tree
     from lark.exceptions import UnexpectedInput
 
@@ -227,12 +228,15 @@ class _Converter:
         raise AssertionError(f"grammar rule without conversion: {kind}")
 
 
-def parse_infix(raw: RawFile, line: SourceLine,
-                variables: dict[str, GR1Variable]) -> tuple[Formula, list[tuple[Var, int]]]:
-    """Parse one infix line; the variables it reads come with their offsets."""
+def parse_infix(raw: RawFile, line: SourceLine, variables: dict[str, GR1Variable],
+                deadline: Deadline | None = None) -> tuple[Formula, list[tuple[Var, int]]]:
+    """Parse one infix line; the variables it reads come with their offsets (``deadline``
+    checked while lark reads the line)."""
+    from ..lalr_standalone import parse_within
+
     parser, errors = _infix()
     try:
-        tree = parser.parse(line.text)
+        tree = parse_within(parser, line.text, deadline, READING)
     except errors.UnexpectedInput as e:
         raise _syntax_error(raw, line, e, errors) from None
     conv = _Converter(raw, line, variables)
@@ -278,8 +282,9 @@ def read_declarations(raw: RawFile, builder: SpecBuilder) -> None:
             builder.declare(section, line, GR1Variable(name, int(lo), int(hi), is_bool=False))
 
 
-def read_structuredslugs_text(text: str, file: str = "<text>") -> GR1Spec:
-    """Read ``.structuredslugs`` text into a GR(1) specification."""
+def read_structuredslugs_text(text: str, file: str = "<text>", deadline: Deadline | None = None) -> GR1Spec:
+    """Read ``.structuredslugs`` text into a GR(1) specification (``deadline``: checked per line and
+    inside long ones; past it ``TimeLimitExceeded``)."""
     raw = split_sections(text, file)
     builder = SpecBuilder(raw)
     read_declarations(raw, builder)
@@ -287,11 +292,13 @@ def read_structuredslugs_text(text: str, file: str = "<text>") -> GR1Spec:
     bools = {n for n, v in variables.items() if v.is_bool}
     for section in FORMULA_SECTIONS:
         for line in raw.sections[section]:
+            if deadline is not None:
+                deadline.check(READING)
             toks = [t for t, _ in tokens(line.text)]
             if is_prefix_formula(toks, lambda n: n in bools):
-                formula, refs = parse_prefix(raw, line, variables)
+                formula, refs = parse_prefix(raw, line, variables, deadline=deadline)
             else:
-                formula, refs = parse_infix(raw, line, variables)
+                formula, refs = parse_infix(raw, line, variables, deadline)
             builder.check_scope(section, line, refs)
             builder.add(section, line, formula)
     return apply_annotations(raw, builder.build(Path(file).stem))
