@@ -1,4 +1,4 @@
-"""Shared test helpers: where the shared folder and the examples are."""
+"""Shared test helpers: where the shared folder and the examples are, a small game, a limit that passes on cue."""
 
 from __future__ import annotations
 
@@ -6,12 +6,51 @@ from pathlib import Path
 
 import pytest
 
+from adlne.errors import TimeLimitExceeded
+from adlne.limits import Deadline
+
 ROOT = Path(__file__).resolve().parents[1]
 SHARED: Path = Path(__file__).resolve().parents[2] / "shared"
 EXAMPLES: Path = ROOT / "examples"
 
 requires_shared = pytest.mark.skipif(
     not SHARED.is_dir(), reason=f"the shared folder {SHARED} (spec, thesis, test suites) is absent")
+
+SMALL_SLUGSIN = """[INPUT]
+req
+
+[OUTPUT]
+grant
+
+[ENV_LIVENESS]
+req
+
+[SYS_TRANS]
+| ! req' grant'
+
+[SYS_LIVENESS]
+grant
+"""
+"""A realizable two-bit game in Slugs' prefix format."""
+
+
+class ExpiresAfter(Deadline):
+    """A limit that passes after ``passing`` checks (``progress`` counts as a check): a test of
+    where a long step checks its limit that does not depend on the machine's speed."""
+
+    __slots__ = ("passing", "checks")
+
+    def __init__(self, passing: int):
+        super().__init__(600)
+        self.passing, self.checks = passing, 0
+
+    def check(self, phase: str = "") -> None:
+        self.checks += 1
+        if self.checks > self.passing:
+            raise TimeLimitExceeded(self.seconds or 0.0, phase)
+
+    def progress(self, phase: str, done: int | None = None, total: int | None = None) -> None:
+        self.check(phase)
 
 
 def strips_bittask(name: str):

@@ -14,6 +14,7 @@ from adlne.limits import Deadline
 from adlne.load import load_text
 from adlne.parse import MAX_DEPTH
 from planners.cli import main
+from tests.helpers import ExpiresAfter
 
 HEAD = ("var x: bool\nvar y: bool\nvar n: 0..3\nInit({!x, !y, n = 0})\n"
         "Action(a, SYS, PRECOND: {!x} EFFECT: {x})\nAction(b, SYS, PRECOND: {x} EFFECT: {y})\n")
@@ -124,19 +125,7 @@ def test_formula_walks_take_any_depth():
 def test_the_parse_itself_checks_a_limited_deadline():
     """Regression: ``compare``/``check`` load in their own process, where lark's parse of a big
     file (2 s for 100,000 tokens) ran past ``--timeout`` (5.97 s wall for ``--timeout 3``)."""
-    class ExpiresOnceParsing(Deadline):
-        """A limit that passes while the parse runs: its first check (before the parse) passes."""
-
-        __slots__ = ("checks",)
-
-        def check(self, phase: str = "") -> None:
-            self.checks = getattr(self, "checks", 0) + 1
-            if self.checks > 1:
-                raise TimeLimitExceeded(self.seconds or 0.0, phase)
-
-        progress = check
-
-    limit = ExpiresOnceParsing(600)
+    limit = ExpiresAfter(1)                      # its first check, before the parse, passes
     with pytest.raises(TimeLimitExceeded) as info:
         load_text(with_goal(" | ".join(["y"] * 20_000)), "wide.adl", deadline=limit)
     assert info.value.phase == "loading: parsing" and limit.checks == 2

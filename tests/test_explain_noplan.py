@@ -20,6 +20,7 @@ from adlne.semantics import reachable_states
 from planners.base import Status
 from planners.explain.noplan import explain_no_plan, goal_conjuncts
 from tests.explain_helpers import at_root, run  # noqa: F401 (at_root: a fixture)
+from tests.helpers import ExpiresAfter
 
 pytestmark = pytest.mark.usefixtures("at_root")  # the expected outputs name the files from the root
 
@@ -234,17 +235,8 @@ def test_the_search_checks_its_deadline_at_every_expansion():
     1,024, which a search adding hundreds of states per expansion skips (gripper with 200 balls:
     ``planners explain --timeout 2`` answered after 4.5-5.8 s)."""
     from adlne.errors import TimeLimitExceeded
-    from adlne.limits import Deadline
-
-    class ExpiresAfterGrounding(Deadline):
-        __slots__ = ("checks",)
-
-        def check(self, phase: str = "") -> None:
-            self.checks = getattr(self, "checks", 0) + 1
-            if self.checks > 1:
-                raise TimeLimitExceeded(self.seconds or 0.0, phase)
 
     model = load_file(VAULT, {"NO_SURVEY": 2})      # 20 reachable states, never 1,024
     with pytest.raises(TimeLimitExceeded) as info:
-        explain_no_plan(model, ExpiresAfterGrounding(600))
+        explain_no_plan(model, ExpiresAfter(1))     # the check after grounding passes
     assert info.value.phase == "exploring the reachable states"

@@ -16,25 +16,11 @@ import pytest
 
 from planners.cli import solve_cmd
 from planners.lean import solve_args
+from tests.helpers import SMALL_SLUGSIN
 
 ROOT = Path(__file__).resolve().parents[1]
 VAULT = str(ROOT / "examples" / "vault.adl")
 
-SMALL = """[INPUT]
-req
-
-[OUTPUT]
-grant
-
-[ENV_LIVENESS]
-req
-
-[SYS_TRANS]
-| ! req' grant'
-
-[SYS_LIVENESS]
-grant
-"""
 
 READ_HERE = [
     ["solve", "a.adl"],
@@ -113,7 +99,7 @@ CASES = [
 @pytest.mark.parametrize("name, args", CASES, ids=[c[0] for c in CASES])
 def test_lean_and_click_print_the_same_and_exit_alike(tmp_path: Path, name: str, args: list[str]) -> None:
     small = tmp_path / "small.slugsin"
-    small.write_text(SMALL)
+    small.write_text(SMALL_SLUGSIN)
     (tmp_path / "bad.adl").write_text("var x: bool\nGoal({y})\n")
     argv = ["solve"] + [a.format(small=small, tmp=tmp_path) for a in args]
     assert solve_args(argv) is not None

@@ -17,7 +17,7 @@ from adlne.slugs import (SLUGSIN, STRUCTURED, detect_format, read_slugs_file, re
 from adlne.slugs.z3_equivalence_check import equivalent, spec_differences
 from adlne.slugs.structured_writer import slugs_text
 from adlne.translate_gr1 import to_gr1
-from tests.helpers import EXAMPLES, SHARED, requires_shared
+from tests.helpers import EXAMPLES, SHARED, ExpiresAfter, requires_shared
 
 SLUGS_DIR = SHARED / "benchmarks" / "external" / "slugs"
 
@@ -405,16 +405,8 @@ def test_reading_checks_a_limited_deadline(fmt: str, line: str) -> None:
     from adlne.errors import TimeLimitExceeded
     from adlne.limits import Deadline
 
-    class ExpiresOnceReading(Deadline):
-        __slots__ = ("checks",)
-
-        def check(self, phase: str = "") -> None:
-            self.checks = getattr(self, "checks", 0) + 1
-            if self.checks > 1:
-                raise TimeLimitExceeded(self.seconds or 0.0, phase)
-
     text = f"[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n{line}\n"
-    limit = ExpiresOnceReading(600)
+    limit = ExpiresAfter(1)
     with pytest.raises(TimeLimitExceeded) as info:
         read_slugs_text(text, f"big.{fmt}", deadline=limit)
     assert info.value.phase == "loading: reading the Slugs file" and limit.checks == 2

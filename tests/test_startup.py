@@ -17,25 +17,11 @@ import pytest
 
 from planners import registry
 from planners.registry import BUILTIN, GROUP, registered
+from tests.helpers import SMALL_SLUGSIN
 
 ROOT = Path(__file__).resolve().parents[1]
 VAULT = ROOT / "examples" / "vault.adl"
 
-SMALL_SLUGSIN = """[INPUT]
-req
-
-[OUTPUT]
-grant
-
-[ENV_LIVENESS]
-req
-
-[SYS_TRANS]
-| ! req' grant'
-
-[SYS_LIVENESS]
-grant
-"""
 
 SMALL_STRUCTURED = """[INPUT]
 req
