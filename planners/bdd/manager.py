@@ -37,6 +37,9 @@ DD_NODE_BYTES = 40
 WARMUP_NODES = 20_000
 #: Initial computed-table slots (CUDD grows the cache when it helps; a big one costs start-up).
 INITIAL_CACHE_SLOTS = 1 << 14
+#: BDD variables (current and next bits) from which ``Manager.size_for`` starts CUDD with the whole
+#: memory estimate: 64 state bits, where the issue's small specifications end.
+LARGE_VARIABLES = 128
 
 
 def _import_cudd() -> Any:
@@ -235,6 +238,28 @@ class Manager:
         return self._bdd
 
     # --- variables -------------------------------------------------------------------------
+    def size_for(self, variables: int) -> bool:
+        """Before any variable is declared: restart CUDD with the whole memory estimate when the
+        specification has at least ``LARGE_VARIABLES`` BDD variables (True when it did).
+
+        ``_start_cudd`` starts small and sets the estimate's loose limit, but CUDD derives one more
+        threshold from the memory it was started with, 90 % of it (``maxmem``, no setter): once
+        the tables pass it (the vault at N = 100 uses 60 MB of a 64 MB start), ``cuddRehash``
+        prefers a garbage collection to a larger unique table, and each collection clears the
+        cache's entries. A big specification pays the whole estimate's start (a few ms) instead.
+        """
+        if self._cudd is None or variables < LARGE_VARIABLES or len(self._bdd.vars):
+            return False
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            full = int(self._bdd.configure()["loose_up_to"]) * DD_NODE_BYTES * 4   # the estimate (``_loose_up_to``)
+        if full <= START_MEMORY:
+            return False
+        self._bdd = self._cudd.BDD(memory_estimate=full, initial_cache_size=INITIAL_CACHE_SLOTS)
+        self._bdd.configure(reordering=False)
+        self.true, self.false = self._bdd.true, self._bdd.false
+        return True
+
     def declare(self, names: Iterable[str]) -> None:
         """Declare BDD variables in this order (the initial variable order), or in the manager's
         ``levels`` when they name every variable (another manager's order, e.g. after its sifting)."""

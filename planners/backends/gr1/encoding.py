@@ -131,6 +131,7 @@ class Encoding:
                     if k < m.width:
                         c = m.bits[m.width - 1 - k]
                         order.extend((c, c + "'"))
+        mgr.size_for(len(order))
         mgr.declare(order)
         self.order = tuple(order)
         self.vars: dict[str, BitVar] = {v.name: v for v in variables}
