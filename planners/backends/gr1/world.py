@@ -345,9 +345,12 @@ class WorldStrategy:
             out |= self._into(at_goal, self.winning_p)
         rest = worlds & ~goal
         if rest != mgr.false:
-            if mgr.count(rest, len(enc.cur_inputs)) <= self.SMALL:
+            count = mgr.count(rest, len(enc.cur_inputs))
+            if count == 1:                       # a run's one next world: it is its own cube
+                out |= self._one(j, rest, mgr.pick_one(rest, enc.cur_inputs))
+            elif count <= self.SMALL:
                 for a in mgr.pick_iter(rest, enc.cur_inputs):
-                    out |= self._one(j, _cube(mgr, a))
+                    out |= self._one(j, _cube(mgr, a), a)
             else:
                 out |= self._scan(j, rest, deadline)
         return determinize(wg.full, out, choice_order(wg.full, primed=False), deadline)
@@ -357,11 +360,14 @@ class WorldStrategy:
         wg = self.wg
         return worlds & (wg.stuck | wg.mgr.and_exists(wg.step & worlds, target, wg.enc.next_inputs))
 
-    def _into(self, worlds: Any, target: Any, near: Any = None) -> Any:
+    def _into(self, worlds: Any, target: Any, near: Any = None, x: Mapping[str, bool] | None = None) -> Any:
         """The moves ``(x, y)`` at ``worlds`` whose successor lies in ``target`` (``near``: ``target``
-        cut to the successors of ``worlds`` already)."""
+        cut to the successors of ``worlds`` already; ``x``: the values of ``worlds`` when it is one world)."""
         wg, mgr = self.wg, self.wg.mgr
-        here = worlds & wg.moves
+        # at one world, the moves cut there (its actions: a few nodes over y, no walk below each
+        # action's precondition) times the world, where ``worlds & moves`` walks the world's bits
+        # under every action
+        here = worlds & (wg.moves if x is None else mgr.cofactor(wg.moves, x))
         if near is None:
             near = target & mgr.and_exists(worlds, wg.step, wg.enc.cur_inputs)   # successors of worlds only
         after = mgr.and_exists(wg.full.rho_e, here & near, wg.enc.next_inputs)
@@ -374,8 +380,8 @@ class WorldStrategy:
         ahead = self._covers(worlds, progress)
         return self._into(ahead, progress) | self._into(worlds & ~ahead, p)
 
-    def _one(self, j: int, world: Any) -> Any:
-        """One world: its first target, by binary search when the targets only grow."""
+    def _one(self, j: int, world: Any, x: Mapping[str, bool] | None = None) -> Any:
+        """One world (``x``: its values): its first target, by binary search when the targets only grow."""
         wg, mgr = self.wg, self.wg.mgr
         paths = self.paths[j]
         if not self.monotone:
@@ -397,7 +403,7 @@ class WorldStrategy:
             # a target (over x and x') is reached when it meets the world and its next worlds
             lo = self._first_hit(j, lo, hi, hits)
         if lazy:                                 # one target each (progress is all: no waiting)
-            return self._into(world, None, paths.meet(lo, moves, moves_p))
+            return self._into(world, None, paths.meet(lo, moves, moves_p), x)
         progress, p = paths[lo]
         return self._pick(world, progress, p)
 
