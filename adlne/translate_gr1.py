@@ -37,15 +37,23 @@ def action_variable_names(model: Model) -> dict[str, str]:
     return out
 
 
-def frame_formula(model: Model, tag: str, outcome: Outcome | None) -> Formula:
-    """``FRAME(TAG, c)'``: every state variable of ``tag`` that ``c`` does not write keeps its value."""
+def frame_formula(model: Model, tag: str, outcome: Outcome | None,
+                  shared: dict[str, Formula] | None = None) -> Formula:
+    """``FRAME(TAG, c)'``: every state variable of ``tag`` that ``c`` does not write keeps its value.
+
+    ``shared``: one ``x' = x`` node per variable for all the frames of a translation, so that
+    readers that remember nodes (the BDD encoding) build each once, not once per action (the
+    vault at N = 100: 41,000 such nodes in 205 frames)."""
     keep = model.frame(tag, outcome)
-    return conj(*(_unchanged(v.name) for v in model.variables if v.name in keep))
+    if shared is None:
+        shared = {}
+    return conj(*(shared.get(v.name) or shared.setdefault(v.name, _unchanged(v.name))
+                  for v in model.variables if v.name in keep))
 
 
-def effect_formula(model: Model, action: Action) -> Formula:
-    """``OR over outcomes c of (c & FRAME(TAG, c)')`` for one action."""
-    return disj(*(conj(o.formula, frame_formula(model, action.tag, o)) for o in action.outcomes))
+def effect_formula(model: Model, action: Action, shared: dict[str, Formula] | None = None) -> Formula:
+    """``OR over outcomes c of (c & FRAME(TAG, c)')`` for one action (``shared``: as ``frame_formula``)."""
+    return disj(*(conj(o.formula, frame_formula(model, action.tag, o, shared)) for o in action.outcomes))
 
 
 def to_gr1(model: Model) -> GR1Spec:
@@ -57,6 +65,7 @@ def to_gr1(model: Model) -> GR1Spec:
     sys_init: list[Part] = []
     sys_trans: list[Part] = []
     env_trans: list[Part] = []
+    shared: dict[str, Formula] = {}              # the frames' ``x' = x`` nodes, one per variable
 
     for tag in model.sys_tags:
         acts = model.actions_of(tag)
@@ -74,10 +83,10 @@ def to_gr1(model: Model) -> GR1Spec:
                 Implies(Cmp("=", nxt, Const(a.number)), prime(a.pre_star)),  # type: ignore[arg-type]
                 f"law 4: {out}' = {a.number} -> PRE*({a.name})'", a.pos))
             env_trans.append(Part(
-                Implies(chosen, effect_formula(model, a)),
+                Implies(chosen, effect_formula(model, a, shared)),
                 f"laws 2 and 5: {out} = {a.number} -> EFF({a.name}) & FRAME({tag})'", a.pos))
         env_trans.append(Part(
-            Implies(Cmp("=", now, Const(0)), frame_formula(model, tag, None)),
+            Implies(Cmp("=", now, Const(0)), frame_formula(model, tag, None, shared)),
             f"idle: {out} = 0 -> FRAME({tag}, none)'", acts[0].pos))
 
     fair_outcomes = fair_outcome_parts(model, act_var)
@@ -86,7 +95,7 @@ def to_gr1(model: Model) -> GR1Spec:
 
     for tag in model.env_tags:
         acts = model.actions_of(tag)
-        body = disj(*(conj(a.pre, effect_formula(model, a)) for a in acts))
+        body = disj(*(conj(a.pre, effect_formula(model, a, shared)) for a in acts))
         listed = ", ".join(a.name for a in acts)
         env_trans.append(Part(
             body, f"ENV tag {tag}: OR over {listed} of PRE & EFF & FRAME({tag})'", acts[0].pos))

@@ -287,3 +287,20 @@ def test_several_sys_tags_inputs_and_assumptions() -> None:
     assert [to_text(p.formula) for p in spec.env_liveness] == ["i = 2"]
     assert [to_text(p.formula) for p in spec.sys_liveness] == ["x & y"]
     assert spec.env_trans[-1].formula == Cmp("!=", Var("i", True), Var("i"))
+
+
+def test_the_frames_share_one_unchanged_node_per_variable() -> None:
+    """The frames of all actions use one ``x' = x`` node per variable (the encoding builds each once)."""
+    spec = to_gr1(load_file(EXAMPLES / "vault.adl", {"N": 20}))
+    seen: dict[str, set[int]] = {}
+    stack = [p.formula for p in spec.env_trans]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, Cmp) and isinstance(node.left, Var) and isinstance(node.right, Var) \
+                and node.left.primed and node.left.name == node.right.name:
+            seen.setdefault(node.right.name, set()).add(id(node))
+            continue
+        stack.extend(getattr(node, "args", ()))
+        stack.extend(x for x in (getattr(node, "left", None), getattr(node, "right", None),
+                                 getattr(node, "arg", None)) if x is not None and not isinstance(node, Cmp))
+    assert len(seen) == 3 + 2 * 20 and all(len(ids) == 1 for ids in seen.values())
