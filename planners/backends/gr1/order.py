@@ -42,8 +42,11 @@ def _names(f: Any) -> frozenset[str]:
     return frozenset(n.name for n in _nodes(f) if isinstance(n, Var))
 
 
-def _reads(f: Any) -> tuple[frozenset[str], list[frozenset[str]]]:
-    """A formula's variables and those of each of its comparisons, in one walk over its nodes."""
+def _reads(f: Any, known: dict[int, frozenset[str]] | None = None) -> tuple[frozenset[str], list[frozenset[str]]]:
+    """A formula's variables and those of each of its comparisons, in one walk over its nodes
+    (``known``: each comparison's variables by node, for comparisons that formulas share, such as
+    the frames' ``x' = x`` of ``adlne.translate_gr1``)."""
+    known = {} if known is None else known
     names: set[str] = set()
     comparisons: list[frozenset[str]] = []
     seen: set[int] = set()
@@ -56,10 +59,13 @@ def _reads(f: Any) -> tuple[frozenset[str], list[frozenset[str]]]:
         if isinstance(n, Var):
             names.add(n.name)
         elif isinstance(n, Cmp):
-            if isinstance(n.left, Var) and isinstance(n.right, (Var, Const)):   # most comparisons
-                inner = frozenset((n.left.name, n.right.name) if isinstance(n.right, Var) else (n.left.name,))
-            else:
-                inner = _names(n)                # an integer expression: small
+            inner = known.get(id(n))
+            if inner is None:
+                if isinstance(n.left, Var) and isinstance(n.right, (Var, Const)):   # most comparisons
+                    inner = frozenset((n.left.name, n.right.name) if isinstance(n.right, Var) else (n.left.name,))
+                else:
+                    inner = _names(n)            # an integer expression: small
+                known[id(n)] = inner
             names |= inner
             comparisons.append(inner)
         else:
@@ -70,12 +76,13 @@ def _reads(f: Any) -> tuple[frozenset[str], list[frozenset[str]]]:
 def _formula_edges(spec: GR1Spec, deadline: Deadline | None = None) -> list[tuple[frozenset[str], list[frozenset[str]]]]:
     """For every formula of the specification: its variables and those of each of its comparisons."""
     out = []
+    known: dict[int, frozenset[str]] = {}          # the spec holds the nodes while this runs
     for parts in (spec.env_init, spec.sys_init, spec.env_trans, spec.sys_trans,
                   spec.env_liveness, spec.sys_liveness):
         for p in parts:
             if deadline is not None:
                 deadline.check("gr1 variable order")
-            out.append(_reads(p.formula))
+            out.append(_reads(p.formula, known))
     return out
 
 
