@@ -213,6 +213,41 @@ def test_minterm_rows_of_many_roots_are_each_roots_minterms(kind):
         mgr.minterm_rows([mgr.var("v0")], (["v1"],))
 
 
+def _packed_rows(rows, low_bits: int):
+    """``minterm_rows``'s rows (root index, high part, low part) as sorted integers, to compare."""
+    import numpy as np
+    tag, high, low = rows
+    return np.sort((tag << 32) | (high << low_bits) | low)
+
+
+@pytest.mark.parametrize("kind", ["cudd", "autoref"])
+def test_joined_minterm_rows_are_minterm_rows_at_any_cut(kind):
+    mgr, names, rnd = _fourteen_bits(kind, 13)
+    for trial in range(40):
+        roots = [_random_dnf(mgr, names, rnd, terms=8, fewest_literals=1) for _ in range(rnd.randint(1, 4))]
+        roots = [~u if rnd.random() < 0.3 else u for u in roots] + [mgr.false, mgr.true][: trial % 3]
+        care, cut = _care_cut(names, rnd)
+        parts = (care[:cut], care[cut:])
+        want = _packed_rows(mgr.minterm_rows(roots, parts), len(care) - cut)
+        levels = [None, 0, len(care), rnd.randint(0, len(care)), rnd.randint(0, len(care))]
+        for level in levels:                                      # None: the level of least estimated work
+            got = _packed_rows(mgr.joined_minterm_rows(roots, parts, cut=level), len(care) - cut)
+            assert got.tolist() == want.tolist(), (trial, level)
+    assert [len(a) for a in mgr.joined_minterm_rows([mgr.false], (names,))] == [0, 0]
+    with pytest.raises(ValueError, match="outside the care set"):
+        mgr.joined_minterm_rows([mgr.var("v0")], (["v1"],))
+
+
+@pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl", "switching/case7.adl"])
+def test_the_joined_walk_builds_the_automaton_of_the_full_walk(example, monkeypatch):
+    import planners.backends.gr1.export as export
+    from planners.bdd.manager import Manager
+    monkeypatch.setattr(export, "BULK_STATES", 0)            # the numpy path, whatever the size
+    joined = build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example)))
+    monkeypatch.setattr(Manager, "joined_minterm_rows", lambda self, roots, parts: self.minterm_rows(roots, parts))
+    assert build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example))) == joined
+
+
 @pytest.mark.parametrize("kind", ["cudd", "autoref"])
 def test_minterms_are_the_satisfying_assignments(kind):
     mgr = Manager(kind)

@@ -577,6 +577,39 @@ class Manager:
             out.append((acc >> rest) & ((1 << w) - 1))
         return (tag, *out)
 
+    def joined_minterm_rows(self, roots: Sequence[Any], parts: Sequence[Sequence[str]],
+                            cut: int | None = None) -> tuple[Any, ...]:
+        """``minterm_rows``'s rows (the same rows, in no particular order) by two walks that meet
+        at one level (``PathTable.joined_rows``): the paths down to it, and from each distinct
+        node they meet there to TRUE, joined per node; the level is the one of least estimated
+        work (``PathTable.cut_level``) unless ``cut`` is given. Python's work is per level and
+        per node read; ``numpy``'s per partial path above the level and per path below each
+        node met, not per path through the whole diagram."""
+        import numpy as np
+
+        widths = [len(p) for p in parts]
+        if sum(widths) > 62:
+            return self.minterm_rows(roots, parts)
+        bits = [b for p in parts for b in p]
+        for u in roots:
+            missing = self.support(u) - set(bits)
+            if missing:
+                raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
+        n = len(bits)
+        level_of = self._bdd.level_of_var
+        weight = {b: 1 << (n - 1 - k) for k, b in enumerate(bits)}
+        by_level = [weight[b] for _, b in sorted((level_of(b), b) for b in bits)]
+        pos_l, low_l, high_l, neg_l, heads = self.diagram_table(roots, bits)
+        table = PathTable(pos_l, low_l, high_l, neg_l, by_level, n)
+        signed = 2 * np.array(heads, dtype=np.int64)
+        level = table.cut_level(signed) if cut is None else min(max(cut, 0), n)
+        tag, acc = table.joined_rows(signed, (2 * len(neg_l)).bit_length(), level)
+        out, rest = [], n
+        for w in widths:
+            rest -= w
+            out.append((acc >> rest) & ((1 << w) - 1))
+        return (tag, *out)
+
     def nodes(self) -> dict[str, int]:
         """Live and peak node counts of the manager."""
         if self.kind == "cudd":

@@ -82,3 +82,93 @@ class PathTable:
             accs.append((acc[sel][:, None] | subs[None, :]).ravel())
             keys.append(np.repeat(key[sel], len(choice)))
         return np.concatenate(keys), np.concatenate(accs)
+
+    def walk(self, buckets: list[list[tuple[Any, Any, Any]]], lo: int, hi: int, shift: int) -> None:
+        """Follow the partial paths waiting at the levels ``lo .. hi - 1`` down a level at a time,
+        until every one is at level ``hi`` or below (the key's low ``shift`` bits: its signed node)."""
+        import numpy as np
+
+        mask = (1 << shift) - 1
+        for p in range(lo, hi):
+            if not buckets[p]:
+                continue
+            key, acc, free = (np.concatenate(c) for c in zip(*buckets[p]))
+            buckets[p] = []
+            node = key & mask
+            tagged = key ^ node
+            self.descend(self.low[node], tagged, acc, free, p, buckets)
+            self.descend(self.high[node], tagged, acc | self.by_level[p], free, p, buckets)
+
+    def cut_level(self, heads: Any) -> int:
+        """The level at which the walk from the signed nodes ``heads`` is cheapest split in two
+        (``joined_rows``): the partial paths above it (each step of each path counted) plus, for
+        every distinct node a path first meets at or below it, the steps of its own walk to TRUE.
+
+        Per signed node, from a pass over the levels each way: ``down``, the paths from the
+        heads arriving at it, and ``work``, the steps of the walk from it (1 plus its children's;
+        FALSE 0). A node is met first below level ``L`` by some path when its highest parent is
+        above ``L`` and the node at or below it, so its walk is counted for those ``L``."""
+        import numpy as np
+
+        n, pos, low, high = self.n, self.pos, self.low, self.high
+        order = np.argsort(pos, kind="stable")
+        bounds = np.searchsorted(pos[order], np.arange(n + 1)).tolist()
+        down = np.zeros(len(pos))
+        np.add.at(down, heads, 1.0)
+        for p in range(n):
+            v = order[bounds[p]:bounds[p + 1]]
+            if len(v):
+                np.add.at(down, low[v], down[v])
+                np.add.at(down, high[v], down[v])
+        work = np.where(self.false, 0.0, 1.0)
+        for p in range(n - 1, -1, -1):
+            v = order[bounds[p]:bounds[p + 1]]
+            if len(v):
+                work[v] = 1.0 + work[low[v]] + work[high[v]]
+        met = (down > 0) & ~self.false
+        above = np.bincount(pos[met], weights=down[met], minlength=n + 1)
+        prefix = np.concatenate(([0.0], np.cumsum(above)))[:n + 1]          # prefix[L]: levels < L
+        inner = met & (pos < n)
+        parent = np.full(len(pos), n + 1, dtype=np.int64)
+        np.minimum.at(parent, low[inner], pos[inner])
+        np.minimum.at(parent, high[inner], pos[inner])
+        parent[heads] = -1
+        diff = np.zeros(n + 2)
+        np.add.at(diff, parent[met] + 1, work[met] + down[met])
+        np.add.at(diff, pos[met] + 1, -(work[met] + down[met]))
+        return int(np.argmin(prefix + np.cumsum(diff)[:n + 1]))
+
+    def joined_rows(self, heads: Any, shift: int, cut: int) -> tuple[Any, Any]:
+        """Every minterm of the diagrams at the signed nodes ``heads`` as (head index, bits), by
+        two walks that meet at level ``cut``: the paths from the heads to the first node at or
+        below it (with the bits above it), and the paths from each distinct such node to TRUE
+        (with the bits from ``cut`` down), joined per node. A node met by many paths is walked
+        once, not once per path (on a strategy's relation most paths meet few nodes low down)."""
+        import numpy as np
+
+        n, mask = self.n, (1 << shift) - 1
+        buckets: list[list[tuple[Any, Any, Any]]] = [[] for _ in range(n + 1)]
+        none = np.zeros(len(heads), dtype=np.int64)
+        self.descend(heads, np.arange(len(heads), dtype=np.int64) << shift, none, none, -1, buckets)
+        self.walk(buckets, 0, cut, shift)
+        met = [piece for q in range(cut, n + 1) for piece in buckets[q]]
+        if not met:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        key, acc, free = (np.concatenate(c) for c in zip(*met))
+        node = key & mask
+        meets, which = np.unique(node, return_inverse=True)
+        pkey, pacc = self.expand((key >> shift) * len(meets) + which, acc, free & self.skips[cut])
+        below: list[list[tuple[Any, Any, Any]]] = [[] for _ in range(n + 1)]
+        none = np.zeros(len(meets), dtype=np.int64)
+        self.descend(meets, np.arange(len(meets), dtype=np.int64) << shift, none, none, cut - 1, below)
+        self.walk(below, cut, n, shift)
+        skey, sacc = self.expand(*(np.concatenate(c) for c in zip(*below[n])))
+        snode = skey >> shift
+        sacc = sacc[np.argsort(snode, kind="stable")]
+        counts = np.bincount(snode, minlength=len(meets))
+        start = np.cumsum(counts) - counts
+        pnode = pkey % len(meets)
+        reps = counts[pnode]
+        ends = np.cumsum(reps)
+        pick = np.repeat(start[pnode] - ends + reps, reps) + np.arange(int(ends[-1]) if len(ends) else 0)
+        return np.repeat(pkey // len(meets), reps), np.repeat(pacc, reps) | sacc[pick]

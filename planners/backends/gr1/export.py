@@ -143,7 +143,8 @@ def _breadth_first_bulk(strategy: Strategy, reached: list[Any], cur_order: tuple
                         ) -> tuple[list[tuple[int, int]], list[tuple[int, ...]], int]:
     """The numbering of ``_breadth_first_queue``, in ``numpy``, a layer at a time.
 
-    A node is ``state * m + goal``; the edges of every goal come as arrays (``minterm_rows``),
+    A node is ``state * m + goal``; the edges of every goal come as arrays (``joined_minterm_rows``:
+    the walk down the relations' diagrams split at one level, each node met there walked once),
     sorted by source and then target (a node's successors in increasing key order, as the queue
     reads them). The queue numbers the nodes of each breadth-first layer in the order they first
     occur among the successors of the layer before, which is what one step of the loop does.
@@ -156,7 +157,7 @@ def _breadth_first_bulk(strategy: Strategy, reached: list[Any], cur_order: tuple
     deadline.check("gr1 automaton")
     roots = [reached[j] & rel for j, row in enumerate(steps) for rel in row]
     which = [(j, k) for j, row in enumerate(steps) for k in range(len(row))]
-    tag, cur, nxt = mgr.minterm_rows(roots, (cur_order, nxt_order))      # every goal's edges at once
+    tag, cur, nxt = mgr.joined_minterm_rows(roots, (cur_order, nxt_order))   # every goal's edges at once
     goal_from = np.array([j for j, _ in which] or [0], dtype=np.int64)
     goal_to = np.array([k for _, k in which] or [0], dtype=np.int64)
     src = cur * m + goal_from[tag]
