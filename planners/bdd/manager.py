@@ -585,30 +585,46 @@ class Manager:
         work (``PathTable.cut_level``) unless ``cut`` is given. Python's work is per level and
         per node read; ``numpy``'s per partial path above the level and per path below each
         node met, not per path through the whole diagram."""
-        import numpy as np
-
         widths = [len(p) for p in parts]
         if sum(widths) > 62:
             return self.minterm_rows(roots, parts)
         bits = [b for p in parts for b in p]
+        n = len(bits)
+        tag, acc = self._joined_walk(roots, {b: 1 << (n - 1 - k) for k, b in enumerate(bits)}, None, cut)
+        out, rest = [], n
+        for w in widths:
+            rest -= w
+            out.append((acc >> rest) & ((1 << w) - 1))
+        return (tag, *out)
+
+    def joined_minterm_keys(self, roots: Sequence[Any], weights: Mapping[str, int],
+                            offsets: Sequence[int], cut: int | None = None) -> Any:
+        """Every minterm of every ``roots[i]`` over the bits of ``weights`` as one ``numpy`` int64:
+        ``offsets[i]`` plus the weights of its true bits (weights and offsets of distinct bits,
+        all below ``2 ** 62``), in no particular order; the walk of ``joined_minterm_rows``. A
+        caller lays out its own key (e.g. a transition's source and target state, each with a
+        goal) and gets it without splitting and packing rows."""
+        return self._joined_walk(roots, weights, offsets, cut)[1]
+
+    def _joined_walk(self, roots: Sequence[Any], weights: Mapping[str, int],
+                     offsets: Sequence[int] | None, cut: int | None) -> tuple[Any, Any]:
+        """(root index, key) of every minterm: ``joined_minterm_rows``' and ``joined_minterm_keys``' walk."""
+        import numpy as np
+
+        bits = list(weights)
         for u in roots:
             missing = self.support(u) - set(bits)
             if missing:
                 raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
         n = len(bits)
         level_of = self._bdd.level_of_var
-        weight = {b: 1 << (n - 1 - k) for k, b in enumerate(bits)}
-        by_level = [weight[b] for _, b in sorted((level_of(b), b) for b in bits)]
+        by_level = [weights[b] for _, b in sorted((level_of(b), b) for b in bits)]
         pos_l, low_l, high_l, neg_l, heads = self.diagram_table(roots, bits)
         table = PathTable(pos_l, low_l, high_l, neg_l, by_level, n)
         signed = 2 * np.array(heads, dtype=np.int64)
         level = table.cut_level(signed) if cut is None else min(max(cut, 0), n)
-        tag, acc = table.joined_rows(signed, (2 * len(neg_l)).bit_length(), level)
-        out, rest = [], n
-        for w in widths:
-            rest -= w
-            out.append((acc >> rest) & ((1 << w) - 1))
-        return (tag, *out)
+        start = None if offsets is None else np.array(offsets, dtype=np.int64)
+        return table.joined_rows(signed, (2 * len(neg_l)).bit_length(), level, start)
 
     def nodes(self) -> dict[str, int]:
         """Live and peak node counts of the manager."""

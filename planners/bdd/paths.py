@@ -138,18 +138,20 @@ class PathTable:
         np.add.at(diff, pos[met] + 1, -(work[met] + down[met]))
         return int(np.argmin(prefix + np.cumsum(diff)[:n + 1]))
 
-    def joined_rows(self, heads: Any, shift: int, cut: int) -> tuple[Any, Any]:
+    def joined_rows(self, heads: Any, shift: int, cut: int, start: Any = None) -> tuple[Any, Any]:
         """Every minterm of the diagrams at the signed nodes ``heads`` as (head index, bits), by
         two walks that meet at level ``cut``: the paths from the heads to the first node at or
         below it (with the bits above it), and the paths from each distinct such node to TRUE
         (with the bits from ``cut`` down), joined per node. A node met by many paths is walked
-        once, not once per path (on a strategy's relation most paths meet few nodes low down)."""
+        once, not once per path (on a strategy's relation most paths meet few nodes low down).
+        A head's bits start as ``start[i]`` (none set when ``start`` is None)."""
         import numpy as np
 
         n, mask = self.n, (1 << shift) - 1
         buckets: list[list[tuple[Any, Any, Any]]] = [[] for _ in range(n + 1)]
         none = np.zeros(len(heads), dtype=np.int64)
-        self.descend(heads, np.arange(len(heads), dtype=np.int64) << shift, none, none, -1, buckets)
+        self.descend(heads, np.arange(len(heads), dtype=np.int64) << shift,
+                     none if start is None else start, none, -1, buckets)
         self.walk(buckets, 0, cut, shift)
         met = [piece for q in range(cut, n + 1) for piece in buckets[q]]
         if not met:

@@ -24,6 +24,8 @@ from .strategy import Strategy, StrategyError, slugs_state_order
 BULK_BITS = 62
 #: Fewest states numbered in ``numpy`` (below, importing it costs more than it saves).
 BULK_STATES = 2000
+#: Widest node key whose targets are found by a table over all keys (``_ranks``; 8 MB at 20 bits).
+DENSE_BITS = 20
 
 
 @dataclass(frozen=True)
@@ -143,7 +145,8 @@ def _breadth_first_bulk(strategy: Strategy, reached: list[Any], cur_order: tuple
                         ) -> tuple[list[tuple[int, int]], list[tuple[int, ...]], int]:
     """The numbering of ``_breadth_first_queue``, in ``numpy``, a layer at a time.
 
-    A node is ``state * m + goal``; the edges of every goal come as arrays (``joined_minterm_rows``:
+    A node is ``state << g | goal`` (``g`` bits for the goals: the order of ``(state, goal)``); the
+    edges of every goal come as one array of packed (source, target) keys (``joined_minterm_keys``:
     the walk down the relations' diagrams split at one level, each node met there walked once),
     sorted by source and then target (a node's successors in increasing key order, as the queue
     reads them). The queue numbers the nodes of each breadth-first layer in the order they first
@@ -154,73 +157,132 @@ def _breadth_first_bulk(strategy: Strategy, reached: list[Any], cur_order: tuple
     mgr = strategy.game.mgr
     steps = strategy.steps
     m = len(steps)
+    g = (m - 1).bit_length()                  # a node key is state << g | goal: the order of (state, goal)
+    n = len(cur_order)
+    width = n + g
     deadline.check("gr1 automaton")
     roots = [reached[j] & rel for j, row in enumerate(steps) for rel in row]
     which = [(j, k) for j, row in enumerate(steps) for k in range(len(row))]
-    tag, cur, nxt = mgr.joined_minterm_rows(roots, (cur_order, nxt_order))   # every goal's edges at once
-    goal_from = np.array([j for j, _ in which] or [0], dtype=np.int64)
-    goal_to = np.array([k for _, k in which] or [0], dtype=np.int64)
-    src = cur * m + goal_from[tag]
-    dst = nxt * m + goal_to[tag]
+    src = dst = packed = None
+    if 2 * width <= 62:                       # every edge as its packed (source, target) key pair at once
+        weights = {b: 1 << (width + g + n - 1 - i) for i, b in enumerate(cur_order)}
+        weights.update({b: 1 << (g + n - 1 - i) for i, b in enumerate(nxt_order)})
+        packed = mgr.joined_minterm_keys(roots, weights, [(j << width) | k for j, k in which])
+    else:
+        tag, cur, nxt = mgr.joined_minterm_rows(roots, (cur_order, nxt_order))
+        goal_from = np.array([j for j, _ in which] or [0], dtype=np.int64)
+        goal_to = np.array([k for _, k in which] or [0], dtype=np.int64)
+        src = (cur << g) | goal_from[tag]
+        dst = (nxt << g) | goal_to[tag]
     deadline.check("gr1 automaton")
     (_, inits) = mgr.minterm_rows([strategy.initial_states()], (cur_order,))
-    init_keys = np.sort(inits) * m
-    keys, s_idx, d_idx = _compact_edges(src, dst, init_keys, len(cur_order) + (m - 1).bit_length())
-    start = np.searchsorted(s_idx, np.arange(len(keys) + 1))        # node c's edges: start[c]:start[c+1]
+    init_keys = np.sort(inits) << g
+    keys, start, d_idx = _compact_edges(src, dst, init_keys, width, packed)   # node c's edges: start[c]:start[c+1]
     ident = np.full(len(keys), -1, dtype=np.int64)
     frontier = np.searchsorted(keys, init_keys)
     ident[frontier] = np.arange(len(frontier))
     layers, count = [frontier], len(frontier)
+    outs, degrees = [], []                    # each layer's edges, its nodes in id order: all edges once
     while len(frontier):
         deadline.check("gr1 automaton")
         lo, hi = start[frontier], start[frontier + 1]
         sizes = hi - lo
         edge = np.repeat(lo - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
         seen = d_idx[edge]
-        fresh = seen[ident[seen] < 0]
-        _, first = np.unique(fresh, return_index=True)
-        frontier = fresh[np.sort(first)]
+        outs.append(seen)
+        degrees.append(sizes)
+        frontier = _first_occurrences(seen[ident[seen] < 0], len(keys))
         ident[frontier] = np.arange(count, count + len(frontier))
         count += len(frontier)
         layers.append(frontier)
     nodes = np.concatenate(layers)                                 # compact indices in id order
-    sizes = start[nodes + 1] - start[nodes]                        # the edges of the nodes in id order
-    edge = np.repeat(start[nodes] - np.cumsum(sizes) + sizes, sizes) + np.arange(int(sizes.sum()))
-    targets = ident[d_idx[edge]].tolist()
-    bounds = np.concatenate(([0], np.cumsum(sizes))).tolist()
+    targets = ident[np.concatenate(outs)].tolist()
+    bounds = np.concatenate(([0], np.cumsum(np.concatenate(degrees)))).tolist()
     node_keys = keys[nodes]
-    states = node_keys // m
+    states = node_keys >> g
     everything = strategy.game.enc.inputs + strategy.game.enc.outputs
     columns = _value_columns(everything, states, len(cur_order))
     return Automaton(tuple(name for v in everything for name in v.slugs_bits()),
                      NodeColumns(tuple(v.name for v in everything), len(cur_order), states.tolist(),
-                                 (node_keys % m).tolist(), columns, targets, bounds), len(init_keys))
+                                 (node_keys & ((1 << g) - 1)).tolist(), columns, targets, bounds), len(init_keys))
 
 
-def _compact_edges(src: Any, dst: Any, init_keys: Any, width: int) -> tuple[Any, Any, Any]:
-    """Every node key (sorted) and the edges as indices into it, sorted by source, then target.
+def _compact_edges(src: Any, dst: Any, init_keys: Any, width: int, packed: Any = None) -> tuple[Any, Any, Any]:
+    """Every node key (sorted), where each node's edges start (one more for the end), and the
+    edges' targets as indices into the keys, the edges sorted by source, then target.
 
-    With keys of ``width`` bits, two fit in one int64 from 31 bits down: one sort of the packed
-    pairs, and the sources' distinct keys are all the nodes when every target and initial node
-    has an edge out (a strategy's node always has a successor); otherwise all keys are sorted."""
+    The edges come as ``src``/``dst`` keys of ``width`` bits or, from 31 bits down, as ``packed``
+    pairs ``src << width | dst``: one sort of the packed pairs, and the sources' distinct keys are
+    all the nodes when every target and initial node has an edge out (a strategy's node always
+    has a successor); otherwise all keys are sorted."""
     import numpy as np
 
-    if 2 * width <= 62 and len(src):
-        packed = np.sort((src << width) | dst)
+    if packed is None and 2 * width <= 62 and len(src):
+        packed = (src << width) | dst
+    if packed is not None:
+        packed = np.sort(packed)
         src, dst = packed >> width, packed & ((1 << width) - 1)
+    if 2 * width <= 62 and len(src):
         first = np.empty(len(src), dtype=bool)
         first[0] = True
         np.not_equal(src[1:], src[:-1], out=first[1:])
         keys = src[first]
-        d_idx = np.searchsorted(keys, dst)
+        d_idx = _ranks(dst, keys, width)
         i_idx = np.searchsorted(keys, init_keys)
-        if (keys[np.minimum(d_idx, len(keys) - 1)] == dst).all() and \
-                (keys[np.minimum(i_idx, len(keys) - 1)] == init_keys).all():
-            return keys, np.cumsum(first) - 1, d_idx
+        if d_idx is not None and (keys[np.minimum(i_idx, len(keys) - 1)] == init_keys).all():
+            return keys, np.append(np.flatnonzero(first), len(src)), d_idx
     keys = _unique(np.concatenate([src, dst, init_keys]))
     edges = np.sort(np.searchsorted(keys, src) * len(keys) + np.searchsorted(keys, dst))
     s_idx, d_idx = np.divmod(edges, len(keys))
-    return keys, s_idx, d_idx
+    return keys, np.searchsorted(s_idx, np.arange(len(keys) + 1)), d_idx
+
+
+def _ranks(values: Any, keys: Any, width: int) -> Any:
+    """The index in the sorted ``keys`` of each of ``values`` (keys of ``width`` bits), or None when
+    one is not a key. ``np.searchsorted`` of 232,000 targets took 15-25 ms, most of the compaction;
+    here a table over all keys up to ``DENSE_BITS``, above one sort of the values packed with
+    their positions and a search for the distinct ones."""
+    import numpy as np
+
+    if width <= DENSE_BITS:                  # a table over every key: one scatter, one gather
+        table = np.full(1 << width, -1, dtype=np.int64)
+        table[keys] = np.arange(len(keys), dtype=np.int64)
+        at = table[values]
+        return at if not len(at) or at.min() >= 0 else None
+    shift = max(len(values), 1).bit_length()
+    if width + shift > 62 or not len(values):
+        at = np.searchsorted(keys, values)
+        return at if (keys[np.minimum(at, len(keys) - 1)] == values).all() else None
+    packed = np.sort((values << shift) | np.arange(len(values), dtype=np.int64))
+    ordered = packed >> shift
+    new = np.empty(len(ordered), dtype=bool)
+    new[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=new[1:])
+    distinct = ordered[new]
+    at = np.searchsorted(keys, distinct)
+    if not (keys[np.minimum(at, len(keys) - 1)] == distinct).all():
+        return None
+    out = np.empty(len(values), dtype=np.int64)
+    out[packed & ((1 << shift) - 1)] = at[np.cumsum(new) - 1]
+    return out
+
+
+def _first_occurrences(values: Any, bound: int) -> Any:
+    """The distinct values (below ``bound``) of an int64 array in the order they first occur:
+    one sort of the values packed with their positions (``np.unique``'s ``return_index`` sorts
+    stably, several times slower on a breadth-first layer)."""
+    import numpy as np
+
+    shift = max(len(values), 1).bit_length()
+    if not len(values) or max(bound, 1).bit_length() + shift > 62:
+        _, first = np.unique(values, return_index=True)
+        return values[np.sort(first)]
+    packed = np.sort((values << shift) | np.arange(len(values), dtype=np.int64))
+    ordered = packed >> shift
+    first = np.empty(len(ordered), dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    return values[np.sort(packed[first] & ((1 << shift) - 1))]
 
 
 def _unique(a: Any) -> Any:
