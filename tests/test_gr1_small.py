@@ -92,11 +92,16 @@ def _reference_successors(strategy, node_bits, goal, cur_order, nxt_order):
     return sorted(out)
 
 
+@pytest.mark.parametrize("bulk", [False, True])
 @pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl"])
-def test_bulk_automaton_equals_per_state_cofactors(example):
+def test_bulk_automaton_equals_per_state_cofactors(example, bulk, monkeypatch):
+    import planners.backends.gr1.export as export
     from planners.backends.gr1.strategy import slugs_state_order
+    if bulk:
+        monkeypatch.setattr(export, "BULK_STATES", 0)        # the numpy walk and numbering
     strategy = GR1Backend().synthesize(load_file(EXAMPLES / example))
     aut = build_automaton(strategy)
+    assert isinstance(aut.nodes, export.NodeColumns) == bulk
     g = strategy.game
     cur, nxt = slugs_state_order(g), slugs_state_order(g, primed=True)
     assert len(aut.nodes) == strategy.size()
@@ -244,7 +249,13 @@ def test_the_joined_walk_builds_the_automaton_of_the_full_walk(example, monkeypa
     from planners.bdd.manager import Manager
     monkeypatch.setattr(export, "BULK_STATES", 0)            # the numpy path, whatever the size
     joined = build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example)))
-    monkeypatch.setattr(Manager, "joined_minterm_rows", lambda self, roots, parts: self.minterm_rows(roots, parts))
+    monkeypatch.setattr(export, "DENSE_BITS", 0)             # targets by np.searchsorted, not a table
+    assert build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example))) == joined
+    monkeypatch.setattr(export, "BULK_BITS", 0)              # the queue over Python integers
+    assert build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example))) == joined
+    monkeypatch.setattr(export, "BULK_BITS", 62)
+    monkeypatch.setattr(export, "PACKED_BITS", 0)            # rows and sorted keys, as for pairs over 62 bits
+    monkeypatch.setattr(Manager, "joined_minterm_keys", lambda *a: pytest.fail("packed keys used"))
     assert build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example))) == joined
 
 

@@ -24,7 +24,9 @@ from .strategy import Strategy, StrategyError, slugs_state_order
 BULK_BITS = 62
 #: Fewest states numbered in ``numpy`` (below, importing it costs more than it saves).
 BULK_STATES = 2000
-#: Widest node key whose targets are found by a table over all keys (``_ranks``; 8 MB at 20 bits).
+#: Widest (source, target) key pair walked and sorted as one int64 (wider: rows, then sorted keys).
+PACKED_BITS = 62
+#: Widest node key whose targets are found by a table over all keys (``_ranks``; 4 MB at 20 bits).
 DENSE_BITS = 20
 
 
@@ -164,7 +166,7 @@ def _breadth_first_bulk(strategy: Strategy, reached: list[Any], cur_order: tuple
     roots = [reached[j] & rel for j, row in enumerate(steps) for rel in row]
     which = [(j, k) for j, row in enumerate(steps) for k in range(len(row))]
     src = dst = packed = None
-    if 2 * width <= 62:                       # every edge as its packed (source, target) key pair at once
+    if 2 * width <= PACKED_BITS:              # every edge as its packed (source, target) key pair at once
         weights = {b: 1 << (width + g + n - 1 - i) for i, b in enumerate(cur_order)}
         weights.update({b: 1 << (g + n - 1 - i) for i, b in enumerate(nxt_order)})
         packed = mgr.joined_minterm_keys(roots, weights, [(j << width) | k for j, k in which])
@@ -217,12 +219,12 @@ def _compact_edges(src: Any, dst: Any, init_keys: Any, width: int, packed: Any =
     has a successor); otherwise all keys are sorted."""
     import numpy as np
 
-    if packed is None and 2 * width <= 62 and len(src):
+    if packed is None and 2 * width <= PACKED_BITS and len(src):
         packed = (src << width) | dst
     if packed is not None:
         packed = np.sort(packed)
         src, dst = packed >> width, packed & ((1 << width) - 1)
-    if 2 * width <= 62 and len(src):
+    if 2 * width <= PACKED_BITS and len(src):
         first = np.empty(len(src), dtype=bool)
         first[0] = True
         np.not_equal(src[1:], src[:-1], out=first[1:])
@@ -239,32 +241,20 @@ def _compact_edges(src: Any, dst: Any, init_keys: Any, width: int, packed: Any =
 
 def _ranks(values: Any, keys: Any, width: int) -> Any:
     """The index in the sorted ``keys`` of each of ``values`` (keys of ``width`` bits), or None when
-    one is not a key. ``np.searchsorted`` of 232,000 targets took 15-25 ms, most of the compaction;
-    here a table over all keys up to ``DENSE_BITS``, above one sort of the values packed with
-    their positions and a search for the distinct ones."""
+    one is not a key: up to ``DENSE_BITS`` by a table over every key (one scatter, one gather;
+    ``np.searchsorted`` of two_customer_waiter's 257,000 targets took 11-15 ms, the table under
+    1 ms), above by ``np.searchsorted`` (the targets come mostly ascending, sorted within each
+    source, and numpy starts each search from the last one's place: on basicEvasion's 2.6 million
+    faster than one sort of the targets with their positions)."""
     import numpy as np
 
-    if width <= DENSE_BITS:                  # a table over every key: one scatter, one gather
-        table = np.full(1 << width, -1, dtype=np.int64)
-        table[keys] = np.arange(len(keys), dtype=np.int64)
-        at = table[values]
+    if width <= DENSE_BITS:
+        table = np.full(1 << width, -1, dtype=np.int32)
+        table[keys] = np.arange(len(keys), dtype=np.int32)
+        at = table[values].astype(np.int64)
         return at if not len(at) or at.min() >= 0 else None
-    shift = max(len(values), 1).bit_length()
-    if width + shift > 62 or not len(values):
-        at = np.searchsorted(keys, values)
-        return at if (keys[np.minimum(at, len(keys) - 1)] == values).all() else None
-    packed = np.sort((values << shift) | np.arange(len(values), dtype=np.int64))
-    ordered = packed >> shift
-    new = np.empty(len(ordered), dtype=bool)
-    new[0] = True
-    np.not_equal(ordered[1:], ordered[:-1], out=new[1:])
-    distinct = ordered[new]
-    at = np.searchsorted(keys, distinct)
-    if not (keys[np.minimum(at, len(keys) - 1)] == distinct).all():
-        return None
-    out = np.empty(len(values), dtype=np.int64)
-    out[packed & ((1 << shift) - 1)] = at[np.cumsum(new) - 1]
-    return out
+    at = np.searchsorted(keys, values)
+    return at if (keys[np.minimum(at, len(keys) - 1)] == values).all() else None
 
 
 def _first_occurrences(values: Any, bound: int) -> Any:
