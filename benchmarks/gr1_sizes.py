@@ -3,6 +3,7 @@
     python -m benchmarks.gr1_sizes                 # every realizable Slugs example, switching, grid, vault, navigation
     python -m benchmarks.gr1_sizes --only grid     # rows whose name contains "grid"
     python -m benchmarks.gr1_sizes --judge         # and every merged machine judged on the formulas
+    python -m benchmarks.gr1_sizes --big --only basicEvasion   # basicEvasion's sizes and minimisation too
     python -m benchmarks.gr1_sizes --automaton --only "case 9" --only basicEvasion   # the automaton's share
 
 In this process, per specification: the states of our explicit automaton (valuation and goal,
@@ -17,7 +18,8 @@ on the vault and navigation (``tests/mealy_check.machine_wins``), on the formula
 With ``--automaton`` the table is instead the explicit automaton's cost beside the synthesis,
 in this process, CPU seconds (``time.process_time``), the least of ``--reps`` runs: the
 synthesis (``GR1Backend().synthesize`` and the positional strategy), ``build_automaton``, and
-its first run in the process (which imports ``numpy`` for automata of 2,000 states or more);
+its first run in the process (which imports ``numpy`` for automata of 2,000 states or more),
+and the text of its Slugs JSON (``export.slugs_json_text``, what ``strategy_json`` writes);
 basicEvasion is among the rows there. The synthesis includes the symbolic search for the
 automaton's reachable states and their count (the backend's ``strategy_states``, its phase
 ``automaton``: its wall seconds are the last column), which ``build_automaton`` reuses.
@@ -98,34 +100,38 @@ def measure(spec: Any, judge_limit: int, model: Any = None) -> dict[str, Any]:
 def automaton_cost(spec: Any, reps: int) -> dict[str, Any]:
     """CPU seconds of the synthesis and of ``build_automaton`` (least of ``reps``; and the first run)."""
     from planners.backends.gr1 import GR1Backend, build_automaton
+    from planners.backends.gr1.export import slugs_json_text
 
-    synthesis, building, counting, first, states = [], [], [], None, 0
+    synthesis, building, counting, writing, first, states = [], [], [], [], None, 0
     for _ in range(reps):
         t = time.process_time()
         strategy = GR1Backend().synthesize(spec)
         strategy.steps
         t1 = time.process_time()
-        states = len(build_automaton(strategy, max_states=10_000_000).nodes)
+        aut = build_automaton(strategy, max_states=10_000_000)
         t2 = time.process_time()
+        slugs_json_text(aut)
+        writing.append(time.process_time() - t2)
+        states = len(aut.nodes)
         synthesis.append(t1 - t)
         building.append(t2 - t1)
         counting.append(strategy.stats.seconds.get("automaton", 0.0))
         first = t2 - t1 if first is None else first
     return {"synthesis": min(synthesis), "automaton": min(building), "first": first, "states": states,
-            "counted": min(counting)}
+            "counted": min(counting), "json": min(writing)}
 
 
 def automaton_table(args: Any) -> int:
     """The ``--automaton`` table."""
     print("| problem | synthesis CPU (s) | automaton CPU (s) | share | first in process (s) | states "
-          "| of the synthesis: the reachable states' search and count (s, wall) |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
+          "| of the synthesis: the reachable states' search and count (s, wall) | its Slugs JSON text CPU (s) |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, spec, _ in specifications(big=True):
         if args.only and not any(o in name for o in args.only):
             continue
         r = automaton_cost(spec, args.reps)
         print(f"| {name} | {r['synthesis']:.3f} | {r['automaton']:.3f} | {100 * r['automaton'] / r['synthesis']:.1f}% "
-              f"| {r['first']:.3f} | {r['states']} | {r['counted']:.3f} |", flush=True)
+              f"| {r['first']:.3f} | {r['states']} | {r['counted']:.3f} | {r['json']:.3f} |", flush=True)
     return 0
 
 
@@ -135,6 +141,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--judge", action="store_true", help="check each small merged machine on the formulas")
     ap.add_argument("--judge-limit", type=int, default=1_000_000)
     ap.add_argument("--automaton", action="store_true", help="the explicit automaton's CPU beside the synthesis")
+    ap.add_argument("--big", action="store_true", help="basicEvasion among the sizes' rows too (minutes)")
     ap.add_argument("--reps", type=int, default=3, help="with --automaton: runs per problem (the least is shown)")
     args = ap.parse_args(argv)
     if args.automaton:
@@ -145,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
             slugs[r["name"]] = (r.get("slugs_strategy") or {}).get("strategy_states")
     print("| problem | automaton | bisimulation | merged | Slugs | merged / Slugs | CPU quotient / merge (s) | judge |")
     print("|---|---:|---:|---:|---:|---:|---:|---|")
-    for name, spec, model in specifications():
+    for name, spec, model in specifications(big=args.big):
         if args.only and not any(o in name for o in args.only):
             continue
         r = measure(spec, args.judge_limit if args.judge else 0, model)

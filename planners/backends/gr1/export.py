@@ -85,11 +85,49 @@ class NodeColumns(Sequence[AutomatonNode]):
     __hash__ = None  # type: ignore[assignment]
 
     def json_lines(self) -> list[str]:
-        """Each node as ``"ID": {"rank": .., "state": [..], "trans": [..]}`` (``json.dumps``'s text)."""
-        w, targets, bounds = self.width, self.targets, self.bounds
-        return [f'"{i}": {{"rank": {g}, "state": [{", ".join(format(s, f"0{w}b")) if w else ""}], '
-                f'"trans": [{", ".join(map(str, targets[bounds[i]:bounds[i + 1]]))}]}}'
-                for i, (s, g) in enumerate(zip(self.states, self.goals))]
+        """Each node as ``"ID": {"rank": .., "state": [..], "trans": [..]}`` (``json.dumps``'s text).
+
+        The texts of all states' bits and of all targets are made at once as ``numpy`` arrays of
+        characters (``_decimal_text``) and sliced per node: formatting each node's bits and
+        targets in Python took 60-70 ms on switching case 9's 19,528 nodes and 232,000 targets,
+        more than building the automaton."""
+        import numpy as np
+
+        w, count = self.width, len(self.states)
+        size = 3 * w - 2 if w else 0                          # "b, b, .., b"
+        bits = ""
+        if w and count:
+            states = np.array(self.states, dtype=np.int64)
+            chars = np.full((count, size), ord(" "), dtype=np.uint8)
+            chars[:, 0::3] = ((states[:, None] >> np.arange(w - 1, -1, -1, dtype=np.int64)) & 1) + ord("0")
+            chars[:, 1::3] = ord(",")
+            bits = chars.tobytes().decode("ascii")
+        text, at = _decimal_text(np.array(self.targets, dtype=np.int64))
+        bounds = np.array(self.bounds, dtype=np.int64)
+        lo = at[bounds[:-1]]
+        hi = np.where(bounds[1:] > bounds[:-1], at[bounds[1:]] - 2, lo)   # without the last ", "
+        return [f'"{i}": {{"rank": {g}, "state": [{bits[i * size:(i + 1) * size]}], "trans": [{text[a:b]}]}}'
+                for i, (g, a, b) in enumerate(zip(self.goals, lo.tolist(), hi.tolist()))]
+
+
+def _decimal_text(values: Any) -> tuple[str, Any]:
+    """``"v0, v1, .., vk, "`` for non-negative int64 ``values`` and where each value's text
+    starts (one more for the end): the digits written into one array of characters a decimal
+    place at a time (``str`` per value took most of the JSON's time)."""
+    import numpy as np
+
+    digits = np.searchsorted(10 ** np.arange(1, 19, dtype=np.int64), values, side="right") + 1
+    at = np.zeros(len(values) + 1, dtype=np.int64)
+    np.cumsum(digits + 2, out=at[1:])
+    total = int(at[-1])
+    chars = np.full(total + 1, ord(" "), dtype=np.uint8)       # the last one takes the digits a value lacks
+    chars[at[1:] - 2] = ord(",")
+    last = at[:-1] + digits - 1                                 # where each value's last digit goes
+    rest = values.copy()
+    for k in range(int(digits.max()) if len(values) else 0):   # the k-th digit from the right
+        chars[np.where(digits > k, last - k, total)] = rest % 10 + ord("0")
+        rest //= 10
+    return chars[:total].tobytes().decode("ascii"), at
 
 
 def build_automaton(strategy: Strategy, max_states: int = 100_000, deadline: Deadline | None = None) -> Automaton:
