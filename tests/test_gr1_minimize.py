@@ -264,3 +264,27 @@ def test_the_judge_refuses_losing_machines_of_two_customer_waiter(slugs_examples
     k = len(never.sys_liveness)
     assert spec_machine_wins(never, merged) == f"a fair cycle avoids SYS_LIVENESS {k} for ever"
     assert spec_machine_wins(spec, merged) is None
+
+
+@pytest.mark.parametrize("example", ["switching/case7.adl", "tgrid.adl", "dynamic_navigation.adl"])
+def test_the_numpy_refinement_is_the_dict_refinement(example, monkeypatch):
+    import planners.backends.gr1.minimize as minimize
+    strategy = GR1Backend().synthesize(load_file(EXAMPLES / example))
+    enc = strategy.game.enc
+    outs = tuple(v.name for v in enc.outputs)
+    machine = mealy_machine(build_automaton(strategy), tuple(v.name for v in enc.inputs), outs, outs)
+    monkeypatch.setattr(minimize, "BULK_STATES", 10 ** 9)                 # a dict of signatures per round
+    by_dicts = bisimulation_quotient(machine)
+    monkeypatch.setattr(minimize, "BULK_STATES", 0)                       # a numpy pass per round
+    assert minimize._refine_rows(machine, _reachable(machine), minimize.Deadline.never()) is not None
+    assert bisimulation_quotient(machine) == by_dicts and by_dicts.states < len(machine.transitions) - 1
+
+
+def test_the_numpy_refinement_leaves_a_label_met_twice_to_the_dicts(monkeypatch):
+    import planners.backends.gr1.minimize as minimize
+    monkeypatch.setattr(minimize, "BULK_STATES", 0)
+    # state 1 has (x=0, y=0) twice, to 2 and to 3, which are bisimilar: they become one block
+    m = _machine([(X0, Y0, 1)], [(X0, Y0, 2), (X0, Y0, 3)], [(X0, Y1, 2)], [(X0, Y1, 3)])
+    assert minimize._refine_rows(m, _reachable(m), minimize.Deadline.never()) is None
+    q = bisimulation_quotient(m)
+    assert len(q.transitions) == 3 and q.transitions[1][0] == (X0, Y0, 2) and q.transitions[2] == ((X0, Y1, 2),)

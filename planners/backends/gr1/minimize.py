@@ -101,10 +101,23 @@ def minimize(machine: MealyMachine, deadline: Deadline | None = None) -> MealyMa
     return bisimulation_quotient(merge_compatible(bisimulation_quotient(machine, deadline), deadline), deadline)
 
 
+#: Fewest reachable states refined in ``numpy`` (below, its import costs more than it saves).
+BULK_STATES = 2000
+
+
 def bisimulation_quotient(machine: MealyMachine, deadline: Deadline | None = None) -> MealyMachine:
-    """The quotient of ``machine`` by its coarsest bisimulation (only states reachable from the start)."""
+    """The quotient of ``machine`` by its coarsest bisimulation (only states reachable from the start).
+
+    Moore's refinement: a state's signature in a round is the set ``{(x', y', block of the
+    successor)}`` with its block. From ``BULK_STATES`` states a round is one ``numpy`` pass
+    (``_refine_rows``: a frozenset of triples per state and round took 15 s on basicEvasion's
+    181,596 states); below, or when a state has one label twice, a dict of signatures."""
     deadline = deadline or Deadline.never()
     reach = _reachable(machine)
+    if len(reach) >= BULK_STATES:
+        refined = _refine_rows(machine, reach, deadline)
+        if refined is not None:
+            return _quotient(machine, refined, len(set(refined.values())))
     block = {q: 0 for q in reach}
     count = 1
     rounds = 0
@@ -121,6 +134,60 @@ def bisimulation_quotient(machine: MealyMachine, deadline: Deadline | None = Non
             break
         count = len(signatures)
     return _quotient(machine, block, count)
+
+
+#: Most cells of ``_refine_rows``' matrix (states times the widest row), about 400 MB.
+MATRIX_CELLS = 50_000_000
+
+
+def _refine_rows(machine: MealyMachine, reach: list[int], deadline: Deadline) -> dict[int, int] | None:
+    """Moore's refinement with a round in ``numpy``: per state one row of its block, the id of
+    its sorted labels ``(x', y')`` and its successors' blocks in the order of those labels
+    (padded with -1); the new blocks are the distinct rows (``np.unique`` over rows). None (the
+    caller refines by dicts) when a state has one label twice or the matrix would exceed
+    ``MATRIX_CELLS``. A label is interned once per transition, reusing the id when the label's
+    tuples are those of the last transition into the same state (as ``mealy_machine`` makes them)."""
+    import numpy as np
+
+    index = {q: i for i, q in enumerate(reach)}
+    label_ids: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
+    last: dict[int, tuple[Any, Any, int]] = {}
+    src, lab, dst = [], [], []
+    for i, q in enumerate(reach):
+        for x, y, n in machine.transitions[q]:
+            got = last.get(n)
+            if got is None or got[0] is not x or got[1] is not y:
+                got = last[n] = (x, y, label_ids.setdefault((x, y), len(label_ids)))
+            src.append(i)
+            lab.append(got[2])
+            dst.append(index[n])
+    src_a, lab_a, dst_a = (np.array(v, dtype=np.int64) for v in (src, lab, dst))
+    order = np.lexsort((lab_a, src_a))                        # by state, then label
+    src_a, lab_a, dst_a = src_a[order], lab_a[order], dst_a[order]
+    if len(src_a) > 1 and ((src_a[1:] == src_a[:-1]) & (lab_a[1:] == lab_a[:-1])).any():
+        return None
+    degree = np.bincount(src_a, minlength=len(reach))
+    width = int(degree.max()) if len(reach) else 0
+    if len(reach) * (width + 2) > MATRIX_CELLS:
+        return None
+    cols = np.arange(len(src_a), dtype=np.int64) - np.repeat(np.cumsum(degree) - degree, degree)
+    labels = np.full((len(reach), max(width, 1)), -1, dtype=np.int64)
+    labels[src_a, cols] = lab_a
+    matrix = np.full((len(reach), width + 2), -1, dtype=np.int64)
+    matrix[:, 1] = np.unique(labels, axis=0, return_inverse=True)[1].reshape(-1)
+    block = np.zeros(len(reach), dtype=np.int64)
+    count, rounds = 1, 0
+    while True:
+        rounds += 1
+        deadline.progress("gr1 minimisation (refinement rounds)", rounds, None)
+        matrix[:, 0] = block
+        matrix[src_a, cols + 2] = block[dst_a]
+        distinct, new = np.unique(matrix, axis=0, return_inverse=True)
+        block = new.reshape(-1)
+        if len(distinct) == count:
+            break
+        count = len(distinct)
+    return dict(zip(reach, block.tolist()))
 
 
 #: Classes of the same key tried per memory state before it becomes a class of its own.
