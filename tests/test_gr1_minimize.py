@@ -288,3 +288,15 @@ def test_the_numpy_refinement_leaves_a_label_met_twice_to_the_dicts(monkeypatch)
     assert minimize._refine_rows(m, _reachable(m), minimize.Deadline.never()) is None
     q = bisimulation_quotient(m)
     assert len(q.transitions) == 3 and q.transitions[1][0] == (X0, Y0, 2) and q.transitions[2] == ((X0, Y1, 2),)
+
+
+def test_the_mealy_machine_of_a_columns_automaton_is_that_of_its_nodes(monkeypatch):
+    import planners.backends.gr1.export as export
+    monkeypatch.setattr(export, "BULK_STATES", 0)            # the numpy numbering and its columns
+    strategy = GR1Backend().synthesize(load_file(EXAMPLES / "switching/case7.adl"))
+    aut = build_automaton(strategy)
+    assert isinstance(aut.nodes, export.NodeColumns)
+    enc = strategy.game.enc
+    ins, outs = tuple(v.name for v in enc.inputs), tuple(v.name for v in enc.outputs)
+    as_nodes = export.Automaton(aut.variables, tuple(aut.nodes), aut.initial)
+    assert mealy_machine(aut, ins, outs, outs) == mealy_machine(as_nodes, ins, outs, outs)

@@ -34,7 +34,7 @@ from typing import Any, Mapping
 
 from adlne.limits import Deadline
 
-from .export import Automaton
+from .export import Automaton, NodeColumns
 
 
 @dataclass(frozen=True)
@@ -75,15 +75,23 @@ def mealy_machine(aut: Automaton, inputs: tuple[str, ...], outputs: tuple[str, .
     ``choice`` orders the outputs for picking one initial output valuation per initial input
     valuation (the smallest, as the strategy breaks ties).
     """
-    labels = []                                  # per node: (input values, output values)
-    for node in aut.nodes:
-        values = dict(node.values)
-        labels.append((tuple(values[n] for n in inputs), tuple(values[n] for n in outputs)))
+    nodes = aut.nodes
+    if isinstance(nodes, NodeColumns):          # read the columns, not a node object per state
+        column = dict(zip(nodes.names, nodes.columns))
+        labels = list(zip(zip(*(column[n] for n in inputs)) if inputs else [()] * len(nodes),
+                          zip(*(column[n] for n in outputs)) if outputs else [()] * len(nodes)))
+        targets, bounds = nodes.targets, nodes.bounds
+        rows = [tuple((*labels[m], m) for m in targets[bounds[i]:bounds[i + 1]]) for i in range(len(nodes))]
+    else:
+        labels = []                              # per node: (input values, output values)
+        for node in nodes:
+            values = dict(node.values)
+            labels.append((tuple(values[n] for n in inputs), tuple(values[n] for n in outputs)))
+        rows = [tuple((*labels[m], m) for m in node.successors) for node in nodes]
 
     def split(node_id: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
         return labels[node_id]
 
-    rows = [tuple((*labels[m], m) for m in node.successors) for node in aut.nodes]
     first: dict[tuple[int, ...], int] = {}
     for k in range(aut.initial):
         x, _ = split(k)
