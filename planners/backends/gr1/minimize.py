@@ -30,6 +30,7 @@ does (the tests check each merged machine against the game). ``minimize`` runs b
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import itemgetter
 from typing import Any, Mapping
 
 from adlne.limits import Deadline
@@ -151,38 +152,42 @@ MATRIX_CELLS = 50_000_000
 def _refine_rows(machine: MealyMachine, reach: list[int], deadline: Deadline) -> dict[int, int] | None:
     """Moore's refinement with a round in ``numpy``: per state one row of its block, the id of
     its sorted labels ``(x', y')`` and its successors' blocks in the order of those labels
-    (padded with -1); the new blocks are the distinct rows (``np.unique`` over rows). None (the
-    caller refines by dicts) when a state has one label twice or the matrix would exceed
-    ``MATRIX_CELLS``. A label is interned once per transition, reusing the id when the label's
-    tuples are those of the last transition into the same state (as ``mealy_machine`` makes them)."""
+    (padded with -1); the new blocks are the distinct rows, found by a 64-bit hash of each row
+    and checked against the first row of each hash (``np.unique`` over whole rows, exact but
+    slow, where two differ). None (the caller refines by dicts) when a state has one label twice
+    or the matrix would exceed ``MATRIX_CELLS``. The labels are told apart by their tuples'
+    identity first (``mealy_machine`` shares one pair of tuples per target), then by value."""
     import numpy as np
 
-    index = {q: i for i, q in enumerate(reach)}
+    rows = [machine.transitions[q] for q in reach]
+    degree = np.fromiter(map(len, rows), dtype=np.int64, count=len(rows))
+    flat = [t for row in rows for t in row]
+    position = np.full(len(machine.transitions), -1, dtype=np.int64)
+    position[np.array(reach, dtype=np.int64)] = np.arange(len(reach), dtype=np.int64)
+    dst_a = position[np.fromiter(map(itemgetter(2), flat), dtype=np.int64, count=len(flat))]
+    src_a = np.repeat(np.arange(len(reach), dtype=np.int64), degree)
+    xs = np.unique(np.fromiter(map(id, map(itemgetter(0), flat)), dtype=np.uint64, count=len(flat)),
+                   return_inverse=True)[1]
+    ys = np.unique(np.fromiter(map(id, map(itemgetter(1), flat)), dtype=np.uint64, count=len(flat)),
+                   return_inverse=True)[1]
+    pair = xs.reshape(-1).astype(np.int64) * (int(ys.max()) + 1 if len(ys) else 1) + ys.reshape(-1)
+    _, first, inverse = np.unique(pair, return_index=True, return_inverse=True)
     label_ids: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
-    last: dict[int, tuple[Any, Any, int]] = {}
-    src, lab, dst = [], [], []
-    for i, q in enumerate(reach):
-        for x, y, n in machine.transitions[q]:
-            got = last.get(n)
-            if got is None or got[0] is not x or got[1] is not y:
-                got = last[n] = (x, y, label_ids.setdefault((x, y), len(label_ids)))
-            src.append(i)
-            lab.append(got[2])
-            dst.append(index[n])
-    src_a, lab_a, dst_a = (np.array(v, dtype=np.int64) for v in (src, lab, dst))
+    by_value = np.array([label_ids.setdefault((flat[i][0], flat[i][1]), len(label_ids)) for i in first.tolist()],
+                        dtype=np.int64)
+    lab_a = by_value[inverse.reshape(-1)]
     order = np.lexsort((lab_a, src_a))                        # by state, then label
     src_a, lab_a, dst_a = src_a[order], lab_a[order], dst_a[order]
     if len(src_a) > 1 and ((src_a[1:] == src_a[:-1]) & (lab_a[1:] == lab_a[:-1])).any():
         return None
-    degree = np.bincount(src_a, minlength=len(reach))
     width = int(degree.max()) if len(reach) else 0
     if len(reach) * (width + 2) > MATRIX_CELLS:
         return None
     cols = np.arange(len(src_a), dtype=np.int64) - np.repeat(np.cumsum(degree) - degree, degree)
-    labels = np.full((len(reach), max(width, 1)), -1, dtype=np.int64)
-    labels[src_a, cols] = lab_a
+    labels = np.full((len(reach), width + 2), -1, dtype=np.int64)
+    labels[src_a, cols + 2] = lab_a
     matrix = np.full((len(reach), width + 2), -1, dtype=np.int64)
-    matrix[:, 1] = np.unique(labels, axis=0, return_inverse=True)[1].reshape(-1)
+    matrix[:, 1] = _distinct_rows(labels)
     block = np.zeros(len(reach), dtype=np.int64)
     count, rounds = 1, 0
     while True:
@@ -190,12 +195,30 @@ def _refine_rows(machine: MealyMachine, reach: list[int], deadline: Deadline) ->
         deadline.progress("gr1 minimisation (refinement rounds)", rounds, None)
         matrix[:, 0] = block
         matrix[src_a, cols + 2] = block[dst_a]
-        distinct, new = np.unique(matrix, axis=0, return_inverse=True)
-        block = new.reshape(-1)
-        if len(distinct) == count:
+        block = _distinct_rows(matrix)
+        fresh = int(block.max()) + 1 if len(block) else 0
+        if fresh == count:
             break
-        count = len(distinct)
+        count = fresh
     return dict(zip(reach, block.tolist()))
+
+
+def _distinct_rows(matrix: Any) -> Any:
+    """Per row of an int64 matrix, the index of its distinct row (rows equal iff indices equal):
+    rows grouped by a 64-bit multiplicative hash, each checked against its group's first row."""
+    import numpy as np
+
+    rng = np.random.default_rng(17)
+    mix = rng.integers(1, 1 << 62, size=matrix.shape[1], dtype=np.int64) | 1
+    with np.errstate(over="ignore"):
+        h = (matrix * mix).sum(axis=1, dtype=np.int64)
+        h ^= h >> 29
+        h *= np.int64(-4658895280553007687)
+    keys, first, group = np.unique(h, return_index=True, return_inverse=True)
+    group = group.reshape(-1)
+    if (matrix == matrix[first[group]]).all():
+        return group
+    return np.unique(matrix, axis=0, return_inverse=True)[1].reshape(-1)
 
 
 #: Classes of the same key tried per memory state before it becomes a class of its own.
