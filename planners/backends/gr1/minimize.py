@@ -145,8 +145,9 @@ def bisimulation_quotient(machine: MealyMachine, deadline: Deadline | None = Non
     return _quotient(machine, block, count)
 
 
-#: Most cells of ``_refine_rows``' matrix (states times the widest row), about 400 MB.
-MATRIX_CELLS = 50_000_000
+#: Most cells of ``_refine_rows``' matrix (states times the widest row, 160 MB; a round makes
+#: two temporaries of its size): basicEvasion's 181,596 states of up to 20 transitions use 4 million.
+MATRIX_CELLS = 20_000_000
 
 
 def _refine_rows(machine: MealyMachine, reach: list[int], deadline: Deadline) -> dict[int, int] | None:
@@ -188,6 +189,7 @@ def _refine_rows(machine: MealyMachine, reach: list[int], deadline: Deadline) ->
     labels[src_a, cols + 2] = lab_a
     matrix = np.full((len(reach), width + 2), -1, dtype=np.int64)
     matrix[:, 1] = _distinct_rows(labels)
+    del labels
     block = np.zeros(len(reach), dtype=np.int64)
     count, rounds = 1, 0
     while True:
