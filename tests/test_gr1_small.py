@@ -348,10 +348,16 @@ def test_compacted_edges_are_sorted_indices_with_or_without_sinks(width):
     from planners.backends.gr1.export import _compact_edges
     src = np.array([5, 3, 5, 9, 3], dtype=np.int64)
     dst = np.array([3, 5, 9, 5, 3], dtype=np.int64)
-    keys, s_idx, d_idx = _compact_edges(src, dst, np.array([3], dtype=np.int64), width)
-    assert keys.tolist() == [3, 5, 9]
+    keys, start, d_idx = _compact_edges(src, dst, np.array([3], dtype=np.int64), width)
+    assert keys.tolist() == [3, 5, 9] and start.tolist() == [0, 2, 4, 5]     # node c's edges: start[c]:start[c+1]
+    s_idx = np.repeat(np.arange(len(keys)), np.diff(start))
     assert list(zip(s_idx.tolist(), d_idx.tolist())) == [(0, 0), (0, 1), (1, 0), (1, 2), (2, 1)]
     sink = np.array([3, 5, 5, 3], dtype=np.int64), np.array([5, 3, 7, 3], dtype=np.int64)   # 7: no edge out
-    keys, s_idx, d_idx = _compact_edges(*sink, np.array([2], dtype=np.int64), width)      # 2: an initial sink
-    assert keys.tolist() == [2, 3, 5, 7]
+    keys, start, d_idx = _compact_edges(*sink, np.array([2], dtype=np.int64), width)      # 2: an initial sink
+    assert keys.tolist() == [2, 3, 5, 7] and start.tolist() == [0, 0, 2, 4, 4]
+    s_idx = np.repeat(np.arange(len(keys)), np.diff(start))
     assert list(zip(s_idx.tolist(), d_idx.tolist())) == [(1, 1), (1, 2), (2, 1), (2, 3)]
+    packed = (src << width) | dst if 2 * width <= 62 else None                # the packed pairs, as the walk gives them
+    if packed is not None:
+        keys, start, d_idx = _compact_edges(None, None, np.array([3], dtype=np.int64), width, packed)
+        assert keys.tolist() == [3, 5, 9] and start.tolist() == [0, 2, 4, 5] and d_idx.tolist() == [0, 1, 0, 2, 1]
