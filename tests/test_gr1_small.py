@@ -92,11 +92,16 @@ def _reference_successors(strategy, node_bits, goal, cur_order, nxt_order):
     return sorted(out)
 
 
+@pytest.mark.parametrize("bulk", [False, True])
 @pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl"])
-def test_bulk_automaton_equals_per_state_cofactors(example):
+def test_bulk_automaton_equals_per_state_cofactors(example, bulk, monkeypatch):
+    import planners.backends.gr1.export as export
     from planners.backends.gr1.strategy import slugs_state_order
+    if bulk:
+        monkeypatch.setattr(export, "BULK_STATES", 0)        # the numpy walk and numbering
     strategy = GR1Backend().synthesize(load_file(EXAMPLES / example))
     aut = build_automaton(strategy)
+    assert isinstance(aut.nodes, export.NodeColumns) == bulk
     g = strategy.game
     cur, nxt = slugs_state_order(g), slugs_state_order(g, primed=True)
     assert len(aut.nodes) == strategy.size()
@@ -213,6 +218,47 @@ def test_minterm_rows_of_many_roots_are_each_roots_minterms(kind):
         mgr.minterm_rows([mgr.var("v0")], (["v1"],))
 
 
+def _packed_rows(rows, low_bits: int):
+    """``minterm_rows``'s rows (root index, high part, low part) as sorted integers, to compare."""
+    import numpy as np
+    tag, high, low = rows
+    return np.sort((tag << 32) | (high << low_bits) | low)
+
+
+@pytest.mark.parametrize("kind", ["cudd", "autoref"])
+def test_joined_minterm_rows_are_minterm_rows_at_any_cut(kind):
+    mgr, names, rnd = _fourteen_bits(kind, 13)
+    for trial in range(40):
+        roots = [_random_dnf(mgr, names, rnd, terms=8, fewest_literals=1) for _ in range(rnd.randint(1, 4))]
+        roots = [~u if rnd.random() < 0.3 else u for u in roots] + [mgr.false, mgr.true][: trial % 3]
+        care, cut = _care_cut(names, rnd)
+        parts = (care[:cut], care[cut:])
+        want = _packed_rows(mgr.minterm_rows(roots, parts), len(care) - cut)
+        levels = [None, 0, len(care), rnd.randint(0, len(care)), rnd.randint(0, len(care))]
+        for level in levels:                                      # None: the level of least estimated work
+            got = _packed_rows(mgr.joined_minterm_rows(roots, parts, cut=level), len(care) - cut)
+            assert got.tolist() == want.tolist(), (trial, level)
+    assert [len(a) for a in mgr.joined_minterm_rows([mgr.false], (names,))] == [0, 0]
+    with pytest.raises(ValueError, match="outside the care set"):
+        mgr.joined_minterm_rows([mgr.var("v0")], (["v1"],))
+
+
+@pytest.mark.parametrize("example", ["tgrid.adl", "switching/case1.adl", "switching/case7.adl"])
+def test_the_joined_walk_builds_the_automaton_of_the_full_walk(example, monkeypatch):
+    import planners.backends.gr1.export as export
+    from planners.bdd.manager import Manager
+    monkeypatch.setattr(export, "BULK_STATES", 0)            # the numpy path, whatever the size
+    joined = build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example)))
+    monkeypatch.setattr(export, "DENSE_BITS", 0)             # targets by np.searchsorted, not a table
+    assert build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example))) == joined
+    monkeypatch.setattr(export, "BULK_BITS", 0)              # the queue over Python integers
+    assert build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example))) == joined
+    monkeypatch.setattr(export, "BULK_BITS", 62)
+    monkeypatch.setattr(export, "PACKED_BITS", 0)            # rows and sorted keys, as for pairs over 62 bits
+    monkeypatch.setattr(Manager, "joined_minterm_keys", lambda *a: pytest.fail("packed keys used"))
+    assert build_automaton(GR1Backend().synthesize(load_file(EXAMPLES / example))) == joined
+
+
 @pytest.mark.parametrize("kind", ["cudd", "autoref"])
 def test_minterms_are_the_satisfying_assignments(kind):
     mgr = Manager(kind)
@@ -302,10 +348,16 @@ def test_compacted_edges_are_sorted_indices_with_or_without_sinks(width):
     from planners.backends.gr1.export import _compact_edges
     src = np.array([5, 3, 5, 9, 3], dtype=np.int64)
     dst = np.array([3, 5, 9, 5, 3], dtype=np.int64)
-    keys, s_idx, d_idx = _compact_edges(src, dst, np.array([3], dtype=np.int64), width)
-    assert keys.tolist() == [3, 5, 9]
+    keys, start, d_idx = _compact_edges(src, dst, np.array([3], dtype=np.int64), width)
+    assert keys.tolist() == [3, 5, 9] and start.tolist() == [0, 2, 4, 5]     # node c's edges: start[c]:start[c+1]
+    s_idx = np.repeat(np.arange(len(keys)), np.diff(start))
     assert list(zip(s_idx.tolist(), d_idx.tolist())) == [(0, 0), (0, 1), (1, 0), (1, 2), (2, 1)]
     sink = np.array([3, 5, 5, 3], dtype=np.int64), np.array([5, 3, 7, 3], dtype=np.int64)   # 7: no edge out
-    keys, s_idx, d_idx = _compact_edges(*sink, np.array([2], dtype=np.int64), width)      # 2: an initial sink
-    assert keys.tolist() == [2, 3, 5, 7]
+    keys, start, d_idx = _compact_edges(*sink, np.array([2], dtype=np.int64), width)      # 2: an initial sink
+    assert keys.tolist() == [2, 3, 5, 7] and start.tolist() == [0, 0, 2, 4, 4]
+    s_idx = np.repeat(np.arange(len(keys)), np.diff(start))
     assert list(zip(s_idx.tolist(), d_idx.tolist())) == [(1, 1), (1, 2), (2, 1), (2, 3)]
+    packed = (src << width) | dst if 2 * width <= 62 else None                # the packed pairs, as the walk gives them
+    if packed is not None:
+        keys, start, d_idx = _compact_edges(None, None, np.array([3], dtype=np.int64), width, packed)
+        assert keys.tolist() == [3, 5, 9] and start.tolist() == [0, 2, 4, 5] and d_idx.tolist() == [0, 1, 0, 2, 1]

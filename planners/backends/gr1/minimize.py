@@ -30,11 +30,12 @@ does (the tests check each merged machine against the game). ``minimize`` runs b
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import itemgetter
 from typing import Any, Mapping
 
 from adlne.limits import Deadline
 
-from .export import Automaton
+from .export import Automaton, NodeColumns
 
 
 @dataclass(frozen=True)
@@ -75,15 +76,23 @@ def mealy_machine(aut: Automaton, inputs: tuple[str, ...], outputs: tuple[str, .
     ``choice`` orders the outputs for picking one initial output valuation per initial input
     valuation (the smallest, as the strategy breaks ties).
     """
-    labels = []                                  # per node: (input values, output values)
-    for node in aut.nodes:
-        values = dict(node.values)
-        labels.append((tuple(values[n] for n in inputs), tuple(values[n] for n in outputs)))
+    nodes = aut.nodes
+    if isinstance(nodes, NodeColumns):          # read the columns, not a node object per state
+        column = dict(zip(nodes.names, nodes.columns))
+        labels = list(zip(zip(*(column[n] for n in inputs)) if inputs else [()] * len(nodes),
+                          zip(*(column[n] for n in outputs)) if outputs else [()] * len(nodes)))
+        targets, bounds = nodes.targets, nodes.bounds
+        rows = [tuple((*labels[m], m) for m in targets[bounds[i]:bounds[i + 1]]) for i in range(len(nodes))]
+    else:
+        labels = []                              # per node: (input values, output values)
+        for node in nodes:
+            values = dict(node.values)
+            labels.append((tuple(values[n] for n in inputs), tuple(values[n] for n in outputs)))
+        rows = [tuple((*labels[m], m) for m in node.successors) for node in nodes]
 
     def split(node_id: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
         return labels[node_id]
 
-    rows = [tuple((*labels[m], m) for m in node.successors) for node in aut.nodes]
     first: dict[tuple[int, ...], int] = {}
     for k in range(aut.initial):
         x, _ = split(k)
@@ -101,10 +110,23 @@ def minimize(machine: MealyMachine, deadline: Deadline | None = None) -> MealyMa
     return bisimulation_quotient(merge_compatible(bisimulation_quotient(machine, deadline), deadline), deadline)
 
 
+#: Fewest reachable states refined in ``numpy`` (below, its import costs more than it saves).
+BULK_STATES = 2000
+
+
 def bisimulation_quotient(machine: MealyMachine, deadline: Deadline | None = None) -> MealyMachine:
-    """The quotient of ``machine`` by its coarsest bisimulation (only states reachable from the start)."""
+    """The quotient of ``machine`` by its coarsest bisimulation (only states reachable from the start).
+
+    Moore's refinement: a state's signature in a round is the set ``{(x', y', block of the
+    successor)}`` with its block. From ``BULK_STATES`` states a round is one ``numpy`` pass
+    (``_refine_rows``: a frozenset of triples per state and round took 15 s on basicEvasion's
+    181,596 states); below, or when a state has one label twice, a dict of signatures."""
     deadline = deadline or Deadline.never()
     reach = _reachable(machine)
+    if len(reach) >= BULK_STATES:
+        refined = _refine_rows(machine, reach, deadline)
+        if refined is not None:
+            return _quotient(machine, refined, len(set(refined.values())))
     block = {q: 0 for q in reach}
     count = 1
     rounds = 0
@@ -121,6 +143,84 @@ def bisimulation_quotient(machine: MealyMachine, deadline: Deadline | None = Non
             break
         count = len(signatures)
     return _quotient(machine, block, count)
+
+
+#: Most cells of ``_refine_rows``' matrix (states times the widest row, 160 MB; a round makes
+#: two temporaries of its size): basicEvasion's 181,596 states of up to 20 transitions use 4 million.
+MATRIX_CELLS = 20_000_000
+
+
+def _refine_rows(machine: MealyMachine, reach: list[int], deadline: Deadline) -> dict[int, int] | None:
+    """Moore's refinement with a round in ``numpy``: per state one row of its block, the id of
+    its sorted labels ``(x', y')`` and its successors' blocks in the order of those labels
+    (padded with -1); the new blocks are the distinct rows, found by a 64-bit hash of each row
+    and checked against the first row of each hash (``np.unique`` over whole rows, exact but
+    slow, where two differ). None (the caller refines by dicts) when a state has one label twice
+    or the matrix would exceed ``MATRIX_CELLS``. The labels are told apart by their tuples'
+    identity first (``mealy_machine`` shares one pair of tuples per target), then by value."""
+    import numpy as np
+
+    rows = [machine.transitions[q] for q in reach]
+    degree = np.fromiter(map(len, rows), dtype=np.int64, count=len(rows))
+    flat = [t for row in rows for t in row]
+    position = np.full(len(machine.transitions), -1, dtype=np.int64)
+    position[np.array(reach, dtype=np.int64)] = np.arange(len(reach), dtype=np.int64)
+    dst_a = position[np.fromiter(map(itemgetter(2), flat), dtype=np.int64, count=len(flat))]
+    src_a = np.repeat(np.arange(len(reach), dtype=np.int64), degree)
+    xs = np.unique(np.fromiter(map(id, map(itemgetter(0), flat)), dtype=np.uint64, count=len(flat)),
+                   return_inverse=True)[1]
+    ys = np.unique(np.fromiter(map(id, map(itemgetter(1), flat)), dtype=np.uint64, count=len(flat)),
+                   return_inverse=True)[1]
+    pair = xs.reshape(-1).astype(np.int64) * (int(ys.max()) + 1 if len(ys) else 1) + ys.reshape(-1)
+    _, first, inverse = np.unique(pair, return_index=True, return_inverse=True)
+    label_ids: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
+    by_value = np.array([label_ids.setdefault((flat[i][0], flat[i][1]), len(label_ids)) for i in first.tolist()],
+                        dtype=np.int64)
+    lab_a = by_value[inverse.reshape(-1)]
+    order = np.lexsort((lab_a, src_a))                        # by state, then label
+    src_a, lab_a, dst_a = src_a[order], lab_a[order], dst_a[order]
+    if len(src_a) > 1 and ((src_a[1:] == src_a[:-1]) & (lab_a[1:] == lab_a[:-1])).any():
+        return None
+    width = int(degree.max()) if len(reach) else 0
+    if len(reach) * (width + 2) > MATRIX_CELLS:
+        return None
+    cols = np.arange(len(src_a), dtype=np.int64) - np.repeat(np.cumsum(degree) - degree, degree)
+    labels = np.full((len(reach), width + 2), -1, dtype=np.int64)
+    labels[src_a, cols + 2] = lab_a
+    matrix = np.full((len(reach), width + 2), -1, dtype=np.int64)
+    matrix[:, 1] = _distinct_rows(labels)
+    del labels
+    block = np.zeros(len(reach), dtype=np.int64)
+    count, rounds = 1, 0
+    while True:
+        rounds += 1
+        deadline.progress("gr1 minimisation (refinement rounds)", rounds, None)
+        matrix[:, 0] = block
+        matrix[src_a, cols + 2] = block[dst_a]
+        block = _distinct_rows(matrix)
+        fresh = int(block.max()) + 1 if len(block) else 0
+        if fresh == count:
+            break
+        count = fresh
+    return dict(zip(reach, block.tolist()))
+
+
+def _distinct_rows(matrix: Any) -> Any:
+    """Per row of an int64 matrix, the index of its distinct row (rows equal iff indices equal):
+    rows grouped by a 64-bit multiplicative hash, each checked against its group's first row."""
+    import numpy as np
+
+    rng = np.random.default_rng(17)
+    mix = rng.integers(1, 1 << 62, size=matrix.shape[1], dtype=np.int64) | 1
+    with np.errstate(over="ignore"):
+        h = (matrix * mix).sum(axis=1, dtype=np.int64)
+        h ^= h >> 29
+        h *= np.int64(-4658895280553007687)
+    keys, first, group = np.unique(h, return_index=True, return_inverse=True)
+    group = group.reshape(-1)
+    if (matrix == matrix[first[group]]).all():
+        return group
+    return np.unique(matrix, axis=0, return_inverse=True)[1].reshape(-1)
 
 
 #: Classes of the same key tried per memory state before it becomes a class of its own.
