@@ -62,3 +62,22 @@ def strips_bittask(name: str):
     domain, task = name.split("/")
     folder = SHARED / "benchmarks" / "external" / "strips" / domain
     return BitTask.of(ground(load_pddl(folder / "domain.pddl", folder / f"{task}.pddl"), relevance=True))
+
+
+class ExpiresIn(Deadline):
+    """A limit that passes at the first check whose phase contains ``word`` (e.g. ``"gr1 fixpoint"``):
+    a test that a step checks its limit there, whatever the machine's speed."""
+
+    __slots__ = ("word", "phases")
+
+    def __init__(self, word: str):
+        super().__init__(600)
+        self.word, self.phases = word, []
+
+    def check(self, phase: str = "") -> None:
+        self.phases.append(phase)
+        if self.word in phase:
+            raise TimeLimitExceeded(self.seconds or 0.0, phase)
+
+    def progress(self, phase: str, done: int | None = None, total: int | None = None) -> None:
+        self.check(phase)

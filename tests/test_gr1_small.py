@@ -18,7 +18,7 @@ from planners.base import Status, solve
 from planners.backends.gr1 import GR1Backend, build_automaton
 from planners.backends.gr1.minimize import MealyMachine, mealy_machine, minimize
 from planners.bdd import Manager
-from tests.helpers import EXAMPLES
+from tests.helpers import EXAMPLES, ExpiresIn
 from tests.mealy_check import choice_of, machine_wins
 
 GAMES = ["tgrid.adl", "vault.adl", "switching/case1.adl", "dynamic_navigation.adl"]
@@ -285,13 +285,13 @@ def test_time_limit_holds_inside_the_fixpoint_and_reports_progress():
 
 
 def test_time_limit_holds_inside_the_world_fixpoint():
-    seen = []
-    model = load_file(EXAMPLES / "vault.adl", {"N": 100})
-    # 4 s: past the encoding (about 0.7 s idle, over 2 s at a load of 6-8), inside the fixpoint
-    deadline = Deadline(4.0, observer=lambda phase, done, total: seen.append(phase))
+    """The world form's fixpoint checks the limit (a limit passing there, whatever the machine's
+    speed: a 4 s limit on the vault at N = 100 stopped being reached once the round made it faster)."""
+    model = load_file(EXAMPLES / "vault.adl", {"N": 20})
+    deadline = ExpiresIn("gr1 fixpoint")
     r = solve(GR1Backend(), model, {}, deadline)
-    assert r.status is Status.TIMEOUT and deadline.elapsed() < 4.0 + 1.0
-    assert "gr1 fixpoint (Y iterations)" in seen or "gr1 encoding" in seen
+    assert r.status is Status.TIMEOUT and "gr1 world form (determinism)" in deadline.phases
+    assert deadline.phases[-1].startswith("gr1 fixpoint") and deadline.phases[-1] in r.details["reason"]
 
 
 def test_time_limit_holds_while_encoding_a_big_game():
