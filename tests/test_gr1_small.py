@@ -195,12 +195,17 @@ def test_minterm_arrays_are_the_minterms_split_into_parts(kind):
         mgr.minterm_arrays(mgr.true, ([f"w{i}" for i in range(63)],))
 
 
+def _random_roots(mgr, names, rnd, trial: int, terms: int, most: int) -> list:
+    """1 to ``most`` random diagrams, some complemented, and FALSE and TRUE on some trials."""
+    roots = [_random_dnf(mgr, names, rnd, terms=terms, fewest_literals=1) for _ in range(rnd.randint(1, most))]
+    return [~u if rnd.random() < 0.3 else u for u in roots] + [mgr.false, mgr.true][: trial % 3]
+
+
 @pytest.mark.parametrize("kind", ["cudd", "autoref"])
 def test_minterm_rows_of_many_roots_are_each_roots_minterms(kind):
     mgr, names, rnd = _fourteen_bits(kind, 11)
     for trial in range(60):
-        roots = [_random_dnf(mgr, names, rnd, terms=6, fewest_literals=1) for _ in range(rnd.randint(1, 5))]
-        roots = [~u if rnd.random() < 0.3 else u for u in roots] + [mgr.false, mgr.true][: trial % 3]
+        roots = _random_roots(mgr, names, rnd, trial, terms=6, most=5)
         care, cut = _care_cut(names, rnd)
         tag, high, low = mgr.minterm_rows(roots, (care[:cut], care[cut:]))
         for i, u in enumerate(roots):
@@ -229,8 +234,7 @@ def _packed_rows(rows, low_bits: int):
 def test_joined_minterm_rows_are_minterm_rows_at_any_cut(kind):
     mgr, names, rnd = _fourteen_bits(kind, 13)
     for trial in range(40):
-        roots = [_random_dnf(mgr, names, rnd, terms=8, fewest_literals=1) for _ in range(rnd.randint(1, 4))]
-        roots = [~u if rnd.random() < 0.3 else u for u in roots] + [mgr.false, mgr.true][: trial % 3]
+        roots = _random_roots(mgr, names, rnd, trial, terms=8, most=4)
         care, cut = _care_cut(names, rnd)
         parts = (care[:cut], care[cut:])
         want = _packed_rows(mgr.minterm_rows(roots, parts), len(care) - cut)

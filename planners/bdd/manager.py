@@ -407,9 +407,7 @@ class Manager:
         """
         if u == self.false:
             return []
-        missing = self.support(u) - set(bits)
-        if missing:
-            raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
+        self._check_care((u,), bits)
         n = len(bits)
         level_of = self._bdd.level_of_var
         by_level = sorted((level_of(b), 1 << (n - 1 - k)) for k, b in enumerate(bits))
@@ -452,9 +450,7 @@ class Manager:
         empty = tuple(np.zeros(0, dtype=np.int64) for _ in parts)
         if u == self.false:
             return empty
-        missing = self.support(u) - set(bits)
-        if missing:
-            raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
+        self._check_care((u,), bits)
         level_of = self._bdd.level_of_var
         place = {b: (i, len(p) - 1 - k) for i, p in enumerate(parts) for k, b in enumerate(p)}
         by_level = sorted((level_of(b), place[b]) for b in bits)   # position -> (part, bit)
@@ -567,10 +563,7 @@ class Manager:
             return (tags, *(np.concatenate([g[i] for g in got]) if got else np.zeros(0, dtype=np.int64)
                             for i in range(len(parts))))
         bits = [b for p in parts for b in p]
-        for u in roots:
-            missing = self.support(u) - set(bits)
-            if missing:
-                raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
+        self._check_care(roots, bits)
         n = len(bits)
         level_of = self._bdd.level_of_var
         weight = {b: 1 << (n - 1 - k) for k, b in enumerate(bits)}     # all parts as one integer
@@ -582,16 +575,7 @@ class Manager:
         none = np.zeros(len(heads), dtype=np.int64)
         table.descend(2 * np.array(heads, dtype=np.int64), np.arange(len(heads), dtype=np.int64) << shift,
                       none, none, -1, buckets)
-        mask = (1 << shift) - 1
-        for p in range(n):
-            if not buckets[p]:
-                continue
-            key, acc, free = (np.concatenate(c) for c in zip(*buckets[p]))
-            buckets[p] = []
-            node = key & mask
-            tagged = key ^ node
-            table.descend(table.low[node], tagged, acc, free, p, buckets)
-            table.descend(table.high[node], tagged, acc | by_level[p], free, p, buckets)
+        table.walk(buckets, 0, n, shift)
         if not buckets[n]:
             return (np.zeros(0, dtype=np.int64), *(np.zeros(0, dtype=np.int64) for _ in parts))
         key, acc = table.expand(*(np.concatenate(c) for c in zip(*buckets[n])))
@@ -601,6 +585,14 @@ class Manager:
             rest -= w
             out.append((acc >> rest) & ((1 << w) - 1))
         return (tag, *out)
+
+    def _check_care(self, roots: Sequence[Any], bits: Sequence[str]) -> None:
+        """Refuse roots whose support has bits outside the care set ``bits`` (their minterms would be wrong)."""
+        care = set(bits)
+        for u in roots:
+            missing = self.support(u) - care
+            if missing:
+                raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
 
     def joined_minterm_rows(self, roots: Sequence[Any], parts: Sequence[Sequence[str]],
                             cut: int | None = None) -> tuple[Any, ...]:
@@ -637,10 +629,7 @@ class Manager:
         import numpy as np
 
         bits = list(weights)
-        for u in roots:
-            missing = self.support(u) - set(bits)
-            if missing:
-                raise ValueError(f"minterms: the support has bits outside the care set: {sorted(missing)}")
+        self._check_care(roots, bits)
         n = len(bits)
         level_of = self._bdd.level_of_var
         by_level = [weights[b] for _, b in sorted((level_of(b), b) for b in bits)]
