@@ -6,7 +6,7 @@ import logging
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterator, NoReturn, Sequence
+from typing import Any, Iterator, NoReturn, Sequence
 
 import click
 
@@ -42,14 +42,15 @@ def error_record(files: tuple[str, ...], exc: PlannersError) -> dict[str, Any]:
                              "expected": d.expected} for d in diagnostics]}
 
 
-def _problems(files: Sequence[str], defines: Sequence[str], limit: Callable[[], Deadline]
+def _problems(files: Sequence[str], defines: Sequence[str], timeout: float | None, start: float
               ) -> Iterator[tuple[tuple[str, ...], Problem | LoadError | TimeLimitExceeded]]:
-    """Load every file group in turn, each under its own ``limit()``; a group that fails keeps its
+    """Load every file group in turn, each under its own ``timeout`` (the first from ``start``, the
+    command's start; each later one from the start of its loading); a group that fails keeps its
     diagnostics (or its timeout) so the others go on."""
     defs = parse_defines(defines)
-    for group in group_files(list(files)):
+    for k, group in enumerate(group_files(list(files))):
         try:
-            yield group, load_problem(group, defs, deadline=limit())
+            yield group, load_problem(group, defs, deadline=Deadline(timeout, start=start if k == 0 else None))
         except (LoadError, TimeLimitExceeded) as exc:
             yield group, exc
 
@@ -136,9 +137,7 @@ def check(files: tuple[str, ...], defines: tuple[str, ...], timeout: float | Non
         from adlne.check import check_model
 
         code = ExitCode.SUCCESS
-        start: float | None = command_started()     # the first input's limit counts from the command's start
-        for group, loaded in _problems(files, defines, lambda: Deadline(timeout, start=start)):
-            start = None                             # each later one from the start of its loading
+        for group, loaded in _problems(files, defines, timeout, command_started()):
             name = group[-1]
             if isinstance(loaded, TimeLimitExceeded):
                 code = max(code, ExitCode.OUT_OF_TIME)

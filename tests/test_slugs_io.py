@@ -9,7 +9,7 @@ import pytest
 
 from adlne.errors import LoadError, UnsupportedError
 from adlne.expr import (FALSE, TRUE, And, Arith, Cmp, Const, Iff, Implies, Not, Or, Var,
-                        flatten_chains, holds, var_refs)
+                        flatten_chains, holds, var_refs, walk)
 from adlne.gr1spec import GR1Spec, GR1Variable, Part
 from adlne.load import load_file
 from adlne.slugs import (SLUGSIN, STRUCTURED, detect_format, read_slugs_file, read_slugs_text,
@@ -373,14 +373,29 @@ def test_printer_is_total_on_rewritten_formulas() -> None:
     assert slugs_text(Not(Not(Var("a")))) == "!!a"
 
 
-def test_a_formula_nested_past_the_writers_recursion_is_refused_at_its_line() -> None:
-    """Regression: ``planners show``/``export`` of a 200,000-level alternation was a RecursionError traceback."""
+def test_a_formula_nested_past_pythons_recursion_is_written_and_reads_back() -> None:
+    """Regression: ``planners show``/``export`` of a 200,000-level alternation was a RecursionError
+    traceback; the rewriter and the printer now keep a stack of their own."""
     depth = 5_000
     text = "[INPUT]\na\n\n[OUTPUT]\nb\n\n[SYS_TRANS]\n" + "& a | b " * (depth // 2) + "b'\n"
     spec = read_slugs_text(text, "deep.slugsin")
+    back = read_slugs_text(to_structuredslugs(spec), "deep.structuredslugs")
+    def shape(f):     # the nodes in pre-order (dataclass == recurses, so compare them in a walk)
+        return [(type(n).__name__, getattr(n, "name", None), getattr(n, "primed", None)) for n in walk(f)]
+
+    assert shape(back.sys_trans[0].formula) == shape(spec.sys_trans[0].formula)
+    assert len(shape(spec.sys_trans[0].formula)) == 2 * depth + 1
+
+
+def test_arithmetic_nested_past_the_writers_recursion_is_refused_at_its_line() -> None:
+    """What still recurses (a comparison's sum of 10,000 terms in one chain) is refused, not a traceback."""
+    text = ("[INPUT]\nx:0...3\n[OUTPUT]\nb\n[SYS_TRANS]\nb' | x' = " + " + ".join(["x"] * 5000)
+            + " - " + " - ".join(["x"] * 4999) + "\n")
+    spec = read_slugs_text(text, "sum.structuredslugs")
     with pytest.raises(UnsupportedError) as info:
         to_structuredslugs(spec)
-    assert str(info.value).startswith(f"deep.slugsin:8:1: a formula (deep.slugsin:8) nested {depth + 1} levels deep")
+    assert str(info.value).startswith("sum.structuredslugs:6:1: a formula (sum.structuredslugs:6) whose "
+                                      "arithmetic is nested 10001 levels deep")
 
 
 def test_flatten_chains_merges_only_chains_of_one_operator() -> None:

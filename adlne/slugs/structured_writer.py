@@ -22,7 +22,7 @@ import re
 
 from ..errors import UnsupportedError
 from ..expr import (FALSE, TRUE, And, Arith, BoolConst, Cmp, Const, Formula, Iff, Implies,
-                    IntExpr, Node, Not, Or, Var, conj, disj, fold)
+                    IntExpr, Node, Not, Or, Var, children, conj, disj, fold)
 from ..gr1spec import GR1Spec, GR1Variable, Part
 
 SLUGS_KEYWORDS = frozenset({"X", "F", "G", "U", "W", "next", "TRUE", "FALSE",
@@ -66,6 +66,19 @@ class _Rewriter:
 
     # --- formulas -------------------------------------------------------------------------
     def formula(self, f: Formula) -> Formula:
+        """``f`` in the subset Slugs' compiler translates: bottom-up with a stack of its own (any
+        depth), a comparison taken whole (``cmp``)."""
+        done: dict[int, Formula] = {}      # rewritten nodes by id: ``!!x`` needs its grandchild's
+
+        def step(n: Node, args: list[Formula]) -> Formula:
+            out = self._step(n, args, done)
+            done[id(n)] = out
+            return out
+
+        return fold(f, step, _formula_kids)  # type: ignore[arg-type]
+
+    def _step(self, f: Node, args: list[Formula], done: dict[int, Formula]) -> Formula:
+        """One node rewritten, its sub-formulas already rewritten (``args``; ``done`` by id)."""
         if isinstance(f, BoolConst):
             return f
         if isinstance(f, Var):
@@ -75,29 +88,29 @@ class _Rewriter:
         if isinstance(f, Cmp):
             return self.cmp(f)
         if isinstance(f, Not):
-            return self.negate(f.arg)
+            return self.negate(f.arg, args[0], done)
         if isinstance(f, And):
-            return conj(*(self.formula(a) for a in f.args))
+            return conj(*args)
         if isinstance(f, Or):
-            return disj(*(self.formula(a) for a in f.args))
+            return disj(*args)
         if isinstance(f, Implies):
-            left, right = self.formula(f.left), self.formula(f.right)
+            left, right = args
             if left == FALSE or right == TRUE:
                 return TRUE
             return right if left == TRUE else Implies(left, right)
         if isinstance(f, Iff):
-            return Iff(self.formula(f.left), self.formula(f.right))
+            return Iff(args[0], args[1])
         raise TypeError(f"not a formula: {f!r}")
 
-    def negate(self, f: Formula) -> Formula:
+    def negate(self, f: Formula, rewritten: Formula, done: dict[int, Formula]) -> Formula:
+        """``!f`` rewritten, from ``f`` rewritten: into a comparison, or a double negation dropped."""
         if isinstance(f, Cmp):
             return self.cmp(Cmp(_NEGATE[f.op], f.left, f.right))
         if isinstance(f, Not):
-            return self.formula(f.arg)
-        inner = self.formula(f)
-        if isinstance(inner, BoolConst):
-            return BoolConst(not inner.value)
-        return Not(inner)
+            return done[id(f.arg)]
+        if isinstance(rewritten, BoolConst):
+            return BoolConst(not rewritten.value)
+        return Not(rewritten)
 
     # --- comparisons ----------------------------------------------------------------------
     def cmp(self, c: Cmp) -> Formula:
@@ -188,43 +201,54 @@ def _substitute(node: Node, fixed: dict[tuple[str, bool], int]) -> Node:
 
 # --- printing -------------------------------------------------------------------------------
 def slugs_text(f: Formula) -> str:
-    """Infix text of a rewritten formula, parenthesised for Slugs' precedence and grouping."""
-    if isinstance(f, BoolConst):
-        return "TRUE" if f.value else "FALSE"
-    if isinstance(f, Var):
-        return f.name + ("'" if f.primed else "")
-    if isinstance(f, Cmp):
-        return f"{_int_text(f.left)} {f.op} {_int_text(f.right)}"
-    if isinstance(f, Not):
-        return "!" + (slugs_text(f.arg) if isinstance(f.arg, (Var, BoolConst, Not)) else f"({slugs_text(f.arg)})")
-    if isinstance(f, And):
-        return " & ".join(_wrap(a, (Or, Implies, Iff)) for a in f.args)
-    if isinstance(f, Or):
-        return " | ".join(_wrap(a, (And, Implies, Iff)) for a in f.args)
-    if isinstance(f, (Implies, Iff)):
-        sym = " -> " if isinstance(f, Implies) else " <-> "
-        return _wrap(f.left) + sym + _wrap(f.right)
-    raise TypeError(f"not a formula: {f!r}")
+    """Infix text of a rewritten formula, parenthesised for Slugs' precedence and grouping (any depth)."""
+    def step(n: Node, args: list[str]) -> str:
+        if isinstance(n, BoolConst):
+            return "TRUE" if n.value else "FALSE"
+        if isinstance(n, Var):
+            return n.name + ("'" if n.primed else "")
+        if isinstance(n, Cmp):
+            return f"{_int_text(n.left)} {n.op} {_int_text(n.right)}"
+        if isinstance(n, Not):
+            return "!" + (args[0] if isinstance(n.arg, (Var, BoolConst, Not)) else f"({args[0]})")
+        if isinstance(n, And):
+            return " & ".join(_wrap(a, t, (Or, Implies, Iff)) for a, t in zip(n.args, args))
+        if isinstance(n, Or):
+            return " | ".join(_wrap(a, t, (And, Implies, Iff)) for a, t in zip(n.args, args))
+        if isinstance(n, (Implies, Iff)):
+            sym = " -> " if isinstance(n, Implies) else " <-> "
+            return _wrap(n.left, args[0]) + sym + _wrap(n.right, args[1])
+        raise TypeError(f"not a formula: {n!r}")
+
+    return fold(f, step, _formula_kids)
+
+
+def _formula_kids(n: Node) -> tuple[Node, ...]:
+    """The sub-formulas of ``n``: a comparison is written whole, its integer sides are not formulas."""
+    return () if isinstance(n, Cmp) else children(n)
 
 
 def _is_atom(f: Formula) -> bool:
     return isinstance(f, (BoolConst, Var, Cmp, Not))
 
 
-def _wrap(f: Formula, kinds: tuple[type, ...] | None = None) -> str:
-    """Text of an operand: parenthesised when of one of ``kinds`` (default: when not atomic)."""
-    text = slugs_text(f)
+def _wrap(f: Formula, text: str, kinds: tuple[type, ...] | None = None) -> str:
+    """``text`` (of operand ``f``): parenthesised when ``f`` is of one of ``kinds`` (default: when not atomic)."""
     needs = not _is_atom(f) if kinds is None else isinstance(f, kinds)
     return f"({text})" if needs else text
 
 
 def _int_text(e: IntExpr) -> str:
-    if isinstance(e, Const):
-        return str(e.value)
-    if isinstance(e, Var):
-        return e.name + ("'" if e.primed else "")
-    assert isinstance(e, Arith) and e.op == "+", "rewritten sums hold only '+'"
-    return f"{_int_text(e.left)} + {_int_text(e.right)}"
+    """A rewritten sum's text: a chain ``((a + b) + c) ...`` read along its left spine (any length)."""
+    atoms: list[IntExpr] = []
+    while isinstance(e, Arith):
+        assert e.op == "+", "rewritten sums hold only '+'"
+        atoms.append(e.right)
+        e = e.left
+    atoms.append(e)
+    return " + ".join(_int_text(a) if isinstance(a, Arith) else
+                      str(a.value) if isinstance(a, Const) else a.name + ("'" if a.primed else "")
+                      for a in reversed(atoms))
 
 
 def _declaration(v: GR1Variable, name: str) -> str:
@@ -282,14 +306,13 @@ def to_structuredslugs(spec: GR1Spec) -> str:
 
 
 def _part_text(rw: _Rewriter, part: Part) -> str:
-    """The Slugs line of one part; a formula nested past Python's recursion is refused at its line.
-
-    Chains of one operator are read flat (``flatten_chains``), so only real nesting gets here:
-    hundreds of alternating levels (``a & (b | (a & ...))``), written by no tool we know of.
-    """
+    """The Slugs line of one part. Formulas are rewritten and printed with a stack of their own
+    (any depth); the arithmetic inside a comparison (``lin``) recurses, so a sum nested past
+    Python's recursion (thousands of terms in one chain) is refused at its line."""
     try:
         return slugs_text(rw.formula(part.formula))
     except RecursionError:
         depth = fold(part.formula, lambda n, args: 1 + max(args, default=0))
-        raise UnsupportedError(f"{part.pos}: a formula ({part.origin}) nested {depth} levels deep, "
-                               "deeper than the Slugs writer recurses (Python's recursion limit)") from None
+        raise UnsupportedError(f"{part.pos}: a formula ({part.origin}) whose arithmetic is nested {depth} "
+                               "levels deep, deeper than the Slugs writer recurses (Python's recursion "
+                               "limit)") from None
