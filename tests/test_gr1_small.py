@@ -195,18 +195,20 @@ def test_minterm_arrays_are_the_minterms_split_into_parts(kind):
         mgr.minterm_arrays(mgr.true, ([f"w{i}" for i in range(63)],))
 
 
-def _random_roots(mgr, names, rnd, trial: int, terms: int, most: int) -> list:
-    """1 to ``most`` random diagrams, some complemented, and FALSE and TRUE on some trials."""
-    roots = [_random_dnf(mgr, names, rnd, terms=terms, fewest_literals=1) for _ in range(rnd.randint(1, most))]
-    return [~u if rnd.random() < 0.3 else u for u in roots] + [mgr.false, mgr.true][: trial % 3]
+def _random_cases(kind: str, seed: int, trials: int, terms: int, most: int):
+    """Per trial: the manager, its 14 names, the random source, 1 to ``most`` random diagrams (some complemented, FALSE and TRUE on
+    some trials), and a random care set split at a random cut."""
+    mgr, names, rnd = _fourteen_bits(kind, seed)
+    for trial in range(trials):
+        roots = [_random_dnf(mgr, names, rnd, terms=terms, fewest_literals=1) for _ in range(rnd.randint(1, most))]
+        roots = [~u if rnd.random() < 0.3 else u for u in roots] + [mgr.false, mgr.true][: trial % 3]
+        care, cut = _care_cut(names, rnd)
+        yield trial, mgr, names, rnd, roots, care, cut
 
 
 @pytest.mark.parametrize("kind", ["cudd", "autoref"])
 def test_minterm_rows_of_many_roots_are_each_roots_minterms(kind):
-    mgr, names, rnd = _fourteen_bits(kind, 11)
-    for trial in range(60):
-        roots = _random_roots(mgr, names, rnd, trial, terms=6, most=5)
-        care, cut = _care_cut(names, rnd)
+    for trial, mgr, _, _, roots, care, cut in _random_cases(kind, 11, 60, terms=6, most=5):
         tag, high, low = mgr.minterm_rows(roots, (care[:cut], care[cut:]))
         for i, u in enumerate(roots):
             sel = tag == i
@@ -232,10 +234,7 @@ def _packed_rows(rows, low_bits: int):
 
 @pytest.mark.parametrize("kind", ["cudd", "autoref"])
 def test_joined_minterm_rows_are_minterm_rows_at_any_cut(kind):
-    mgr, names, rnd = _fourteen_bits(kind, 13)
-    for trial in range(40):
-        roots = _random_roots(mgr, names, rnd, trial, terms=8, most=4)
-        care, cut = _care_cut(names, rnd)
+    for trial, mgr, names, rnd, roots, care, cut in _random_cases(kind, 13, 40, terms=8, most=4):
         parts = (care[:cut], care[cut:])
         want = _packed_rows(mgr.minterm_rows(roots, parts), len(care) - cut)
         levels = [None, 0, len(care), rnd.randint(0, len(care)), rnd.randint(0, len(care))]
