@@ -109,11 +109,6 @@ class Game:
     goal_names: tuple[str, ...]
     fairness_names: tuple[str, ...]
     env_parts: Any = None     # image.Partition of rho_e and its mirror, where rho_e is split (else None)
-    # E(T) = exists y'. rho_s_out & T of the last round's targets, kept from the fixpoint's products for
-    # strategy.positional (``keep_image``, ``image``), keyed by (rho_s_out, T); and the last plain
-    # product's (rho_s_out, T, E(T)). Not init fields: a copy (``dataclasses.replace``) starts empty.
-    images: dict[tuple[Any, Any], Any] = field(default_factory=dict, init=False, compare=False, repr=False)
-    _last: list[Any] = field(default_factory=list, init=False, compare=False, repr=False)
 
     @property
     def mgr(self) -> Manager:
@@ -136,30 +131,12 @@ class Game:
         """``within & cpre(target)``, for a ``within`` already inside ``safe_pre``."""
         stats.cpre += 1
         e = self.mgr.and_exists(self.rho_s_out, target, self.enc.next_outputs)
-        self._last[:] = (self.rho_s_out, target, e)
         if self.env_parts is not None:
             out = within & self.env_parts[0].forall(self.mgr, e)
         else:
             out = within & self.mgr.or_forall(self.not_rho_e, e, self.enc.next_inputs)
         self.mgr.tick()
         return out
-
-    def keep_image(self, target: Any) -> None:
-        """Keep ``E(target)`` when the last ``cpre_within`` made it (a strategy target: no product later)."""
-        if self._last and self._last[0] is self.rho_s_out and self._last[1] == target:
-            self.images[(self.rho_s_out, target)] = self._last[2]
-
-    def forget_images(self) -> None:
-        """Drop the kept images (a new ``Z`` round, or the strategy made)."""
-        self.images.clear()
-        self._last.clear()
-
-    def image(self, target: Any) -> Any:
-        """``E(target) = exists y'. rho_s_out & target``: kept from the fixpoint, else one product."""
-        got = self.images.get((self.rho_s_out, target))
-        if got is None:
-            got = self.mgr.and_exists(self.rho_s_out, target, self.enc.next_outputs)
-        return got
 
     def cpre_mirrored(self, target: Any, within_next: Any, stats: Stats) -> Any:
         """``prime(within & cpre(prime(target)))`` computed on the mirrored relations: no renaming."""
@@ -421,7 +398,6 @@ def _solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool, sto
     while True:
         stats.z += 1
         deadline.progress("gr1 fixpoint (Z iterations)", stats.z, None)
-        _forget_images(game)                             # only the last round's targets are read
         rnd = _start_round(game, z, state_goals or fair is not None, primed, stats, cz)
         new_z = z
         paths: list[tuple[tuple[Any, Any, Any], ...]] = []
@@ -469,9 +445,7 @@ def _next_round_is_same(game: Game, rnd: _Round, new_z: Any, stats: Stats) -> tu
     ``new_z``: the confirming round is skipped (its goal targets are rebuilt inside ``new_z``).
     The set computed for the check is the next round's ``cz`` when the test fails.
     """
-    new_zp = game.prime(new_z)
-    cz = game.cpre_within(new_zp, new_z & game.safe_pre, stats)
-    _keep_image(game, new_zp)
+    cz = game.cpre_within(game.prime(new_z), new_z & game.safe_pre, stats)
     return cz, (game.goals[0] & rnd.cz & ~cz) == game.mgr.false
 
 
@@ -515,11 +489,8 @@ def _start_round(game: Game, z: Any, state_goals: bool, primed: tuple[tuple[Any,
     """The sets of one ``Z`` round (``cz`` when the previous round's check already computed it)."""
     zp = game.prime(z)
     zs = z & game.safe_pre
-    if cz is None and state_goals:
-        cz = game.cpre_within(zp, zs, stats)
-        _keep_image(game, zp)
-    elif cz is None:
-        cz = game.mgr.false
+    if cz is None:
+        cz = game.cpre_within(zp, zs, stats) if state_goals else game.mgr.false
     czp = game.prime(cz) if state_goals else cz
     return _Round(z, zp, zs, game.prime(zs), cz, czp, *primed)
 
@@ -572,7 +543,6 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
         split = by_cases and not _reads_next(game, fair)
         if split and cy is None:
             cy = game.cpre_within(yp, rnd.once(("not goal", j), lambda: rnd.zs & ~goal), stats)
-            _keep_image(game, yp)
         elif not split and live_y is None:           # mixed current and next bits: only when needed
             live_y = (goal & rnd.zp) | yp
         if fair == game.mgr.true:                    # no waiting: one cpre
@@ -658,34 +628,14 @@ def _wait_fixpoint(game: Game, x: Any, fixed: tuple[Any, Any], wait: tuple[Any, 
         else:
             nxt = fixed_p | game.cpre_mirrored(cur, wait_p, stats)      # X_(k+1), primed
         if nxt == before:                                               # X_(k+1) = X_(k-1): X_k is it
-            return _kept((nxt, cur) if cur_primed else (cur, nxt), game)
+            return (nxt, cur) if cur_primed else (cur, nxt)
         if checks:
             checks -= 1
             new_size = mgr.dag_size(nxt)
             if new_size == size and game.prime(nxt) == cur:            # X_(k+1) = X_k
-                return _kept((nxt, cur) if cur_primed else (cur, nxt), game)
+                return (nxt, cur) if cur_primed else (cur, nxt)
             size = new_size
         before, cur, cur_primed = cur, nxt, not cur_primed
-
-
-def _kept(pair: tuple[Any, Any], game: Game) -> tuple[Any, Any]:
-    """``pair`` (``X``, ``X'``), with ``E(X')`` kept where the last product made it (the strategy's target)."""
-    _keep_image(game, pair[1])
-    return pair
-
-
-def _keep_image(game: Any, target: Any) -> None:
-    """``game.keep_image(target)`` on a ``Game`` (the world form's game keeps none)."""
-    keep = getattr(game, "keep_image", None)
-    if keep is not None:
-        keep(target)
-
-
-def _forget_images(game: Any) -> None:
-    """``game.forget_images()`` on a ``Game``."""
-    forget = getattr(game, "forget_images", None)
-    if forget is not None:
-        forget()
 
 
 def _reads_next(game: Game, u: Any) -> bool:

@@ -99,11 +99,11 @@ def _positional_split(game: Game, paths: SplitTargets, deadline: Any = None) -> 
     (the rank's assumptions share ``Y'``), and ``E(all) = E(progress) | (~A & E(X'))``. Where no
     progress move exists (``cases & ~ahead``, inside ``~A``), the moves kept are ``X'`` alone:
     ``all``'s other transitions there break ``rho_s_out``, and ``rho_s`` is conjoined at the end,
-    so the result is ``positional``'s. Each ``E`` comes from ``game.image``: the fixpoint's last
-    products on ``Z'``, ``Y'`` and ``X'`` already made them (dynamic navigation: all 70 kept).
+    so the result is ``positional``'s.
     """
     mgr = game.mgr
-    reach_e = paths.goal & game.image(paths.zp)   # E(J & Z'); game.image: kept from the fixpoint's products
+    out = game.enc.next_outputs
+    reach_e = paths.goal & mgr.and_exists(game.rho_s_out, paths.zp, out)   # E(J & Z')
     covered = strat = mgr.false
     last_yp = prog = progress = None
     for k, (yp, xp, waiting) in enumerate(paths.rows):
@@ -111,9 +111,9 @@ def _positional_split(game: Game, paths: SplitTargets, deadline: Any = None) -> 
             deadline.progress("gr1 strategy (targets)", k, len(paths.rows))
         if last_yp is None or yp != last_yp:
             last_yp, progress = yp, None
-            prog = reach_e | game.image(yp)
+            prog = reach_e | mgr.and_exists(game.rho_s_out, yp, out)
         ahead = prog & ~covered
-        cases = ahead if waiting is None else ahead | (waiting & game.image(xp) & ~covered)
+        cases = ahead if waiting is None else ahead | (waiting & mgr.and_exists(game.rho_s_out, xp, out) & ~covered)
         if ahead != mgr.false:
             if progress is None:
                 progress = paths.reach | yp
@@ -200,7 +200,6 @@ class Strategy:
             self._moves = tuple(determinize(self.game, positional(self.game, p, self.deadline), order,
                                             self.deadline)
                                 for p in self.fixpoint.paths)
-            self.game.forget_images()
         return self._moves
 
     def choice_at(self, goal: int, here: Mapping[str, bool]) -> Any:
