@@ -323,14 +323,15 @@ class _Recycler:
         self.converged: dict[int, bool] = {}
 
     def start(self, z: Any, j: int, i: int, rank: int) -> Any:
-        """Where ``nu X`` for goal ``j``, assumption ``i`` and this rank starts: ``Z`` or a recycled ``X``."""
+        """Where ``nu X`` for goal ``j``, assumption ``i`` and this rank starts: ``z`` or a recycled ``X``
+        (``z`` is ``Z'`` where the split form records ``X'``: each ``(j, i)`` keeps one form in every round)."""
         old = self.previous.get((j, i)) if self.enabled else None
         if old and (rank < len(old) or self.converged.get(j)):
             return z & old[min(rank, len(old) - 1)]
         return z
 
     def record(self, j: int, i: int, x: Any) -> None:
-        """The ``X`` of the current rank."""
+        """The ``X`` (or ``X'``) of the current rank."""
         self.current.setdefault((j, i), []).append(x)
 
     def end_attractor(self, j: int, assumptions: int, natural: bool) -> None:
@@ -551,7 +552,9 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
                 else game.cpre_within(live_y, rnd.zs, stats)
             step_paths.append((yp, None, None))
         else:
-            start = recycler.start(rnd.z, j, i, rank)
+            # the split form records X', which its targets hold anyway (a plain X kept for the next
+            # round would hold a second diagram of each: dynamic navigation's one round, 54 of them)
+            start = recycler.start(rnd.zp if split else rnd.z, j, i, rank)
             if split:
                 if cyp is None:
                     cyp = game.prime(cy)
@@ -560,13 +563,14 @@ def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycle
                 fixed = (gcz[0] | (cy & fair) | y, gcz[1] | (cyp & fair_p) | yp)
                 wait = rnd.once(("wait", j, i), lambda: (rnd.zs & ~goal & ~fair, rnd.zsp & ~goal_p & ~fair_p))
                 first = None                     # F(Z) without a product; its rank-free part once per round
-                if start is rnd.z:
+                if start is rnd.zp:
+                    start = rnd.z
                     first = fixed[1] | rnd.once(("wait cz", j, i), lambda: wait[1] & rnd.czp)
                 x, xp = _wait_fixpoint(game, start, fixed, wait, stats, deadline, first)
             else:
                 x, xp = _wait_transitions(game, rnd, start, live_y, ~fair, stats, deadline)
             step_paths.append((yp, xp, ~fair))
-        recycler.record(j, i, x)
+        recycler.record(j, i, xp if split and fair != game.mgr.true else x)
         new_y |= x
     if groups is not None:                           # fair.py: all moves stay in Z, a fair group reaches live_y
         if live_y is None:
@@ -591,7 +595,10 @@ def _wait_transitions(game: Game, rnd: _Round, x: Any, live_y: Any, not_fair: An
 
 def _wait_fixpoint(game: Game, x: Any, fixed: tuple[Any, Any], wait: tuple[Any, Any], stats: Stats,
                    deadline: Deadline, first: Any = None) -> tuple[Any, Any]:
-    """``nu X. fixed | (wait & cpre(X'))`` from a start ``x`` above it; the fixpoint and its primed form.
+    """``nu X. fixed | (wait & cpre(X'))`` from a start above it; the fixpoint and its primed form.
+
+    The start is ``Z`` (plain) with ``first``, or a recycled ``X'`` (primed: the form the targets
+    and the recycler keep) without.
 
     ``fixed`` and ``wait`` come in both forms (plain, primed). When a goal ``J`` and an
     assumption ``A`` read no next values, the step splits by cases on the current state
@@ -616,7 +623,7 @@ def _wait_fixpoint(game: Game, x: Any, fixed: tuple[Any, Any], wait: tuple[Any, 
     """
     (fixed, fixed_p), (wait, wait_p) = fixed, wait
     mgr = game.mgr
-    cur, cur_primed, before = x, False, None      # X_k, its form, X_(k-1) (the other form)
+    cur, cur_primed, before = x, first is None, None   # X_k, its form, X_(k-1) (the other form)
     size, checks = mgr.dag_size(cur), EARLY_END_CHECKS
     while True:
         stats.x += 1
