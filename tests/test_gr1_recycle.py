@@ -18,7 +18,7 @@ from tests.test_gr1_explicit import specs
 def _solved(game, recycle):
     fix = solve_game(game, Stats(), Deadline.never(), recycle=recycle)
     rows = [tuple(p.rows) if isinstance(p, SplitTargets) else tuple(p) for p in fix.paths]
-    return fix.winning, fix.realizable, fix.ranks, rows
+    return fix.winning, fix.realizable, tuple(tuple(r) for r in fix.ranks), rows
 
 
 def _same_with_and_without(spec):

@@ -38,7 +38,7 @@ images (current and next bits exchanged), so its iterates are never renamed.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Sequence
 
 from adlne.errors import BackendError
 from adlne.expr import children, to_text
@@ -47,7 +47,7 @@ from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
 from .image import env_partition
-from .layers import LazyTargets, MirroredPaths, SplitTargets, applies, mirrored_attractor
+from .layers import LayerView, Layers, LazyTargets, MirroredPaths, SplitTargets, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
 
@@ -275,7 +275,7 @@ class SysFixpoint:
     paths: tuple[tuple[tuple[Any, Any], ...], ...]  # per goal, per (rank, assumption): (progress, all) targets
                                                     # (with ``moves``: world.py's targets, over worlds and next worlds;
                                                     # layers.SplitTargets / LazyTargets: built when read)
-    ranks: tuple[tuple[Any, ...], ...]     # per goal: Y_1 <= Y_2 <= ... (attractor layers)
+    ranks: tuple[Sequence[Any], ...]       # per goal: Y_1 <= Y_2 <= ... (attractor layers; layers.LayerView)
     moves: Any = None   # world.py: a call giving, per goal, the strategy already determinized (else None)
 
 
@@ -512,21 +512,23 @@ def _attractor(game: Game, rnd: _Round, j: int, recycler: _Recycler, stats: Stat
     if applies(game, j, y, fair):
         return mirrored_attractor(game, rnd, j, stats, deadline)  # type: ignore[return-value]
     paths: list[tuple[Any, Any, Any]] = []
-    ranks: list[Any] = []
+    ranks = Layers(game)         # each layer kept as Y' once the next rank has made it (its targets hold Y')
     while True:
         stats.y += 1
         deadline.progress("gr1 fixpoint (Y iterations)", stats.y, None)
         new_y, step_paths = _rank(game, rnd, j, y, len(ranks), recycler, stats, deadline, fair)
+        if len(ranks) and step_paths:
+            ranks.keep_primed(len(ranks) - 1, step_paths[0][0])
         if new_y == y:
             recycler.end_attractor(j, len(game.fairness), natural=True)
             break
         paths.extend(step_paths)
-        ranks.append(new_y)
+        ranks.add(new_y, False)
         y = new_y
         if y == rnd.z:                                   # early detection: Y cannot grow past Z
             recycler.end_attractor(j, len(game.fairness), natural=False)
             break
-    return y, tuple(paths), tuple(ranks)
+    return y, tuple(paths), LayerView(ranks, False)
 
 
 def _rank(game: Game, rnd: _Round, j: int, y: Any, rank: int, recycler: _Recycler, stats: Stats,

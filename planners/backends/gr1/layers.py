@@ -42,6 +42,10 @@ class Layers:
         """A new top layer, in the form it was made in."""
         self.forms.append([None, u] if primed else [u, None])
 
+    def keep_primed(self, k: int, primed: Any) -> None:
+        """Keep layer ``k`` as the set of next states ``primed`` only (its plain form made again on demand)."""
+        self.forms[k] = [None, primed]
+
     def drop_last(self) -> None:
         """Forget the top layer (it repeated the one below)."""
         self.forms.pop()
