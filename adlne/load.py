@@ -183,12 +183,13 @@ class _Loader:
         dims = tuple(self._range(d, f"the index of {s.name}") for d in s.dims)
         lo, hi = (0, 1) if s.type is None else self._range(s.type, s.name)
         kind = VarKind.INPUT if s.kind == "input" else VarKind.STATE
-        if dims:
-            self.arrays[s.name] = Array(s.name, dims, s.name_pos)
         ranges = [range(a, b + 1) for a, b in dims]
+        names: dict[tuple[int, ...], str] = {}
         for index in _product(ranges):
-            name = element_name(s.name, index)
+            name = names[index] = element_name(s.name, index)
             self.variables[name] = Variable(name, lo, hi, s.type is None, kind, s.name_pos)
+        if dims:
+            self.arrays[s.name] = Array(s.name, dims, s.name_pos, names)
 
     def _agent(self, s: ast.AgentDecl) -> None:
         params = frozenset(r.name for i in s.indices for r in ast_names(i) if r.name not in self.consts)

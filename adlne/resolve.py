@@ -16,6 +16,7 @@ from typing import Iterator, Mapping
 from . import syntax as ast
 from .bindings import compile_condition, offered
 from .errors import Diagnostic
+from .instances import Slow, compile_body
 from .limits import Deadline
 from .expr import (ARITH_OPS, CMP_OPS, FALSE, TRUE, Arith, BoolConst, Cmp, Const, Formula, Iff,
                    Implies, IntExpr, Not, Var, conj, disj)
@@ -47,11 +48,12 @@ class Reporter:
 
 @dataclass(frozen=True)
 class Array:
-    """A declared array: its base name and index ranges."""
+    """A declared array: its base name, index ranges and its elements' names by index (built once)."""
 
     name: str
     dims: tuple[tuple[int, int], ...]
     pos: Pos
+    names: Mapping[tuple[int, ...], str] = field(default_factory=dict, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -79,21 +81,39 @@ class Ctx:
     nxt: bool = False
 
     def bind(self, env: Mapping[str, int]) -> "Ctx":
-        """The same context with more parameter values."""
+        """The same context with more parameter values (its ``env`` a new dict of its own)."""
         return self._copy(env={**self.env, **env})
 
     def but(self, **changes) -> "Ctx":
-        """This context with ``changes`` (itself where they change nothing)."""
+        """This context with ``changes`` (itself where they change nothing).
+
+        A context's variants are made once and kept on it (``_variants``), and share its ``env``
+        object: a quantifier binds one context and updates its ``env`` in place per instance
+        (``Resolver.formula``), so resolving a literal copies no context (was 4 copies a literal,
+        1M for vault N=500)."""
         for key, value in changes.items():
             if getattr(self, key) != value:
-                return self._copy(**changes)
-        return self
+                break
+        else:
+            return self
+        key = tuple(changes.items())
+        variants = self.__dict__.get("_variants")
+        if variants is None:
+            variants = self.__dict__["_variants"] = {}
+        try:
+            got = variants.get(key)
+        except TypeError:       # an unhashable change (a ``writes`` dict): not kept
+            return self._copy(**changes)
+        if got is None:
+            got = variants[key] = self._copy(**changes)
+        return got
 
     def _copy(self, **changes) -> "Ctx":
         """A copy with ``changes``, without ``dataclasses.replace``'s generic path: that was a
         third of loading a big model (vault N=100: 44,654 calls). Ctx has no ``__post_init__``."""
         copy = object.__new__(Ctx)
         copy.__dict__.update(self.__dict__, **changes)
+        copy.__dict__.pop("_variants", None)
         return copy
 
 
@@ -151,6 +171,21 @@ def splice(name: str, env: Mapping[str, int]) -> list[str]:
     return out
 
 
+def _index_name(e: ast.Ref, arr: Array, env: Mapping[str, int]) -> str | None:
+    """The element ``e`` names when each index is a number or a bound parameter and in range
+    (its name from the array's table); None: the general path decides (and reports)."""
+    index = []
+    for i in e.indices:
+        kind = type(i)
+        if kind is ast.Num:
+            index.append(i.value)  # type: ignore[attr-defined]
+        elif kind is ast.Ref and not i.indices and not i.primed and i.name in env:  # type: ignore[attr-defined]
+            index.append(env[i.name])  # type: ignore[attr-defined]
+        else:
+            return None
+    return arr.names.get(tuple(index))
+
+
 class Resolver:
     """AST expressions to ``adlne.expr`` trees over the grounded variables of ``scope``."""
 
@@ -158,6 +193,7 @@ class Resolver:
         self.scope = scope
         self.report = report
         self.deadline = deadline or Deadline.never()
+        self._vars: dict[tuple[str, bool], Var] = {}   # one ``Var`` per name and prime, shared by the IR
 
     # --- entry points ----------------------------------------------------------------------
     def const_int(self, e: ast.Expr, ctx: Ctx) -> int:
@@ -291,8 +327,7 @@ class Resolver:
             return conj(*(self.formula(i, ctx) for i in e.items))
         if isinstance(e, ast.Quant):
             envs = self.bindings(e.items, ctx)
-            parts = [self.formula(e.body, ctx.bind(env)) for env in envs]
-            return conj(*parts) if e.kind == "forall" else disj(*parts)
+            return self._instances(e, envs, ctx)
         if isinstance(e, ast.Bin) and e.op in CMP_OPS:
             return self.compare(e, ctx)
         if isinstance(e, ast.Bin) and e.op in ("&", "|"):
@@ -309,6 +344,25 @@ class Resolver:
             return Iff(left, right)
         raise self.report.error(e.pos, "an integer expression where a formula was expected",
                                 "a formula (a comparison such as x = 1, or a Boolean variable)")
+
+    def _instances(self, e: ast.Quant, envs: list[dict[str, int]], ctx: Ctx) -> Formula:
+        """A quantifier's instances: one context whose ``env`` is updated in place, and the body
+        compiled once (``adlne.instances``) where it is in the compiled subset."""
+        inner = ctx.bind(envs[0] if envs else {})
+        scratch = inner.env
+        assert isinstance(scratch, dict)
+        body = compile_body(e.body, inner, self) if len(envs) > 1 else None
+        parts = []
+        for env in envs:
+            scratch.update(env)
+            if body is not None:
+                try:
+                    parts.append(body(scratch))
+                    continue
+                except Slow:
+                    pass
+            parts.append(self.formula(e.body, inner))
+        return conj(*parts) if e.kind == "forall" else disj(*parts)
 
     def compare(self, e: ast.Bin, ctx: Ctx) -> Formula:
         """``l OP r``; under the left-side rule the left side is the next state."""
@@ -352,12 +406,23 @@ class Resolver:
                                     "formula was expected here", f"a comparison such as {name} = {var.lo}")
         if primed and ctx.writes is not None:
             ctx.writes.setdefault(name, e.pos)
-        return Var(name, primed)
+        return self.var(name, primed)
+
+    def var(self, name: str, primed: bool) -> Var:
+        """The one ``Var`` of ``name`` (primed or not) that every formula of the load shares."""
+        key = (name, primed)
+        got = self._vars.get(key)
+        if got is None:
+            got = self._vars[key] = Var(name, primed)
+        return got
 
     def _variable_name(self, e: ast.Ref, ctx: Ctx) -> str:
         scope = self.scope
-        if e.name in scope.arrays:
-            arr = scope.arrays[e.name]
+        arr = scope.arrays.get(e.name)
+        if arr is not None:
+            fast = _index_name(e, arr, ctx.env)
+            if fast is not None:
+                return fast
             if len(e.indices) != len(arr.dims):
                 raise self.report.error(e.pos, f"{e.name} has {len(arr.dims)} "
                                         f"ind{'ex' if len(arr.dims) == 1 else 'ices'}, "
