@@ -207,7 +207,7 @@ class _Compiler:
     def _compare(self, e: ast.Bin) -> _Node:
         (fl, rl), (fr, rr) = self.int(e.left), self.int(e.right)
         op = _CMP[e.op]
-        node = _Node("leaf", lambda env: op(fl(env), fr(env)), rl | rr)
+        node = _Node("leaf", self._test(e, op, fl, rl, fr, rr), rl | rr)
         if e.op == "=":
             for side, value, value_reads in ((e.left, fr, rr), (e.right, fl, rl)):
                 if isinstance(side, ast.Ref) and not side.indices and side.name in self.params:
@@ -215,6 +215,31 @@ class _Compiler:
                     return _Node("eq", node.test, node.reads, (), side.name, value, value_reads,
                                  fixed)
         return node
+
+    def _test(self, e: ast.Bin, op: Callable[[int, int], bool], fl: Callable[[Env], int],
+              rl: frozenset[str], fr: Callable[[Env], int], rr: frozenset[str]) -> Callable[[Env], bool]:
+        """``op(left, right)``; with a parameter on a side, read from ``env`` in the test itself
+        (``Y != X`` is tested once per binding of an s.t. or quantifier: one call, not three)."""
+        a, b = self._param(e.left), self._param(e.right)
+        if a is not None and b is not None:
+            return lambda env: op(env[a], env[b])
+        if a is not None:
+            if not rr:
+                right = fr({})     # reads no parameter: a constant here (``Y != X``, X bound outside)
+                return lambda env: op(env[a], right)
+            return lambda env: op(env[a], fr(env))
+        if b is not None:
+            if not rl:
+                left = fl({})
+                return lambda env: op(left, env[b])
+            return lambda env: op(fl(env), env[b])
+        return lambda env: op(fl(env), fr(env))
+
+    def _param(self, e) -> str | None:
+        """The parameter ``e`` names, when it is one bare parameter (``int`` reads it from ``env``)."""
+        if isinstance(e, ast.Ref) and not e.indices and not e.primed and e.name in self.params:
+            return e.name
+        return None
 
     def int(self, e) -> tuple[Callable[[Env], int], frozenset[str]]:
         if isinstance(e, ast.Num):

@@ -116,12 +116,12 @@ def conj(*args: Formula) -> Formula:
     """Flattening conjunction that drops TRUE and collapses on FALSE."""
     out: list[Formula] = []
     for a in args:
-        if isinstance(a, And):
-            out.extend(a.args)
-        elif a == TRUE:
-            continue
-        elif a == FALSE:
-            return FALSE
+        kind = type(a)     # exact types: a test per argument (a quantifier's conjunction has 250,000)
+        if kind is And:
+            out.extend(a.args)  # type: ignore[union-attr]
+        elif kind is BoolConst:
+            if not a.value:  # type: ignore[union-attr]
+                return FALSE
         else:
             out.append(a)
     if not out:
@@ -133,12 +133,12 @@ def disj(*args: Formula) -> Formula:
     """Flattening disjunction that drops FALSE and collapses on TRUE."""
     out: list[Formula] = []
     for a in args:
-        if isinstance(a, Or):
-            out.extend(a.args)
-        elif a == FALSE:
-            continue
-        elif a == TRUE:
-            return TRUE
+        kind = type(a)
+        if kind is Or:
+            out.extend(a.args)  # type: ignore[union-attr]
+        elif kind is BoolConst:
+            if a.value:  # type: ignore[union-attr]
+                return TRUE
         else:
             out.append(a)
     if not out:

@@ -35,12 +35,13 @@ class _NotCompiled(Exception):
     """The body is outside the compiled subset."""
 
 
-def compile_body(e: ast.Expr, ctx: "Ctx", resolver: "Resolver") -> Instance | None:
-    """``e`` (a quantifier's body in ``ctx``) as a function of the parameter values, or None."""
+def compile_body(e: ast.Expr, ctx: "Ctx", own: frozenset[str], resolver: "Resolver") -> Instance | None:
+    """``e`` (a quantifier's body in ``ctx``) as a function of the values of the quantifier's own
+    parameters ``own`` (the enclosing ones are fixed: their values in ``ctx.env``), or None."""
     if ctx.mode == "const":
         return None
     try:
-        return _Compiler(ctx, resolver).formula(e)
+        return _Compiler(ctx, own, resolver).formula(e)
     except _NotCompiled:
         return None
 
@@ -48,8 +49,9 @@ def compile_body(e: ast.Expr, ctx: "Ctx", resolver: "Resolver") -> Instance | No
 class _Compiler:
     """The Boolean-literal subset of ``Resolver.formula``, as closures."""
 
-    def __init__(self, ctx: "Ctx", resolver: "Resolver"):
+    def __init__(self, ctx: "Ctx", own: frozenset[str], resolver: "Resolver"):
         self.ctx = ctx
+        self.own = own
         self.res = resolver
         self.scope = resolver.scope
 
@@ -83,15 +85,12 @@ class _Compiler:
         primed = e.primed if ctx.mode == "literal" else ctx.mode == "leftside"
         writes = ctx.writes if primed else None
         pos = e.pos
-        made: dict[str, Formula] = {}
-        var = self.res.var
+        make = self.res.negation if negated else self.res.var
+        made = self.res.literals(primed, negated)
 
         def value(name: str) -> Formula:
             got = made.get(name)
-            if got is None:
-                v = var(name, primed)
-                got = made[name] = Not(v) if negated else v
-            return got
+            return make(name, primed) if got is None else got
 
         arr = scope.arrays.get(e.name)
         if arr is None:
@@ -121,16 +120,19 @@ class _Compiler:
                 raise Slow()
             if writes is not None:
                 writes.setdefault(name, pos)
-            return value(name)
+            got = made.get(name)
+            return make(name, primed) if got is None else got
         return element
 
     def _index(self, i: ast.Expr) -> str | int:
-        """An index: a parameter's name (looked up per instance) or a number known now."""
+        """An index: an own parameter's name (looked up per instance) or a number known now."""
         if type(i) is ast.Num:
             return i.value  # type: ignore[attr-defined]
         if type(i) is ast.Ref and not i.indices and not i.primed:  # type: ignore[attr-defined]
-            if i.name in self.ctx.env:  # type: ignore[attr-defined]
+            if i.name in self.own:  # type: ignore[attr-defined]
                 return i.name  # type: ignore[attr-defined]
+            if i.name in self.ctx.env:  # type: ignore[attr-defined]
+                return self.ctx.env[i.name]  # type: ignore[attr-defined]
             if i.name in self.scope.consts:  # type: ignore[attr-defined]
                 return self.scope.consts[i.name]  # type: ignore[attr-defined]
         raise _NotCompiled()

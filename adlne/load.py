@@ -222,7 +222,9 @@ class _Loader:
             w: dict[str, Pos] = {}
             mode = "literal" if ast_has_prime(c) else "leftside"
             f = self.res.clause(c, replace(ctx, mode=mode, writes=w))
-            if writes is not None:
+            if writes is not None and not writes:
+                writes.update(w)
+            elif writes is not None:
                 for name, pos in w.items():
                     writes.setdefault(name, pos)
             out.append((f, c.pos, frozenset(w)))
@@ -332,17 +334,20 @@ class _Loader:
             else:
                 kept.extend(group)
         writer: dict[str, tuple[str, Pos]] = {}
+        inputs = {n for n, v in self.variables.items() if v.kind is VarKind.INPUT}
         for g in kept:
+            sys_inputs = inputs if is_sys_tag(g.tag) else ()
             for var, pos in g.write_pos.items():
-                v = self.variables[var]
-                if is_sys_tag(g.tag) and v.kind is VarKind.INPUT:
+                if var in sys_inputs:
                     self.report.error(pos, f"{g.tag} action {g.name} writes input {var}",
                                       "an input to be set only by ENV actions or Assume")
-                if var in writer and writer[var][0] != g.tag:
-                    t, p = writer[var]
+                first = writer.get(var)
+                if first is None:
+                    writer[var] = (g.tag, pos)
+                elif first[0] != g.tag:
+                    t, p = first
                     self.report.error(pos, f"{var} is written by two tags: {g.tag} here and {t} "
                                       f"(at line {p.line}, column {p.col})", "one tag per variable")
-                writer.setdefault(var, (g.tag, pos))
         numbers: dict[str, int] = {}
         out = []
         for g in kept:

@@ -193,7 +193,9 @@ class Resolver:
         self.scope = scope
         self.report = report
         self.deadline = deadline or Deadline.never()
-        self._vars: dict[tuple[str, bool], Var] = {}   # one ``Var`` per name and prime, shared by the IR
+        # one ``Var`` per name and prime, and one negation of each, shared by the IR: (primed, negated)
+        self._literals: dict[tuple[bool, bool], dict[str, Formula]] = {
+            (p, n): {} for p in (False, True) for n in (False, True)}
 
     # --- entry points ----------------------------------------------------------------------
     def const_int(self, e: ast.Expr, ctx: Ctx) -> int:
@@ -232,6 +234,9 @@ class Resolver:
         level = {id(c): max((names.index(n) for n in c.reads), default=0) for c in conds}
         at = [[c for c in conds if level[id(c)] == k] for k in range(max(1, len(binds)))]
         offers = [[c for c in conds if c.compiled and names[k] in c.reads] for k in range(len(binds))]
+        leaves: list[list | None] = [None] * len(binds)
+        if binds and all(c.compiled for c in at[-1]):
+            leaves[-1] = [c.tree.test for c in at[-1]]  # type: ignore[union-attr]
         out: list[dict[str, int]] = []
         env: dict[str, int] = {}
         visited = 0
@@ -257,6 +262,9 @@ class Resolver:
             allowed = offered(offers[k], env, names[k])
             if allowed is not None:
                 values = [v for v in values if v in allowed]
+            if leaves[k] is not None:
+                visited = _leaf(names[k], values, env, leaves[k], out, visited)
+                return
             for v in values:
                 visited += 1
                 if visited % 1024 == 0:
@@ -265,6 +273,19 @@ class Resolver:
                 if ok(k):
                     rec(k + 1)
             env.pop(names[k], None)
+
+        def _leaf(name: str, values: list[int], env: dict[str, int], tests: list, out: list,
+                  visited: int) -> int:
+            """The last parameter, its conditions compiled: its bindings a chunk at a time."""
+            for start in range(0, len(values), 1024):
+                if start or visited % 1024 > 1024 - len(values):
+                    self.deadline.progress("loading: s.t. expansion", len(out))
+                made = ({**env, name: v} for v in values[start:start + 1024])
+                if len(tests) == 1:
+                    out.extend(filter(tests[0], made))
+                else:
+                    out.extend(b for b in made if all(t(b) for t in tests))
+            return visited + len(values)
 
         if not binds:
             if ok(0):
@@ -346,21 +367,21 @@ class Resolver:
                                 "a formula (a comparison such as x = 1, or a Boolean variable)")
 
     def _instances(self, e: ast.Quant, envs: list[dict[str, int]], ctx: Ctx) -> Formula:
-        """A quantifier's instances: one context whose ``env`` is updated in place, and the body
-        compiled once (``adlne.instances``) where it is in the compiled subset."""
+        """A quantifier's instances: the body compiled once (``adlne.instances``) where it is in
+        the compiled subset, else resolved in one context whose ``env`` is updated in place."""
         inner = ctx.bind(envs[0] if envs else {})
         scratch = inner.env
         assert isinstance(scratch, dict)
-        body = compile_body(e.body, inner, self) if len(envs) > 1 else None
+        body = compile_body(e.body, inner, frozenset(envs[0]), self) if len(envs) > 1 else None
         parts = []
         for env in envs:
-            scratch.update(env)
             if body is not None:
                 try:
-                    parts.append(body(scratch))
+                    parts.append(body(env))
                     continue
                 except Slow:
                     pass
+            scratch.update(env)
             parts.append(self.formula(e.body, inner))
         return conj(*parts) if e.kind == "forall" else disj(*parts)
 
@@ -410,11 +431,23 @@ class Resolver:
 
     def var(self, name: str, primed: bool) -> Var:
         """The one ``Var`` of ``name`` (primed or not) that every formula of the load shares."""
-        key = (name, primed)
-        got = self._vars.get(key)
+        table = self._literals[primed, False]
+        got = table.get(name)
         if got is None:
-            got = self._vars[key] = Var(name, primed)
-        return got
+            got = table[name] = Var(name, primed)
+        return got  # type: ignore[return-value]
+
+    def negation(self, name: str, primed: bool) -> Not:
+        """The one ``Not(var(name, primed))`` of the load (a literal's negation, shared as ``var``)."""
+        table = self._literals[primed, True]
+        got = table.get(name)
+        if got is None:
+            got = table[name] = Not(self.var(name, primed))
+        return got  # type: ignore[return-value]
+
+    def literals(self, primed: bool, negated: bool) -> dict[str, Formula]:
+        """The shared literals made so far by name (``var`` or ``negation`` adds to it)."""
+        return self._literals[primed, negated]
 
     def _variable_name(self, e: ast.Ref, ctx: Ctx) -> str:
         scope = self.scope
