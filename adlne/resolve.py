@@ -171,6 +171,13 @@ def splice(name: str, env: Mapping[str, int]) -> list[str]:
     return out
 
 
+def _leaf_tests(conds: list) -> list | None:
+    """The tests of the last parameter's conditions when all compiled (its fast expansion), else None."""
+    if all(c.compiled for c in conds):
+        return [c.tree.test for c in conds]
+    return None
+
+
 def _index_name(e: ast.Ref, arr: Array, env: Mapping[str, int]) -> str | None:
     """The element ``e`` names when each index is a number or a bound parameter and in range
     (its name from the array's table); None: the general path decides (and reports)."""
@@ -235,8 +242,8 @@ class Resolver:
         at = [[c for c in conds if level[id(c)] == k] for k in range(max(1, len(binds)))]
         offers = [[c for c in conds if c.compiled and names[k] in c.reads] for k in range(len(binds))]
         leaves: list[list | None] = [None] * len(binds)
-        if binds and all(c.compiled for c in at[-1]):
-            leaves[-1] = [c.tree.test for c in at[-1]]  # type: ignore[union-attr]
+        if binds:
+            leaves[-1] = _leaf_tests(at[-1])
         out: list[dict[str, int]] = []
         env: dict[str, int] = {}
         visited = 0
