@@ -279,3 +279,38 @@ def test_a_group_larger_than_the_seed_budget_is_found(tmp_path):
     left = [g for g in names if any("free" in a and "left" in a for a in g)]
     assert len(left) == 1 and len(left[0]) == n + 1
     assert len(groups) == n + 3     # each ball's place, the robot's room, the two grippers
+
+
+def _grid(width: int) -> str:
+    from benchmarks.loading import grid
+
+    return grid(width)
+
+
+@pytest.mark.parametrize("source", ["grid", "vault", "random"])
+def test_refinement_rechecking_only_what_the_new_atom_changes_finds_the_same_groups(monkeypatch, source):
+    """``_Prover.check`` from a parent group skips the operators its new atom cannot change; the
+    groups (and their order) are those of checking every operator again, on a grid world whose
+    one group of W^2 cells is refined atom by atom, on a large vault and on random problems."""
+    from adlne.grounding import invariants
+
+    if source == "grid":
+        tasks = [ground(load_text(_grid(9), "grid.adl"))]
+    elif source == "vault":
+        tasks = [ground(load_file(EXAMPLES / "vault.adl", {"N": 30}))]
+    else:
+        tasks = []
+        for seed in range(40):
+            try:
+                tasks.append(ground(load_text(random_problem_text(seed, "classical"), f"r{seed}.adl")))
+            except Exception:  # noqa: BLE001 - a random problem outside the classical reading
+                continue
+        assert len(tasks) >= 10
+    for task in tasks:
+        fast = mutex_groups(task)
+        with monkeypatch.context() as mp:
+            mp.setattr(invariants._Prover, "incremental", False)
+            slow = mutex_groups(task)
+        assert fast == slow
+    if source == "grid":
+        assert [len(g) for g in fast] == [81]

@@ -32,6 +32,7 @@ every unit that may delete its true atom adds one of its atoms.
 
 from __future__ import annotations
 
+import bisect
 import logging
 from dataclasses import dataclass
 from typing import AbstractSet, Iterable
@@ -80,35 +81,92 @@ def _units(task: GroundTask) -> list[tuple[_Unit, ...]]:
 class _Prover:
     """The monotonicity proof and its refinement, over precomputed operator units."""
 
+    incremental = True   # a refinement rechecks only what its new atom can change (``check``)
+
     def __init__(self, task: GroundTask):
         self.task = task
         self.units = _units(task)
         self.adders: list[list[int]] = [[] for _ in task.atoms]
-        for j, units in enumerate(self.units):
-            for a in frozenset().union(*(u.add for u in units)):
+        self.adds: list[frozenset[int]] = [frozenset().union(*(u.add for u in units)) for units in self.units]
+        for j, adds in enumerate(self.adds):
+            for a in adds:
                 self.adders[a].append(j)
         self.exchanges = _exchanges(self.units)
+        # the atoms each operator's units mention, and the operators that mention each atom
+        self.atoms_of: list[frozenset[int]] = [
+            frozenset().union(*(u.pre_pos | u.pre_neg | u.add | u.delete for u in units))
+            for units in self.units]
+        self.mentions: list[list[int]] = [[] for _ in task.atoms]
+        for j, atoms in enumerate(self.atoms_of):
+            for a in atoms:
+                self.mentions[a].append(j)
+        self.widest = max((len(a) for a in self.atoms_of), default=0)
+        self.broken: dict[frozenset[int], int | None] = {}   # a checked group's first breaking operator
+        self._last: frozenset[int] | None = None              # the last group whose operators were listed
+        self._last_ops: list[int] = []
 
     def operators_adding(self, group: AbstractSet[int]) -> list[int]:
         """The operators that add some atom of ``group``, in index order."""
         return sorted({j for a in group for j in self.adders[a]})
 
-    def check(self, group: AbstractSet[int], covered: AbstractSet[int] = frozenset()) -> tuple[int, ...] | None:
+    def check(self, group: AbstractSet[int], covered: AbstractSet[int] = frozenset(),
+              parent: frozenset[int] | None = None) -> tuple[int, ...] | None:
         """None when ``group`` is an invariant; else the atoms that may repair the first operator
         that breaks it (empty: it cannot be repaired), the likeliest first: atoms outside
         ``covered`` (the groups found so far), then those most often exchanged with the atom
-        the operator adds."""
+        the operator adds.
+
+        ``parent``: a checked group that ``group`` extends by one atom (a refinement). An
+        operator's verdict depends only on the group's atoms it mentions and on whether the group
+        has others (``atoms_of``), so the operators before the parent's first breaking one that
+        do not mention the new atom are balanced still and not checked again: a refinement
+        chain to a group of k atoms checks each operator about once, not k times."""
         if len(self.task.initial & group) > 1:
             return ()
-        for j in self.operators_adding(group):
-            if self._heavy(self.units[j], group):
-                return ()
-            for u in self.units[j]:
-                fix = _unbalanced(u, group)
-                if fix is not None:
-                    added = u.add & group
-                    return tuple(sorted(fix, key=lambda c: (c in covered, -max(
-                        self.exchanges.get(frozenset((c, a)), 0) for a in added))))
+        start = 0
+        first = self.broken.get(parent) if parent is not None and self.incremental else None
+        if first is not None and len(group) - len(parent) == 1 and len(parent) > self.widest:  # type: ignore[arg-type]
+            (new,) = group - parent  # type: ignore[operator]
+            ops = self._operators_after(group, parent, new)  # type: ignore[arg-type]
+            start = bisect.bisect_left(ops, first)
+            touched = sorted(j for j in self.mentions[new] if j < first and self.adds[j] & group)
+            for j in touched:
+                verdict = self._verdict(j, group, covered)
+                if verdict is not None:
+                    self.broken[frozenset(group)] = j
+                    return verdict
+        else:
+            ops = self._last_ops = self.operators_adding(group)
+            self._last = frozenset(group)
+        for j in ops[start:]:
+            verdict = self._verdict(j, group, covered)
+            if verdict is not None:
+                self.broken[frozenset(group)] = j
+                return verdict
+        self.broken[frozenset(group)] = None
+        return None
+
+    def _operators_after(self, group: AbstractSet[int], parent: frozenset[int], new: int) -> list[int]:
+        """``operators_adding(group)``, from the parent's list when it was the last one made
+        (a refinement checks its first child right after it: one merge, not a new set)."""
+        if self._last is not parent:
+            ops = self.operators_adding(group)
+        else:
+            ops = self._last_ops + [j for j in self.adders[new] if not self.adds[j] & parent]
+            ops.sort()     # two sorted runs: a linear merge
+        self._last_ops, self._last = ops, frozenset(group)
+        return ops
+
+    def _verdict(self, j: int, group: AbstractSet[int], covered: AbstractSet[int]) -> tuple[int, ...] | None:
+        """None when operator ``j`` keeps ``group``; else its repairs (``check``)."""
+        if self._heavy(self.units[j], group):
+            return ()
+        for u in self.units[j]:
+            fix = _unbalanced(u, group)
+            if fix is not None:
+                added = u.add & group
+                return tuple(sorted(fix, key=lambda c: (c in covered, -max(
+                    self.exchanges.get(frozenset((c, a)), 0) for a in added))))
         return None
 
     @staticmethod
@@ -138,9 +196,13 @@ def _unbalanced(u: _Unit, group: AbstractSet[int]) -> tuple[int, ...] | None:
     known = u.pre_pos & group
     if len(known) > 1:
         return None                       # never applies in a state that respects the group
-    before = known if known else {a for a in group if a not in u.pre_neg}
     for a in added:
-        if not (before - {a}) <= u.delete:
+        if known:
+            kept = not (known - {a}) <= u.delete
+        else:   # all of the group but ``u.pre_neg`` may be true: more of them than it deletes, surely kept
+            kept = len(group) > len(u.pre_neg) + len(u.delete) + 1 or \
+                not ({b for b in group if b not in u.pre_neg} - {a}) <= u.delete
+        if kept:
             return tuple(sorted((u.pre_pos & u.delete) - group - u.add))
     return None
 
@@ -216,10 +278,9 @@ def _refine(prover: _Prover, seed: frozenset[int], seen: set[frozenset[int]], co
             budget: list[int], deadline: Deadline, local: int = SEED_BUDGET) -> list[frozenset[int]]:
     """The first invariant reached from ``seed`` by refinement (or none) within ``local``
     candidates, depth first: each repair is a branch, in the order of ``_Prover.check``."""
-    out = []
-    stack = [seed]
+    stack: list[tuple[frozenset[int], frozenset[int] | None]] = [(seed, None)]
     while stack and local > 0 and budget[0] > 0:
-        group = stack.pop()
+        group, parent = stack.pop()
         if group in seen:
             continue
         seen.add(group)
@@ -227,10 +288,10 @@ def _refine(prover: _Prover, seed: frozenset[int], seen: set[frozenset[int]], co
         budget[0] -= 1
         if not budget[0] & 255:
             deadline.check("invariant synthesis")
-        fix = prover.check(group, covered)
+        fix = prover.check(group, covered, parent)
         if fix is None:
             return [group]
-        stack.extend(group | {a} for a in reversed(fix))
+        stack.extend((group | {a}, group) for a in reversed(fix))
     return []
 
 
