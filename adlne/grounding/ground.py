@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field, replace
-from typing import Iterator, Mapping
+from functools import cached_property
+from typing import Any, Iterator, Mapping
 
 from ..errors import OptionError, TooLargeError, UnsupportedError
 from ..expr import FALSE, TRUE, Cmp, Const, Formula, IntExpr, Not, Var, conj, has_prime, prime
@@ -64,6 +65,29 @@ class _Node:
     goal: Formula | None
 
 
+class _StepEnv:
+    """What an outcome's step substitutes, looked up without a dict of every variable per action:
+    an assignment ``w' = e`` of the outcome, else ``w' = w`` for a dynamic variable it does not
+    write (the frame), else a static variable's one value (``Mapping.get`` is all
+    ``simplify`` asks of it)."""
+
+    __slots__ = ("static", "assigned", "dynamic", "writes")
+
+    def __init__(self, static: Mapping[Key, int], assigned: Mapping[str, IntExpr],
+                 dynamic: frozenset[str], writes: frozenset[str]):
+        self.static, self.assigned, self.dynamic, self.writes = static, assigned, dynamic, writes
+
+    def get(self, key: Key, default: Any = None) -> Any:
+        name, primed = key
+        if primed:
+            e = self.assigned.get(name)
+            if e is not None:
+                return e
+            if name in self.dynamic and name not in self.writes:
+                return Var(name)
+        return self.static.get(key, default)
+
+
 @dataclass
 class _Builder:
     """Grounds the actions of one model; operators refer to atoms by name until the end."""
@@ -79,13 +103,17 @@ class _Builder:
         field(default_factory=list)
     noops: int = 0
 
+    @cached_property
+    def order(self) -> dict[str, int]:
+        """Each variable's place in declaration order (made once: was once per action)."""
+        return {v.name: i for i, v in enumerate(self.model.variables)}
+
     def domain(self, key: Key) -> frozenset[int]:
         return frozenset(self.model.var[key[0]].domain)
 
     # --- one action, clause and outcome ----------------------------------------------------
     def ground(self, label: str, action: Action, outcome: Outcome, clause_no: int, clause: Formula,
                several_clauses: bool) -> None:
-        env: dict[Key, int | IntExpr] = dict(self.static_env)
         assigned: dict[str, IntExpr] = {}
         constraints: list[Formula] = []
         for c in conjuncts(outcome.formula):
@@ -94,10 +122,7 @@ class _Builder:
                 assigned[target[0]] = reduce_int(target[1], self.static_env)
             else:
                 constraints.append(c)
-        for w in self.dynamic - outcome.writes:
-            env[(w, True)] = Var(w)
-        for w, e in assigned.items():
-            env[(w, True)] = e
+        env = _StepEnv(self.static_env, assigned, self.dynamic, outcome.writes)
         parts: list[Formula] = [clause, action.domain_guard, *constraints, *self.guarantees]
         for w, e in assigned.items():
             v = self.model.var[w]
@@ -114,8 +139,7 @@ class _Builder:
         goal = None
         if self.goal_multi is not None and {n for n, _ in keys(self.goal_multi)} & outcome.writes:
             goal = reduce_formula(prime(self.goal_multi), env)  # type: ignore[arg-type]
-        order = {v.name: i for i, v in enumerate(self.model.variables)}
-        free = tuple((w, True) for w in sorted(outcome.writes - assigned.keys(), key=order.__getitem__))
+        free = tuple((w, True) for w in sorted(outcome.writes - assigned.keys(), key=self.order.__getitem__))
         node = _Node({}, {}, [], effects, cost, pens, goal)
         if not self._absorb(node, conjuncts(phi)):
             return
@@ -262,7 +286,7 @@ class _Builder:
         add -= pre_pos
         delete -= pre_neg
         parts = [f"#{clause_no}"] if clause_no else []
-        order = {v.name: i for i, v in enumerate(self.model.variables)}
+        order = self.order
         for (name, primed), k in sorted(leaf.rho.items(), key=lambda kv: order[kv[0][0]]):
             if not primed:
                 parts.append(f"{name}={k}")
@@ -532,10 +556,10 @@ def _prune(task: GroundTask, model: Model) -> GroundTask:
                                   remap(op.add), remap(op.delete), op.cost, effects))
     atoms = tuple(a for i, a in enumerate(task.atoms) if keep_atom[i])
     meaning = tuple(m for i, m in enumerate(task.meaning) if keep_atom[i])
-    groups = []
-    for v in model.variables:
-        if not v.is_bool:
-            g = tuple(new_index[i] for i, (n, _) in enumerate(task.meaning) if n == v.name and i in new_index)
-            groups.append(g)
+    of_var: dict[str, list[int]] = {}      # each variable's kept atoms in index order: one pass
+    for i, (n, _) in enumerate(task.meaning):
+        if i in new_index:
+            of_var.setdefault(n, []).append(new_index[i])
+    groups = [tuple(of_var.get(v.name, ())) for v in model.variables if not v.is_bool]
     return GroundTask(atoms, tuple(ops), remap(task.initial), remap(task.goal_pos), remap(task.goal_neg),
                       tuple(groups), (), task.name, meaning)
