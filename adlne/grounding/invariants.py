@@ -35,6 +35,7 @@ from __future__ import annotations
 import bisect
 import logging
 from dataclasses import dataclass
+from functools import cached_property
 from typing import AbstractSet, Iterable
 
 from ..limits import Deadline
@@ -92,18 +93,21 @@ class _Prover:
             for a in adds:
                 self.adders[a].append(j)
         self.exchanges = _exchanges(self.units)
-        # the atoms each operator's units mention, and the operators that mention each atom
-        self.atoms_of: list[frozenset[int]] = [
-            frozenset().union(*(u.pre_pos | u.pre_neg | u.add | u.delete for u in units))
-            for units in self.units]
-        self.mentions: list[list[int]] = [[] for _ in task.atoms]
-        for j, atoms in enumerate(self.atoms_of):
-            for a in atoms:
-                self.mentions[a].append(j)
-        self.widest = max((len(a) for a in self.atoms_of), default=0)
+        # at least as many atoms as any operator's units mention (``check``: a group larger has others)
+        self.widest = max((sum(len(u.pre_pos) + len(u.pre_neg) + len(u.add) + len(u.delete) for u in units)
+                           for units in self.units), default=0)
         self.broken: dict[frozenset[int], int | None] = {}   # a checked group's first breaking operator
         self._last: frozenset[int] | None = None              # the last group whose operators were listed
         self._last_ops: list[int] = []
+
+    @cached_property
+    def mentions(self) -> list[list[int]]:
+        """The operators whose units mention each atom (made at the first refinement that uses it)."""
+        out: list[list[int]] = [[] for _ in self.task.atoms]
+        for j, units in enumerate(self.units):
+            for a in frozenset().union(*(u.pre_pos | u.pre_neg | u.add | u.delete for u in units)):
+                out[a].append(j)
+        return out
 
     def operators_adding(self, group: AbstractSet[int]) -> list[int]:
         """The operators that add some atom of ``group``, in index order."""
@@ -118,7 +122,7 @@ class _Prover:
 
         ``parent``: a checked group that ``group`` extends by one atom (a refinement). An
         operator's verdict depends only on the group's atoms it mentions and on whether the group
-        has others (``atoms_of``), so the operators before the parent's first breaking one that
+        has others, so the operators before the parent's first breaking one that
         do not mention the new atom are balanced still and not checked again: a refinement
         chain to a group of k atoms checks each operator about once, not k times."""
         if len(self.task.initial & group) > 1:
@@ -299,9 +303,13 @@ def _maximal(groups: list[frozenset[int]]) -> list[frozenset[int]]:
     """The groups that are not a subset of another group (order kept)."""
     by_size = sorted(groups, key=len, reverse=True)
     kept: list[frozenset[int]] = []
+    holding: dict[int, list[frozenset[int]]] = {}   # the kept groups with each atom: a superset holds them all
     for g in by_size:
-        if not any(g <= k for k in kept):
+        subsumed = any(g <= k for k in holding.get(min(g), ())) if g else bool(kept)
+        if not subsumed:
             kept.append(g)
+            for a in g:
+                holding.setdefault(a, []).append(g)
     keep = set(kept)
     return [g for g in groups if g in keep]
 
