@@ -60,7 +60,7 @@ def _parsing() -> tuple[Any, Any]:
     """
     from .lalr_standalone import standalone
 
-    module = standalone(_grammar(), "adlne", propagate_positions=True, maybe_placeholders=True)
+    module = standalone(_grammar(), "adlne", propagate_positions=False, maybe_placeholders=True)
     if module is not None:
         return module.Lark_StandAlone(), module
     import lark.exceptions
@@ -81,7 +81,7 @@ def _lark_parser() -> Any:
     import lark
 
     text = _grammar()
-    options = dict(parser="lalr", lexer="contextual", propagate_positions=True, maybe_placeholders=True)
+    options = dict(parser="lalr", lexer="contextual", propagate_positions=False, maybe_placeholders=True)
     where = _cache_file(text)
     if where is not None:
         try:
@@ -94,6 +94,19 @@ def _lark_parser() -> Any:
 def _is_token(item: Any) -> bool:
     """A token (lark's ``Token`` is a ``str``), not a tree or a placeholder's None."""
     return isinstance(item, str)
+
+
+def _first_token(tree: Any) -> Any:
+    """The first token under ``tree`` in source order (None: it has none), without recursion."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        if node is None:
+            continue
+        if _is_token(node):
+            return node
+        stack.extend(reversed(node.children))
+    return None
 
 
 def _is_tree(item: Any) -> bool:
@@ -231,9 +244,14 @@ class _Builder:
         return self.lines[pos.line - 1].rstrip() if 0 < pos.line <= len(self.lines) else ""
 
     def pos(self, item: lark.Tree | lark.Token) -> Pos:
-        if _is_token(item):
-            return Pos(self.file, item.line or 0, item.column or 0)
-        return Pos(self.file, getattr(item.meta, "line", 0), getattr(item.meta, "column", 0))
+        """A token's place, or a tree's: that of its first token (what lark's ``propagate_positions``
+        puts in ``meta``, found here only for the trees asked about: propagating to every node
+        was 60 % of the parse)."""
+        if not _is_token(item):
+            item = _first_token(item)
+            if item is None:
+                return Pos(self.file, 0, 0)
+        return Pos(self.file, item.line or 0, item.column or 0)
 
     def statements(self, tree: lark.Tree):
         for child in tree.children:
