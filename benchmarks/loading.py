@@ -17,6 +17,7 @@ Results: ``benchmarks/results/loading.json``. The inputs:
   other cabinet: N^2 literals);
 - ``gridK``: a W x W grid world with a move per cell and direction (about 4 W^2 SYS actions,
   W^2 Boolean cells, a quantified Init);
+- ``countersN``: N integer counters with an increment action each;
 - ``deepM``: a file of M kB of long conjunctions (the parse).
 """
 
@@ -26,6 +27,7 @@ import argparse
 import json
 import os
 import platform
+import shutil
 import statistics
 import subprocess
 import sys
@@ -59,6 +61,13 @@ def grid(width: int) -> str:
             + "Goal({at[W][W]})\n")
 
 
+def counters(n: int) -> str:
+    """N integer counters 0..3, one increment action each (the finite-domain atoms and groups)."""
+    return (f"domain counters\nconst N = {n}\nvar c[1..N]: 0..3\nInit({{forall X in 1..N: c[X] = 0}})\n"
+            "Action(inc[X], SYS,\n  PRECOND: {c[X] < 3}\n  EFFECT: {c[X] = c[X] + 1})\n  s.t. X in 1..N\n"
+            "Goal({forall X in 1..N: c[X] = 3})\n")
+
+
 def deep(kb: int) -> str:
     """About ``kb`` kilobytes of Goals, each a conjunction of 100 literals (the parse's tokens)."""
     lines = ["var x[1..100]: bool"]
@@ -70,6 +79,7 @@ def deep(kb: int) -> str:
 INPUTS: dict[str, Callable[[], str]] = {
     "vault100": lambda: vault(100), "vault500": lambda: vault(500),
     "grid25": lambda: grid(25), "grid50": lambda: grid(50),
+    "counters500": lambda: counters(500), "counters2000": lambda: counters(2000),
     "deep1000": lambda: deep(1000),
 }
 PARSE_ONLY = {"deep1000"}
@@ -138,10 +148,13 @@ def main(argv: list[str] | None = None) -> int:
         files[name] = folder / f"{name}.adl"
         files[name].write_text(INPUTS[name]())
     runs: dict[str, dict[str, list[dict[str, Any]]]] = {n: {"ours": [], "baseline": []} for n in names}
-    for _ in range(args.rounds):
-        for name in names:
-            for who, checkout in (("ours", ROOT), ("baseline", args.baseline.resolve())):
-                runs[name][who].append(_run(checkout, str(files[name]), name in PARSE_ONLY))
+    try:
+        for _ in range(args.rounds):
+            for name in names:
+                for who, checkout in (("ours", ROOT), ("baseline", args.baseline.resolve())):
+                    runs[name][who].append(_run(checkout, str(files[name]), name in PARSE_ONLY))
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
     table = []
     for name in names:
         ours, base = runs[name]["ours"], runs[name]["baseline"]
