@@ -99,7 +99,7 @@ def test_generated_files_reach_both_answers_and_the_slow_instances(monkeypatch):
     got = _load(text)
     assert got[0] == "error" and "index 0 of a is out of range" in got[1][0]
     assert got == _reference(text, monkeypatch)
-    ok = HEADER.replace("0..3", "0..3") + (
+    ok = HEADER + (
         "Action(act[X], SYS,\n  PRECOND: {forall Y in 1..N, Y != X: !a[Y]}\n"
         "  EFFECT: {a[X], forall Y in 1..N, Y != X: !a[Y]})\n  s.t. X in 1..N\nGoal({d})\n")
     with monkeypatch.context() as mp:
