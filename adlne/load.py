@@ -183,12 +183,13 @@ class _Loader:
         dims = tuple(self._range(d, f"the index of {s.name}") for d in s.dims)
         lo, hi = (0, 1) if s.type is None else self._range(s.type, s.name)
         kind = VarKind.INPUT if s.kind == "input" else VarKind.STATE
-        if dims:
-            self.arrays[s.name] = Array(s.name, dims, s.name_pos)
         ranges = [range(a, b + 1) for a, b in dims]
+        names: dict[tuple[int, ...], str] = {}
         for index in _product(ranges):
-            name = element_name(s.name, index)
+            name = names[index] = element_name(s.name, index)
             self.variables[name] = Variable(name, lo, hi, s.type is None, kind, s.name_pos)
+        if dims:
+            self.arrays[s.name] = Array(s.name, dims, s.name_pos, names)
 
     def _agent(self, s: ast.AgentDecl) -> None:
         params = frozenset(r.name for i in s.indices for r in ast_names(i) if r.name not in self.consts)
@@ -221,7 +222,9 @@ class _Loader:
             w: dict[str, Pos] = {}
             mode = "literal" if ast_has_prime(c) else "leftside"
             f = self.res.clause(c, replace(ctx, mode=mode, writes=w))
-            if writes is not None:
+            if writes is not None and not writes:
+                writes.update(w)
+            elif writes is not None:
                 for name, pos in w.items():
                     writes.setdefault(name, pos)
             out.append((f, c.pos, frozenset(w)))
@@ -331,17 +334,20 @@ class _Loader:
             else:
                 kept.extend(group)
         writer: dict[str, tuple[str, Pos]] = {}
+        inputs = {n for n, v in self.variables.items() if v.kind is VarKind.INPUT}
         for g in kept:
+            sys_inputs = inputs if is_sys_tag(g.tag) else ()
             for var, pos in g.write_pos.items():
-                v = self.variables[var]
-                if is_sys_tag(g.tag) and v.kind is VarKind.INPUT:
+                if var in sys_inputs:
                     self.report.error(pos, f"{g.tag} action {g.name} writes input {var}",
                                       "an input to be set only by ENV actions or Assume")
-                if var in writer and writer[var][0] != g.tag:
-                    t, p = writer[var]
+                first = writer.get(var)
+                if first is None:
+                    writer[var] = (g.tag, pos)
+                elif first[0] != g.tag:
+                    t, p = first
                     self.report.error(pos, f"{var} is written by two tags: {g.tag} here and {t} "
                                       f"(at line {p.line}, column {p.col})", "one tag per variable")
-                writer.setdefault(var, (g.tag, pos))
         numbers: dict[str, int] = {}
         out = []
         for g in kept:
