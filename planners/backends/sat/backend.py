@@ -107,6 +107,9 @@ class SATBackend:
                             "(backward relevance analysis) before encoding"),
         "mutexes": Option(True, parse_bool, "encoding=sat: the mutex groups of invariant synthesis "
                           "as at-most-one constraints at every step"),
+        "implied": Option(True, parse_bool, "encoding=sat: leave out the delete clauses and the "
+                          "frame disjuncts that the groups imply (the same plans, O(N) clauses per step "
+                          "where a group of N atoms had O(N^2))"),
         "order": Option("off", str, "sequential: commuting operators in index order, so one "
                         "ordering of each set of interchangeable plans is searched: lex (the "
                         "lexicographic normal form), adjacent (adjacent pairs only), off", ORDERS),
@@ -216,7 +219,8 @@ class SATBackend:
                 info["redundant_pairs"] = sum(map(len, redundant.values()))
             enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
                                 options["loopfree"] == "on", mutexes, options["order"],
-                                exists=options["steps"] == "exists", redundant=redundant)
+                                exists=options["steps"] == "exists", redundant=redundant,
+                                implied=options["implied"])
             extract: Callable[[int], tuple[tuple[str, ...], list[dict[str, int]]]] = \
                 lambda h: _sat_plan(enc, options["steps"], info, model, determinisation, limit, h)
         else:

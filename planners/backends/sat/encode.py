@@ -104,6 +104,7 @@ class Encoding:
     order: str = "off"   # sequential: commuting operators in index order (ORDERS)
     exists: bool = False   # parallel: ∃-step (one fixed order) instead of ∀-step (every order)
     redundant: dict[int, frozenset[int]] = field(default_factory=dict)   # sequential (redundancy)
+    implied: bool = True   # leave out the clauses that the groups imply (see _group_frames)
     horizon: int = 0
     levels: Levels = field(init=False)
     seconds_encoding: float = 0.0
@@ -152,6 +153,7 @@ class Encoding:
                 self.need_pos[a].append(j)
             for a in op.pre_neg:
                 self.need_neg[a].append(j)
+        self._group_frames()
         self.counting = bool(self.landmarks and self.landmarks.disjoint and not self.parallel)
         self.landmark_union = frozenset().union(*self.landmarks.disjoint) if self.counting else frozenset()
         self.occ: list[list[int]] = [[-self.true] for _ in (self.landmarks.disjoint if self.counting else ())]
@@ -169,6 +171,52 @@ class Encoding:
         self.seconds_encoding += time.perf_counter() - start
         if self.loopfree:
             self.enable_loopfree()
+
+    def _group_frames(self) -> None:
+        """What the groups (the exactly-one ``task.groups`` and the mutex groups) make redundant.
+
+        ``implied_deletes``: the pairs (operator, atom) whose delete clause ``-o | -a'`` follows
+        from an add ``-o | b'`` of another atom of a group with ``a`` and the group's at-most-one
+        at ``t + 1``. ``frame_group[a]``: the group whose movers (``movers[g]``: the operators
+        that add one of its atoms) take the place of the deleters of ``a`` in the frame
+        ``-a | a' | deleters``: ``-a | a' | M_g`` with ``-M_g | movers`` once per group and step.
+        A mover ``o`` of ``g`` that does not delete ``a`` cannot run in a reachable state with
+        ``a``: its successor would hold ``a`` and the atom of ``g`` it adds, against the invariant.
+        So, by induction over the steps from the initial state, every state is the successor of
+        the last and both formulas have the same plans."""
+        task, n = self.task, len(self.task.atoms)
+        self.implied_deletes: set[tuple[int, int]] = set()
+        self.frame_group: list[int | None] = [None] * n
+        self.frame_rest: list[list[int]] = self.deleters
+        self.movers: list[list[int]] = []
+        if not self.implied:
+            return
+        groups = [g for g in (*map(frozenset, task.groups), *self.mutexes) if len(g) > 1]
+        member: list[list[int]] = [[] for _ in range(n)]
+        for i, g in enumerate(groups):
+            for a in g:
+                member[a].append(i)
+        for i, g in enumerate(groups):
+            self.movers.append(sorted({j for a in g for j in self.adders[a]}))
+        for j, op in enumerate(task.operators):
+            if self.levels.ops[j] is None:
+                continue
+            cond_add = frozenset().union(*(e.add for e in op.effects))
+            for a in op.delete:
+                if a not in cond_add and any(b != a and b in groups[i] for b in op.add for i in member[a]):
+                    self.implied_deletes.add((j, a))
+        self.frame_rest = list(self.deleters)
+        for a in range(n):
+            best, covered = None, 1
+            for i in member[a]:
+                movers = set(self.movers[i])
+                hit = sum(1 for j in self.deleters[a] if j in movers)
+                if hit > covered:
+                    best, covered = i, hit
+            if best is not None:
+                movers = set(self.movers[best])
+                self.frame_group[a] = best
+                self.frame_rest[a] = [j for j in self.deleters[a] if j not in movers]
 
     # --- variables and clauses -------------------------------------------------------------
     def _new(self) -> int:
@@ -252,14 +300,22 @@ class Encoding:
                 clauses += self._conditional(j, o, t, fired)
             clauses += [[-o, atom(a, t + 1)] for a in op.add]
             clauses += [[-o, -atom(a, t + 1)] + [fired[(j, k)] for k, e in enumerate(op.effects) if a in e.add]
-                        for a in op.delete]
+                        for a in op.delete if (j, a) not in self.implied_deletes]
+        moved: dict[int, int] = {}   # group -> M_g at this step (see _group_frames)
         for a in range(len(task.atoms)):
             now, nxt = atom(a, t), atom(a, t + 1)
             if abs(now) == self.true and abs(nxt) == self.true:
                 continue
             clauses.append([now, -nxt] + [ops_t[j] for j in self.adders[a] if j in ops_t]
                            + [fired[x] for x in self.cond_adders[a] if x in fired])
-            clauses.append([-now, nxt] + [ops_t[j] for j in self.deleters[a] if j in ops_t]
+            g = self.frame_group[a]
+            extra = []
+            if g is not None:
+                if g not in moved:
+                    moved[g] = self._new()
+                    clauses.append([-moved[g]] + [ops_t[j] for j in self.movers[g] if j in ops_t])
+                extra = [moved[g]]
+            clauses.append([-now, nxt] + extra + [ops_t[j] for j in self.frame_rest[a] if j in ops_t]
                            + [fired[x] for x in self.cond_deleters[a] if x in fired])
         lits = list(ops_t.values())
         if not self.exists:
@@ -277,8 +333,18 @@ class Encoding:
         if self.redundant and not self.parallel:
             clauses += self._redundancy_step(t, ops_t)
         self._add(clauses)
+        self._prefer_idle(ops_t)
         self.horizon = t + 1
         self.seconds_encoding += time.perf_counter() - start
+
+    def _prefer_idle(self, ops_t: dict[int, int]) -> None:
+        """The solver tries an operator false first (CaDiCaL then also leaves out its "lucky"
+        phases): on the vault's tight horizons (every landmark once) the default phases hit
+        heavy tails, 60 s and more against under a second (README, ``sat`` section)."""
+        try:
+            self.solver.set_phases([-v for v in ops_t.values()])
+        except NotImplementedError:
+            pass
 
     def _redundancy_step(self, t: int, ops_t: dict[int, int]) -> list[list[int]]:
         """``P_j^t``: operator ``j`` was taken at some step up to ``t`` and every operator since
