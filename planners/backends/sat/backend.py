@@ -190,7 +190,8 @@ class SATBackend:
             bound, source = relaxed_levels(task).goal_level(task) or 0, "relaxed planning graph"
             if options["landmarks"] and not parallel:
                 landmarks = find_landmarks(task)
-                cuts = best_lmcut_landmarks(task, deadline=limit) if options["lmcut"] else None
+                cuts = (best_lmcut_landmarks(task, deadline=limit, beat=landmarks.bound)
+                        if options["lmcut"] else None)
                 if cuts is not None and len(cuts) > landmarks.bound:
                     landmarks = Landmarks(landmarks.sets + cuts, cuts)
                     info_cuts = f"{len(cuts)} disjoint action landmarks (the cuts of LM-cut)"

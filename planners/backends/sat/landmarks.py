@@ -157,14 +157,19 @@ LMCUT_WORK = 20_000_000   # ... and at most about this many (cuts x operator fac
 LMCUT_TIME_SHARE = 0.25
 
 
-def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline: Deadline | None = None
-                         ) -> tuple[frozenset[int], ...] | None:
+def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline: Deadline | None = None,
+                         beat: int = 0) -> tuple[frozenset[int], ...] | None:
     """The most cuts of LM-cut over ``orders`` tie-breaking orders of the facts (the order given,
     its reverse, then seeded shuffles; fewer on large tasks, ``LMCUT_WORK``, and within
     ``LMCUT_TIME_SHARE`` of the time left): which precondition of equal h^max an operator's cut
     follows decides how many cuts there are (on elevators/task03 10 to 13), and every order's
-    cuts are disjoint landmarks."""
+    cuts are disjoint landmarks. No order gives more cuts than a relaxed plan has operators
+    (h^LM-cut <= h^+, Helmert & Domshlak 2009), so the orders stop there, and None comes at once
+    when that ceiling is at most ``beat`` (the caller's bound, which the cuts cannot pass)."""
     facts = 2 * len(task.atoms) + 2
+    ceiling = relaxed_plan_length(task)
+    if ceiling is None or ceiling <= beat:
+        return None
     best = lmcut_landmarks(task)
     if best is None:
         return None
@@ -177,7 +182,7 @@ def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline:
     for k in range(1, orders):
         if deadline is not None:
             deadline.check("LM-cut landmarks")
-        if stop is not None and time.perf_counter() > stop:
+        if (stop is not None and time.perf_counter() > stop) or len(best) >= ceiling:
             break
         rank = list(range(facts))[::-1]
         if k > 1:
@@ -186,6 +191,63 @@ def best_lmcut_landmarks(task: GroundTask, orders: int = LMCUT_ORDERS, deadline:
         if cuts is not None and len(cuts) > len(best):
             best = cuts
     return best
+
+
+def _relaxed_operators(task: GroundTask) -> tuple[list[tuple[list[int], list[int]]], list[int], int]:
+    """The operators over relaxed facts (``2a`` true, ``2a + 1`` false, then the artificial
+    start fact every precondition-free operator needs), the initial facts and the start fact."""
+    ops = [(sorted([2 * a for a in op.pre_pos] + [2 * a + 1 for a in op.pre_neg]),
+            sorted([2 * a for a in op.add] + [2 * a + 1 for a in op.delete])) for op in task.operators]
+    start = 2 * len(task.atoms)
+    ops = [(pre or [start], add) for pre, add in ops]
+    init = [start] + [2 * a if a in task.initial else 2 * a + 1 for a in range(len(task.atoms))]
+    return ops, init, start
+
+
+def relaxed_plan_length(task: GroundTask) -> int | None:
+    """The operators of one relaxed plan (each goal fact by an achiever of the earliest layer,
+    its preconditions likewise): at least h^+. None with conditional effects or when the goal
+    is relaxed-unreachable."""
+    if task.has_conditional_effects:
+        return None
+    ops, init, start = _relaxed_operators(task)
+    layer: dict[int, int] = {f: 0 for f in init}
+    achiever: dict[int, int] = {}
+    pending = [len(pre) for pre, _ in ops]
+    users: dict[int, list[int]] = {}
+    for j, (pre, _) in enumerate(ops):
+        for f in pre:
+            users.setdefault(f, []).append(j)
+    frontier, depth = list(init), 0
+    while frontier:
+        depth += 1
+        new: list[int] = []
+        for f in frontier:
+            for j in users.get(f, ()):
+                pending[j] -= 1
+                if pending[j] == 0:
+                    for g in ops[j][1]:
+                        if g not in layer:
+                            layer[g], achiever[g] = depth, j
+                            new.append(g)
+        frontier = new
+    goal = [2 * a for a in task.goal_pos] + [2 * a + 1 for a in task.goal_neg]
+    if any(f not in layer for f in goal):
+        return None
+    chosen: set[int] = set()
+    stack, seen = list(goal), set(goal)
+    while stack:
+        f = stack.pop()
+        if layer[f] == 0:
+            continue
+        j = achiever[f]
+        if j not in chosen:
+            chosen.add(j)
+            for p in ops[j][0]:
+                if p not in seen:
+                    seen.add(p)
+                    stack.append(p)
+    return len(chosen)
 
 
 def lmcut_landmarks(task: GroundTask, rank: list[int] | None = None) -> tuple[frozenset[int], ...] | None:
