@@ -110,3 +110,41 @@ def test_the_vault_with_100_cabinets_is_solved_at_its_optimum():
     r = solve(SAT, F.vault(100).load(), {}, deadline=120)
     assert r.status is Status.PLAN and r.length == 203 and r.optimal == "length"
     assert r.details["clauses"] < 1_000_000
+
+
+def recorded_clauses(task, shifted: bool, steps: int, landmarks=None) -> tuple[list[list[int]], bool]:
+    """Every clause the encoding hands the solver over ``steps`` steps, and whether a template
+    was used (``shifted`` False: every step built clause by clause)."""
+    enc = Encoding(task, "cadical195", False, "ladder", landmarks, False, mutex_groups(task))
+    seen: list[list[int]] = []
+    add = enc.solver.append_formula
+    enc.solver.append_formula = lambda clauses, **kw: (seen.extend(map(list, clauses)), add(clauses))
+    if not shifted:
+        enc._shiftable = lambda: False
+    try:
+        for _ in range(steps):
+            enc.extend()
+        enc.goal_literal(steps)
+        return seen, enc.template is not None
+    finally:
+        enc.close()
+
+
+@pytest.mark.parametrize("problem", [F.vault(12), F.vault(3)], ids=["vault 12", "vault 3"])
+def test_shifted_steps_are_the_clauses_built_step_by_step(problem):
+    from planners.backends.sat.landmarks import find_landmarks
+    task = ground(problem.load(), costs=False, relevance=True)
+    for landmarks in (None, find_landmarks(task)):
+        shifted, used = recorded_clauses(task, True, 30, landmarks)
+        built, unused = recorded_clauses(task, False, 30, landmarks)
+        assert used and not unused
+        assert shifted == built
+
+
+@requires_shared
+def test_shifted_steps_of_a_strips_task():
+    from planners.backends.sat.landmarks import find_landmarks
+    model = load_pddl(STRIPS / "gripper" / "domain.pddl", STRIPS / "gripper" / "task01.pddl")
+    task = ground(model, costs=False, relevance=True)
+    shifted, used = recorded_clauses(task, True, 20, find_landmarks(task))
+    assert used and shifted == recorded_clauses(task, False, 20, find_landmarks(task))[0]

@@ -37,6 +37,7 @@ import time
 from bisect import bisect_right
 from dataclasses import dataclass, field
 
+import numpy as np
 from pysat.card import CardEnc, EncType
 from pysat.solvers import Solver
 
@@ -83,6 +84,64 @@ def dependent(task: GroundTask, levels: Levels) -> list[frozenset[int]]:
                 dep.update(writers[x])
         out.append(frozenset(dep))
     return out
+
+
+@dataclass(frozen=True)
+class Step:
+    """One logged step: the variables before and after it, its clauses, its variable maps."""
+
+    top: int
+    end: int
+    clauses: list[list[int]]
+    ops: dict[int, int]
+    atoms: dict[int, int]
+    occ: list[int]
+    repeat: int | None
+
+
+@dataclass(frozen=True)
+class Template:
+    """A step whose successors are itself with every variable above ``base`` shifted by a
+    multiple of ``offset`` (the variables a step makes): its clauses as one flat numpy array."""
+
+    horizon: int   # the step the template is (its transition leaves this horizon)
+    base: int   # variables up to here (the constant ``true``, the solver's first) stay
+    offset: int
+    top: int
+    flat: np.ndarray
+    bounds: list[tuple[int, int]]
+    ops: dict[int, int]
+    atoms: dict[int, int]
+    occ: list[int]
+    repeat: int | None
+
+    @staticmethod
+    def of(a: Step, b: Step, horizon: int) -> Template | None:
+        """The template of step ``b`` (leaving ``horizon``) when it is step ``a`` shifted by
+        ``b.top - a.top`` (else None)."""
+        d = b.top - a.top
+        if d != a.end - a.top or d != b.end - b.top or len(a.clauses) != len(b.clauses):
+            return None
+        if a.ops.keys() != b.ops.keys() or a.atoms.keys() != b.atoms.keys():
+            return None
+        shift = lambda x: x + d if x > 1 else (x - d if x < -1 else x)  # noqa: E731
+        if any(shift(v) != b.ops[j] for j, v in a.ops.items()) or \
+                any(shift(v) != b.atoms[x] for x, v in a.atoms.items()):
+            return None
+        if [shift(v) for v in a.occ] != b.occ or (a.repeat is not None and shift(a.repeat) != b.repeat):
+            return None
+        if any([shift(x) for x in c] != c2 for c, c2 in zip(a.clauses, b.clauses)):
+            return None
+        flat = np.fromiter((x for c in b.clauses for x in c), dtype=np.int64)
+        ends = np.cumsum([len(c) for c in b.clauses]).tolist()
+        bounds = list(zip([0] + ends[:-1], ends))
+        return Template(horizon, 1, d, b.end, flat, bounds, b.ops, b.atoms, b.occ, b.repeat)
+
+    def shifted(self, d: int) -> list[list[list[int]]]:
+        """The template's clauses with every variable above ``base`` moved up by ``d``."""
+        flat = self.flat
+        moved = np.where(flat > self.base, flat + d, np.where(flat < -self.base, flat - d, flat)).tolist()
+        return [[moved[i:j] for i, j in self.bounds]]
 
 
 AMO_ENCODINGS = {"pairwise": EncType.pairwise, "seqcounter": EncType.seqcounter,
@@ -164,6 +223,11 @@ class Encoding:
         self.pending: list[dict[int, int]] = []   # per step t: operator j -> P_j^t (_redundancy_step)
         if self.order not in ORDERS:
             raise BackendError(f"unknown order {self.order!r}: expected one of {', '.join(ORDERS)}")
+        finite = [x for x in (*self.levels.ops, *self.levels.pos, *self.levels.neg) if x is not None]
+        self.stable_from = max(finite, default=0) + 2   # every later step has the same structure
+        self._log: list[list[int]] | None = None   # the clauses of the step being logged
+        self._last: Step | None = None
+        self.template: Template | None = None
         start = time.perf_counter()
         if self.order != "off" and not self.parallel:
             self.dependent = dependent(task, self.levels)
@@ -238,6 +302,8 @@ class Encoding:
                 continue
             c2 = [x for x in c if x != f]
             out.append(c2 if c2 else [f])
+        if self._log is not None:
+            self._log += out
         self.solver.append_formula(out)
 
     def _amo(self, lits: list[int]) -> list[list[int]]:
@@ -282,8 +348,55 @@ class Encoding:
         return out
 
     def extend(self) -> None:
-        """Add the transition from the current horizon ``t`` to ``t + 1``."""
+        """Add the transition from the current horizon ``t`` to ``t + 1``: past the relaxed
+        layers, the last step's clauses shifted by a variable offset (``Template``)."""
         start = time.perf_counter()
+        if self.template is not None and self.lam is None:
+            self._extend_shifted()
+        else:
+            self._extend_logged()
+        self.seconds_encoding += time.perf_counter() - start
+
+    def _shiftable(self) -> bool:
+        return (not self.parallel and self.order == "off" and not self.redundant and self.lam is None
+                and self.horizon >= self.stable_from)
+
+    def _extend_logged(self) -> None:
+        """``_extend`` that keeps a stable step's clauses and variables, and makes the template once
+        two stable steps are the same up to the offset."""
+        if not self._shiftable():
+            self._last = None
+            self._extend()
+            return
+        top, self._log = self.top, []
+        self._extend()
+        step = Step(top, self.top, self._log, self.op_vars[-1], self.atom_vars[-1],
+                    [occ[-1] for occ in self.occ], self.repeat[-1] if self.counting else None)
+        self._log = None
+        if self._last is not None:
+            self.template = Template.of(self._last, step, self.horizon - 1)
+        self._last = step
+
+    def _extend_shifted(self) -> None:
+        """Step ``t`` as the template's step shifted by ``(t - template step)`` offsets."""
+        tpl = self.template
+        assert tpl is not None
+        k = self.horizon - tpl.horizon
+        d = k * tpl.offset
+        ops_t = {j: v + d for j, v in tpl.ops.items()}
+        self.op_vars.append(ops_t)
+        self.atom_vars.append({a: v + d for a, v in tpl.atoms.items()})
+        for occ, v in zip(self.occ, tpl.occ):
+            occ.append(v + d)
+        if tpl.repeat is not None:
+            self.repeat.append(tpl.repeat + d)
+        self.top = tpl.top + d
+        for clauses in tpl.shifted(d):
+            self.solver.append_formula(clauses)
+        self._prefer_idle(ops_t)
+        self.horizon += 1
+
+    def _extend(self) -> None:
         t = self.horizon
         task, lv = self.task, self.levels
         ops_t = {j: self._new() for j, level in enumerate(lv.ops) if level is not None and level <= t}
@@ -335,7 +448,6 @@ class Encoding:
         self._add(clauses)
         self._prefer_idle(ops_t)
         self.horizon = t + 1
-        self.seconds_encoding += time.perf_counter() - start
 
     def _prefer_idle(self, ops_t: dict[int, int]) -> None:
         """The solver tries an operator false first (CaDiCaL then also leaves out its "lucky"
