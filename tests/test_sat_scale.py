@@ -113,8 +113,9 @@ def test_the_vault_with_100_cabinets_is_solved_at_its_optimum():
 
 
 def recorded_clauses(task, shifted: bool, steps: int, landmarks=None) -> tuple[list[list[int]], bool]:
-    """Every clause the encoding hands the solver over ``steps`` steps, and whether a template
-    was used (``shifted`` False: every step built clause by clause)."""
+    """Every clause the encoding hands the solver over ``steps`` steps, with the goal literals of
+    the second half between them, and whether a template was used (``shifted`` False: every
+    step built clause by clause)."""
     enc = Encoding(task, "cadical195", False, "ladder", landmarks, False, mutex_groups(task))
     seen: list[list[int]] = []
     add = enc.solver.append_formula
@@ -124,7 +125,8 @@ def recorded_clauses(task, shifted: bool, steps: int, landmarks=None) -> tuple[l
     try:
         for _ in range(steps):
             enc.extend()
-        enc.goal_literal(steps)
+            if enc.horizon >= steps // 2:   # as the horizon loop: goal literals between the steps
+                enc.goal_literal(enc.horizon)
         return seen, enc.template is not None
     finally:
         enc.close()

@@ -36,6 +36,7 @@ import threading
 import time
 from bisect import bisect_right
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 from pysat.card import CardEnc, EncType
@@ -88,8 +89,10 @@ def dependent(task: GroundTask, levels: Levels) -> list[frozenset[int]]:
 
 @dataclass(frozen=True)
 class Step:
-    """One logged step: the variables before and after it, its clauses, its variable maps."""
+    """One logged step: its block of variables ``(top, end]``, the block start of the step before,
+    its clauses and its variable maps."""
 
+    prev: int
     top: int
     end: int
     clauses: list[list[int]]
@@ -99,15 +102,28 @@ class Step:
     repeat: int | None
 
 
+def _moved(prev: tuple[int, int], cur: tuple[int, int], size: int) -> Callable[[int], int]:
+    """A literal's image when the step block ``prev[0]`` moves to ``prev[1]`` and the block
+    ``cur[0]`` to ``cur[1]`` (blocks of ``size`` variables; the rest stays)."""
+    def image(x: int) -> int:
+        v = abs(x)
+        if cur[0] < v <= cur[0] + size:
+            v += cur[1] - cur[0]
+        elif prev[0] < v <= prev[0] + size:
+            v += prev[1] - prev[0]
+        return v if x > 0 else -v
+    return image
+
+
 @dataclass(frozen=True)
 class Template:
-    """A step whose successors are itself with every variable above ``base`` shifted by a
-    multiple of ``offset`` (the variables a step makes): its clauses as one flat numpy array."""
+    """A step whose successors are itself with its own block of variables moved to theirs and
+    the block of the step before moved to the step before theirs (the goal literals between
+    steps take variables too): its clauses as one flat numpy array."""
 
-    horizon: int   # the step the template is (its transition leaves this horizon)
-    base: int   # variables up to here (the constant ``true``, the solver's first) stay
-    offset: int
+    prev: int
     top: int
+    size: int
     flat: np.ndarray
     bounds: list[tuple[int, int]]
     ops: dict[int, int]
@@ -116,32 +132,34 @@ class Template:
     repeat: int | None
 
     @staticmethod
-    def of(a: Step, b: Step, horizon: int) -> Template | None:
-        """The template of step ``b`` (leaving ``horizon``) when it is step ``a`` shifted by
-        ``b.top - a.top`` (else None)."""
-        d = b.top - a.top
-        if d != a.end - a.top or d != b.end - b.top or len(a.clauses) != len(b.clauses):
+    def of(a: Step, b: Step) -> Template | None:
+        """The template of step ``b`` when it is step ``a`` with its blocks moved (else None)."""
+        size = a.end - a.top
+        if size != b.end - b.top or size != a.top - a.prev or len(a.clauses) != len(b.clauses):
             return None
         if a.ops.keys() != b.ops.keys() or a.atoms.keys() != b.atoms.keys():
             return None
-        shift = lambda x: x + d if x > 1 else (x - d if x < -1 else x)  # noqa: E731
-        if any(shift(v) != b.ops[j] for j, v in a.ops.items()) or \
-                any(shift(v) != b.atoms[x] for x, v in a.atoms.items()):
+        f = _moved((a.prev, b.prev), (a.top, b.top), size)
+        if any(f(v) != b.ops[j] for j, v in a.ops.items()) or \
+                any(f(v) != b.atoms[x] for x, v in a.atoms.items()):
             return None
-        if [shift(v) for v in a.occ] != b.occ or (a.repeat is not None and shift(a.repeat) != b.repeat):
+        if [f(v) for v in a.occ] != b.occ or (a.repeat is not None and f(a.repeat) != b.repeat):
             return None
-        if any([shift(x) for x in c] != c2 for c, c2 in zip(a.clauses, b.clauses)):
+        if any([f(x) for x in c] != c2 for c, c2 in zip(a.clauses, b.clauses)):
+            return None
+        if b.top - b.prev != size:   # the step before ``b`` must have been its own block too
             return None
         flat = np.fromiter((x for c in b.clauses for x in c), dtype=np.int64)
         ends = np.cumsum([len(c) for c in b.clauses]).tolist()
         bounds = list(zip([0] + ends[:-1], ends))
-        return Template(horizon, 1, d, b.end, flat, bounds, b.ops, b.atoms, b.occ, b.repeat)
+        return Template(b.prev, b.top, size, flat, bounds, b.ops, b.atoms, b.occ, b.repeat)
 
-    def shifted(self, d: int) -> list[list[list[int]]]:
-        """The template's clauses with every variable above ``base`` moved up by ``d``."""
-        flat = self.flat
-        moved = np.where(flat > self.base, flat + d, np.where(flat < -self.base, flat - d, flat)).tolist()
-        return [[moved[i:j] for i, j in self.bounds]]
+    def moved(self, prev: int, top: int) -> list[list[int]]:
+        """The clauses for a step whose block starts at ``top`` after a step at ``prev``."""
+        v = np.abs(self.flat)
+        out = np.where(v > self.top, v + (top - self.top), np.where(v > self.prev, v + (prev - self.prev), v))
+        lits = np.where(self.flat > 0, out, -out).tolist()
+        return [lits[i:j] for i, j in self.bounds]
 
 
 AMO_ENCODINGS = {"pairwise": EncType.pairwise, "seqcounter": EncType.seqcounter,
@@ -227,6 +245,7 @@ class Encoding:
         self.stable_from = max(finite, default=0) + 2   # every later step has the same structure
         self._log: list[list[int]] | None = None   # the clauses of the step being logged
         self._last: Step | None = None
+        self.starts: list[int] = []   # per step: the variables before the step's block
         self.template: Template | None = None
         start = time.perf_counter()
         if self.order != "off" and not self.parallel:
@@ -370,19 +389,19 @@ class Encoding:
             return
         top, self._log = self.top, []
         self._extend()
-        step = Step(top, self.top, self._log, self.op_vars[-1], self.atom_vars[-1],
+        step = Step(self.starts[-2], top, self.top, self._log, self.op_vars[-1], self.atom_vars[-1],
                     [occ[-1] for occ in self.occ], self.repeat[-1] if self.counting else None)
         self._log = None
         if self._last is not None:
-            self.template = Template.of(self._last, step, self.horizon - 1)
+            self.template = Template.of(self._last, step)
         self._last = step
 
     def _extend_shifted(self) -> None:
         """Step ``t`` as the template's step shifted by ``(t - template step)`` offsets."""
         tpl = self.template
         assert tpl is not None
-        k = self.horizon - tpl.horizon
-        d = k * tpl.offset
+        d = self.top - tpl.top
+        self.starts.append(self.top)
         ops_t = {j: v + d for j, v in tpl.ops.items()}
         self.op_vars.append(ops_t)
         self.atom_vars.append({a: v + d for a, v in tpl.atoms.items()})
@@ -390,13 +409,13 @@ class Encoding:
             occ.append(v + d)
         if tpl.repeat is not None:
             self.repeat.append(tpl.repeat + d)
-        self.top = tpl.top + d
-        for clauses in tpl.shifted(d):
-            self.solver.append_formula(clauses)
+        self.solver.append_formula(tpl.moved(self.starts[-2], self.top))
+        self.top += tpl.size
         self._prefer_idle(ops_t)
         self.horizon += 1
 
     def _extend(self) -> None:
+        self.starts.append(self.top)
         t = self.horizon
         task, lv = self.task, self.levels
         ops_t = {j: self._new() for j, level in enumerate(lv.ops) if level is not None and level <= t}
