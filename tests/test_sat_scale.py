@@ -80,8 +80,20 @@ def test_strips_tasks_have_the_same_plans_at_their_shortest_length(domain, task)
     model = load_pddl(STRIPS / domain / "domain.pddl", STRIPS / domain / f"{task}.pddl")
     on, off = solve(SAT, model, {}, deadline=120), solve(SAT, model, {"implied": "false"}, deadline=120)
     assert on.status is off.status is Status.PLAN and on.length == off.length
-    assert on.details["clauses"] < off.details["clauses"]
-    assert S.validate_plan(model, on.plan).ok
+    assert S.validate_plan(model, on.plan).ok and S.validate_plan(model, off.plan).ok
+    task = ground(model, costs=False, relevance=True)
+    assert steps_size(task, True) < steps_size(task, False)
+
+
+def steps_size(task, implied: bool, steps: int = 4) -> int:
+    """The clauses of the first ``steps`` steps (before any solving: no learned clause counted)."""
+    enc = Encoding(task, "cadical195", False, "ladder", None, False, mutex_groups(task), implied=implied)
+    try:
+        for _ in range(steps):
+            enc.extend()
+        return enc.size()[1]
+    finally:
+        enc.close()
 
 
 def step_clauses(n: int, implied: bool) -> int:

@@ -110,6 +110,8 @@ class SATBackend:
         "implied": Option(True, parse_bool, "encoding=sat: leave out the delete clauses and the "
                           "frame disjuncts that the groups imply (the same plans, O(N) clauses per step "
                           "where a group of N atoms had O(N^2))"),
+        "stable": Option(True, parse_bool, "CaDiCaL solvers in stable mode only (option stabilizeonly: "
+                         "no restarts; the vault with 150 cabinets: 1.2 s of solving against 7.9 s)"),
         "order": Option("off", str, "sequential: commuting operators in index order, so one "
                         "ordering of each set of interchangeable plans is searched: lex (the "
                         "lexicographic normal form), adjacent (adjacent pairs only), off", ORDERS),
@@ -221,7 +223,7 @@ class SATBackend:
             enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
                                 options["loopfree"] == "on", mutexes, options["order"],
                                 exists=options["steps"] == "exists", redundant=redundant,
-                                implied=options["implied"])
+                                implied=options["implied"], stable=options["stable"])
             extract: Callable[[int], tuple[tuple[str, ...], list[dict[str, int]]]] = \
                 lambda h: _sat_plan(enc, options["steps"], info, model, determinisation, limit, h)
         else:

@@ -182,6 +182,7 @@ class Encoding:
     exists: bool = False   # parallel: ∃-step (one fixed order) instead of ∀-step (every order)
     redundant: dict[int, frozenset[int]] = field(default_factory=dict)   # sequential (redundancy)
     implied: bool = True   # leave out the clauses that the groups imply (see _group_frames)
+    stable: bool = True   # the first horizon solved by CaDiCaL in stable mode only (_stable_first)
     horizon: int = 0
     levels: Levels = field(init=False)
     seconds_encoding: float = 0.0
@@ -245,6 +246,7 @@ class Encoding:
         self.stable_from = max(finite, default=0) + 2   # every later step has the same structure
         self._log: list[list[int]] | None = None   # the clauses of the step being logged
         self._last: Step | None = None
+        self._solved = False
         self.starts: list[int] = []   # per step: the variables before the step's block
         self.template: Template | None = None
         start = time.perf_counter()
@@ -718,6 +720,7 @@ class Encoding:
         about 0.05-0.3 s each, with the deadline checked between slices.
         """
         start = time.perf_counter()
+        stable = self._stable_first(True)
         try:
             if deadline is None:
                 return bool(self.solver.solve(assumptions=assumptions))
@@ -725,7 +728,22 @@ class Encoding:
                 return self._solve_interrupted(assumptions, deadline)
             return self._solve_in_slices(assumptions, deadline)
         finally:
+            if stable:
+                self._stable_first(False)
             self.seconds_solving += time.perf_counter() - start
+
+    def _stable_first(self, on: bool) -> bool:
+        """CaDiCaL's stable mode only (``stabilizeonly``: no restarts) for the first call: the lower
+        bound's horizon, where the vault's plan is (150 cabinets: 1.2 s of solving against 7.9 s);
+        the refutations after it (gripper/task04) run twice as fast in the default mode."""
+        if not self.stable or not self.solver_name.startswith("cadical") or (on and self._solved):
+            return False
+        self._solved = True
+        try:
+            self.solver.configure({"stabilizeonly": int(on)})
+        except (AttributeError, NotImplementedError):
+            return False
+        return True
 
     def solve_budget(self, assumptions: list[int], deadline: float | None, conflicts: int) -> bool | None:
         """As ``solve``, but None also when ``conflicts`` conflicts pass first (the caller tells the
