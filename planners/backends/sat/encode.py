@@ -28,6 +28,21 @@ that falsifies its precondition (RHN 2006, section 5); their steps may be empty.
 ordering constraints (``order``) keep sequential plans in the lexicographic normal form of their
 trace (or forbid only adjacent inversions of commuting operators), a symmetry breaking that loses
 no shortest plan.
+
+What the groups imply is not written (``implied``, ``_group_frames``): with ``g`` a group (an
+exactly-one group of ``task.groups`` or a mutex group) and its at-most-one at ``t + 1``, an
+operator that adds ``b`` of ``g`` falsifies every other atom ``a`` of ``g`` already (from
+``-o | b'`` and the at-most-one), so its delete clause ``-o | -a'`` is left out; and the frame
+``-a | a' | deleters of a`` names one literal ``M_g`` (``-M_g | movers of g``, once per group and
+step) instead of the deleters that add an atom of ``g``: a mover that does not delete ``a`` cannot
+run in a reachable state with ``a`` (its successor would break the invariant), so by induction
+from the initial state every state is the successor of the one before, as in the full encoding,
+and the plans of every length are the same (a test enumerates them). On the vault, where each of
+the ``N`` moves deletes ``N`` cabinets, a step has ``O(N)`` clauses instead of ``O(N^2)``. Past
+the relaxed layers every step has the same structure, so a step's clauses are the last step's
+with its block of variables moved (``Template``, checked equal on two steps; sequential steps
+without ordering, redundancy or loop-free constraints), one numpy shift instead of a clause at a
+time in Python.
 """
 
 from __future__ import annotations
@@ -36,9 +51,7 @@ import threading
 import time
 from bisect import bisect_right
 from dataclasses import dataclass, field
-from typing import Callable
 
-import numpy as np
 from pysat.card import CardEnc, EncType
 from pysat.solvers import Solver
 
@@ -46,7 +59,9 @@ from adlne.errors import BackendError, UnsupportedError
 from adlne.grounding.relaxed import Levels, relaxed_levels
 from adlne.grounding.task import GroundTask
 
+from .frames import group_frames
 from .landmarks import Landmarks
+from .template import Step, Template
 
 ORDERS = ("lex", "adjacent", "off")
 
@@ -85,81 +100,6 @@ def dependent(task: GroundTask, levels: Levels) -> list[frozenset[int]]:
                 dep.update(writers[x])
         out.append(frozenset(dep))
     return out
-
-
-@dataclass(frozen=True)
-class Step:
-    """One logged step: its block of variables ``(top, end]``, the block start of the step before,
-    its clauses and its variable maps."""
-
-    prev: int
-    top: int
-    end: int
-    clauses: list[list[int]]
-    ops: dict[int, int]
-    atoms: dict[int, int]
-    occ: list[int]
-    repeat: int | None
-
-
-def _moved(prev: tuple[int, int], cur: tuple[int, int], size: int) -> Callable[[int], int]:
-    """A literal's image when the step block ``prev[0]`` moves to ``prev[1]`` and the block
-    ``cur[0]`` to ``cur[1]`` (blocks of ``size`` variables; the rest stays)."""
-    def image(x: int) -> int:
-        v = abs(x)
-        if cur[0] < v <= cur[0] + size:
-            v += cur[1] - cur[0]
-        elif prev[0] < v <= prev[0] + size:
-            v += prev[1] - prev[0]
-        return v if x > 0 else -v
-    return image
-
-
-@dataclass(frozen=True)
-class Template:
-    """A step whose successors are itself with its own block of variables moved to theirs and
-    the block of the step before moved to the step before theirs (the goal literals between
-    steps take variables too): its clauses as one flat numpy array."""
-
-    prev: int
-    top: int
-    size: int
-    flat: np.ndarray
-    bounds: list[tuple[int, int]]
-    ops: dict[int, int]
-    atoms: dict[int, int]
-    occ: list[int]
-    repeat: int | None
-
-    @staticmethod
-    def of(a: Step, b: Step) -> Template | None:
-        """The template of step ``b`` when it is step ``a`` with its blocks moved (else None)."""
-        size = a.end - a.top
-        if size != b.end - b.top or size != a.top - a.prev or len(a.clauses) != len(b.clauses):
-            return None
-        if a.ops.keys() != b.ops.keys() or a.atoms.keys() != b.atoms.keys():
-            return None
-        f = _moved((a.prev, b.prev), (a.top, b.top), size)
-        if any(f(v) != b.ops[j] for j, v in a.ops.items()) or \
-                any(f(v) != b.atoms[x] for x, v in a.atoms.items()):
-            return None
-        if [f(v) for v in a.occ] != b.occ or (a.repeat is not None and f(a.repeat) != b.repeat):
-            return None
-        if any([f(x) for x in c] != c2 for c, c2 in zip(a.clauses, b.clauses)):
-            return None
-        if b.top - b.prev != size:   # the step before ``b`` must have been its own block too
-            return None
-        flat = np.fromiter((x for c in b.clauses for x in c), dtype=np.int64)
-        ends = np.cumsum([len(c) for c in b.clauses]).tolist()
-        bounds = list(zip([0] + ends[:-1], ends))
-        return Template(b.prev, b.top, size, flat, bounds, b.ops, b.atoms, b.occ, b.repeat)
-
-    def moved(self, prev: int, top: int) -> list[list[int]]:
-        """The clauses for a step whose block starts at ``top`` after a step at ``prev``."""
-        v = np.abs(self.flat)
-        out = np.where(v > self.top, v + (top - self.top), np.where(v > self.prev, v + (prev - self.prev), v))
-        lits = np.where(self.flat > 0, out, -out).tolist()
-        return [lits[i:j] for i, j in self.bounds]
 
 
 AMO_ENCODINGS = {"pairwise": EncType.pairwise, "seqcounter": EncType.seqcounter,
@@ -258,50 +198,11 @@ class Encoding:
             self.enable_loopfree()
 
     def _group_frames(self) -> None:
-        """What the groups (the exactly-one ``task.groups`` and the mutex groups) make redundant.
-
-        ``implied_deletes``: the pairs (operator, atom) whose delete clause ``-o | -a'`` follows
-        from an add ``-o | b'`` of another atom of a group with ``a`` and the group's at-most-one
-        at ``t + 1``. ``frame_group[a]``: the group whose movers (``movers[g]``: the operators
-        that add one of its atoms) take the place of the deleters of ``a`` in the frame
-        ``-a | a' | deleters``: ``-a | a' | M_g`` with ``-M_g | movers`` once per group and step.
-        A mover ``o`` of ``g`` that does not delete ``a`` cannot run in a reachable state with
-        ``a``: its successor would hold ``a`` and the atom of ``g`` it adds, against the invariant.
-        So, by induction over the steps from the initial state, every state is the successor of
-        the last and both formulas have the same plans."""
-        task, n = self.task, len(self.task.atoms)
-        self.implied_deletes: set[tuple[int, int]] = set()
-        self.frame_group: list[int | None] = [None] * n
-        self.frame_rest: list[list[int]] = self.deleters
-        self.movers: list[list[int]] = []
-        if not self.implied:
-            return
-        groups = [g for g in (*map(frozenset, task.groups), *self.mutexes) if len(g) > 1]
-        member: list[list[int]] = [[] for _ in range(n)]
-        for i, g in enumerate(groups):
-            for a in g:
-                member[a].append(i)
-        for i, g in enumerate(groups):
-            self.movers.append(sorted({j for a in g for j in self.adders[a]}))
-        for j, op in enumerate(task.operators):
-            if self.levels.ops[j] is None:
-                continue
-            cond_add = frozenset().union(*(e.add for e in op.effects))
-            for a in op.delete:
-                if a not in cond_add and any(b != a and b in groups[i] for b in op.add for i in member[a]):
-                    self.implied_deletes.add((j, a))
-        self.frame_rest = list(self.deleters)
-        for a in range(n):
-            best, covered = None, 1
-            for i in member[a]:
-                movers = set(self.movers[i])
-                hit = sum(1 for j in self.deleters[a] if j in movers)
-                if hit > covered:
-                    best, covered = i, hit
-            if best is not None:
-                movers = set(self.movers[best])
-                self.frame_group[a] = best
-                self.frame_rest[a] = [j for j in self.deleters[a] if j not in movers]
+        """What the groups make redundant (``frames.group_frames``; nothing when not ``implied``)."""
+        groups = (*map(frozenset, self.task.groups), *self.mutexes) if self.implied else ()
+        gf = group_frames(self.task, self.levels, groups, self.adders, self.deleters)
+        self.implied_deletes, self.frame_group = gf.implied_deletes, gf.frame_group
+        self.frame_rest, self.movers = gf.frame_rest, gf.movers
 
     # --- variables and clauses -------------------------------------------------------------
     def _new(self) -> int:
