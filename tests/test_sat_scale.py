@@ -162,3 +162,25 @@ def test_shifted_steps_of_a_strips_task():
     task = ground(model, costs=False, relevance=True)
     shifted, used = recorded_clauses(task, True, 20, find_landmarks(task))
     assert used and shifted == recorded_clauses(task, False, 20, find_landmarks(task))[0]
+
+
+@requires_shared
+@pytest.mark.parametrize("domain", ["blocks", "gripper", "logistics", "miconic", "elevators"])
+def test_no_lmcut_order_passes_a_relaxed_plan(domain):
+    from planners.backends.sat.landmarks import best_lmcut_landmarks, relaxed_plan_length
+    for name in ("task01", "task02"):
+        model = load_pddl(STRIPS / domain / "domain.pddl", STRIPS / domain / f"{name}.pddl")
+        task = ground(model, costs=False, relevance=True)
+        ceiling = relaxed_plan_length(task)
+        cuts = best_lmcut_landmarks(task, orders=16)
+        assert cuts is not None and 0 < len(cuts) <= ceiling, (domain, name)
+        assert best_lmcut_landmarks(task, beat=ceiling) is None
+
+
+def test_the_vault_runs_no_lmcut_below_its_back_chained_bound():
+    from planners.backends.sat.landmarks import best_lmcut_landmarks, find_landmarks, relaxed_plan_length
+    task = ground(F.vault(10).load(), costs=False, relevance=True)
+    assert (find_landmarks(task).bound, relaxed_plan_length(task)) == (23, 21)
+    assert best_lmcut_landmarks(task, beat=23) is None
+    r = solve(SAT, F.vault(10).load(), {}, deadline=60)
+    assert r.details["lower_bound"] == {"value": 23, "source": "23 disjoint action landmarks"}
