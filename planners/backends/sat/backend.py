@@ -107,6 +107,11 @@ class SATBackend:
                             "(backward relevance analysis) before encoding"),
         "mutexes": Option(True, parse_bool, "encoding=sat: the mutex groups of invariant synthesis "
                           "as at-most-one constraints at every step"),
+        "implied": Option(True, parse_bool, "encoding=sat: leave out the delete clauses and the "
+                          "frame disjuncts that the groups imply (the same plans, O(N) clauses per step "
+                          "where a group of N atoms had O(N^2))"),
+        "stable": Option(True, parse_bool, "CaDiCaL solvers in stable mode only (option stabilizeonly: "
+                         "no restarts; the vault with 150 cabinets: 1.2 s of solving against 7.9 s)"),
         "order": Option("off", str, "sequential: commuting operators in index order, so one "
                         "ordering of each set of interchangeable plans is searched: lex (the "
                         "lexicographic normal form), adjacent (adjacent pairs only), off", ORDERS),
@@ -187,7 +192,8 @@ class SATBackend:
             bound, source = relaxed_levels(task).goal_level(task) or 0, "relaxed planning graph"
             if options["landmarks"] and not parallel:
                 landmarks = find_landmarks(task)
-                cuts = best_lmcut_landmarks(task, deadline=limit) if options["lmcut"] else None
+                cuts = (best_lmcut_landmarks(task, deadline=limit, beat=landmarks.bound)
+                        if options["lmcut"] else None)
                 if cuts is not None and len(cuts) > landmarks.bound:
                     landmarks = Landmarks(landmarks.sets + cuts, cuts)
                     info_cuts = f"{len(cuts)} disjoint action landmarks (the cuts of LM-cut)"
@@ -216,7 +222,8 @@ class SATBackend:
                 info["redundant_pairs"] = sum(map(len, redundant.values()))
             enc: Any = Encoding(task, options["solver"], parallel, options["amo"], landmarks,
                                 options["loopfree"] == "on", mutexes, options["order"],
-                                exists=options["steps"] == "exists", redundant=redundant)
+                                exists=options["steps"] == "exists", redundant=redundant,
+                                implied=options["implied"], stable=options["stable"])
             extract: Callable[[int], tuple[tuple[str, ...], list[dict[str, int]]]] = \
                 lambda h: _sat_plan(enc, options["steps"], info, model, determinisation, limit, h)
         else:

@@ -28,6 +28,21 @@ that falsifies its precondition (RHN 2006, section 5); their steps may be empty.
 ordering constraints (``order``) keep sequential plans in the lexicographic normal form of their
 trace (or forbid only adjacent inversions of commuting operators), a symmetry breaking that loses
 no shortest plan.
+
+What the groups imply is not written (``implied``, ``_group_frames``): with ``g`` a group (an
+exactly-one group of ``task.groups`` or a mutex group) and its at-most-one at ``t + 1``, an
+operator that adds ``b`` of ``g`` falsifies every other atom ``a`` of ``g`` already (from
+``-o | b'`` and the at-most-one), so its delete clause ``-o | -a'`` is left out; and the frame
+``-a | a' | deleters of a`` names one literal ``M_g`` (``-M_g | movers of g``, once per group and
+step) instead of the deleters that add an atom of ``g``: a mover that does not delete ``a`` cannot
+run in a reachable state with ``a`` (its successor would break the invariant), so by induction
+from the initial state every state is the successor of the one before, as in the full encoding,
+and the plans of every length are the same (a test enumerates them). On the vault, where each of
+the ``N`` moves deletes ``N`` cabinets, a step has ``O(N)`` clauses instead of ``O(N^2)``. Past
+the relaxed layers every step has the same structure, so a step's clauses are the last step's
+with its block of variables moved (``Template``, checked equal on two steps; sequential steps
+without ordering, redundancy or loop-free constraints), one numpy shift instead of a clause at a
+time in Python.
 """
 
 from __future__ import annotations
@@ -44,7 +59,9 @@ from adlne.errors import BackendError, UnsupportedError
 from adlne.grounding.relaxed import Levels, relaxed_levels
 from adlne.grounding.task import GroundTask
 
+from .frames import group_frames
 from .landmarks import Landmarks
+from .template import Step, Template
 
 ORDERS = ("lex", "adjacent", "off")
 
@@ -104,6 +121,8 @@ class Encoding:
     order: str = "off"   # sequential: commuting operators in index order (ORDERS)
     exists: bool = False   # parallel: ∃-step (one fixed order) instead of ∀-step (every order)
     redundant: dict[int, frozenset[int]] = field(default_factory=dict)   # sequential (redundancy)
+    implied: bool = True   # leave out the clauses that the groups imply (see _group_frames)
+    stable: bool = True   # the first horizon solved by CaDiCaL in stable mode only (_stable_first)
     horizon: int = 0
     levels: Levels = field(init=False)
     seconds_encoding: float = 0.0
@@ -152,6 +171,7 @@ class Encoding:
                 self.need_pos[a].append(j)
             for a in op.pre_neg:
                 self.need_neg[a].append(j)
+        self._group_frames()
         self.counting = bool(self.landmarks and self.landmarks.disjoint and not self.parallel)
         self.landmark_union = frozenset().union(*self.landmarks.disjoint) if self.counting else frozenset()
         self.occ: list[list[int]] = [[-self.true] for _ in (self.landmarks.disjoint if self.counting else ())]
@@ -162,6 +182,13 @@ class Encoding:
         self.pending: list[dict[int, int]] = []   # per step t: operator j -> P_j^t (_redundancy_step)
         if self.order not in ORDERS:
             raise BackendError(f"unknown order {self.order!r}: expected one of {', '.join(ORDERS)}")
+        finite = [x for x in (*self.levels.ops, *self.levels.pos, *self.levels.neg) if x is not None]
+        self.stable_from = max(finite, default=0) + 2   # every later step has the same structure
+        self._log: list[list[int]] | None = None   # the clauses of the step being logged
+        self._last: Step | None = None
+        self._solved = False
+        self.starts: list[int] = []   # per step: the variables before the step's block
+        self.template: Template | None = None
         start = time.perf_counter()
         if self.order != "off" and not self.parallel:
             self.dependent = dependent(task, self.levels)
@@ -169,6 +196,13 @@ class Encoding:
         self.seconds_encoding += time.perf_counter() - start
         if self.loopfree:
             self.enable_loopfree()
+
+    def _group_frames(self) -> None:
+        """What the groups make redundant (``frames.group_frames``; nothing when not ``implied``)."""
+        groups = (*map(frozenset, self.task.groups), *self.mutexes) if self.implied else ()
+        gf = group_frames(self.task, self.levels, groups, self.adders, self.deleters)
+        self.implied_deletes, self.frame_group = gf.implied_deletes, gf.frame_group
+        self.frame_rest, self.movers = gf.frame_rest, gf.movers
 
     # --- variables and clauses -------------------------------------------------------------
     def _new(self) -> int:
@@ -190,6 +224,8 @@ class Encoding:
                 continue
             c2 = [x for x in c if x != f]
             out.append(c2 if c2 else [f])
+        if self._log is not None:
+            self._log += out
         self.solver.append_formula(out)
 
     def _amo(self, lits: list[int]) -> list[list[int]]:
@@ -234,8 +270,55 @@ class Encoding:
         return out
 
     def extend(self) -> None:
-        """Add the transition from the current horizon ``t`` to ``t + 1``."""
+        """Add the transition from the current horizon ``t`` to ``t + 1``: past the relaxed
+        layers, the last step's clauses shifted by a variable offset (``Template``)."""
         start = time.perf_counter()
+        if self.template is not None and self.lam is None:
+            self._extend_shifted()
+        else:
+            self._extend_logged()
+        self.seconds_encoding += time.perf_counter() - start
+
+    def _shiftable(self) -> bool:
+        return (not self.parallel and self.order == "off" and not self.redundant and self.lam is None
+                and self.horizon >= self.stable_from)
+
+    def _extend_logged(self) -> None:
+        """``_extend`` that keeps a stable step's clauses and variables, and makes the template once
+        two stable steps are the same up to the offset."""
+        if not self._shiftable():
+            self._last = None
+            self._extend()
+            return
+        top, self._log = self.top, []
+        self._extend()
+        step = Step(self.starts[-2], top, self.top, self._log, self.op_vars[-1], self.atom_vars[-1],
+                    [occ[-1] for occ in self.occ], self.repeat[-1] if self.counting else None)
+        self._log = None
+        if self._last is not None:
+            self.template = Template.of(self._last, step)
+        self._last = step
+
+    def _extend_shifted(self) -> None:
+        """Step ``t`` as the template's step shifted by ``(t - template step)`` offsets."""
+        tpl = self.template
+        assert tpl is not None
+        d = self.top - tpl.top
+        self.starts.append(self.top)
+        ops_t = {j: v + d for j, v in tpl.ops.items()}
+        self.op_vars.append(ops_t)
+        self.atom_vars.append({a: v + d for a, v in tpl.atoms.items()})
+        for occ, v in zip(self.occ, tpl.occ):
+            occ.append(v + d)
+        if tpl.repeat is not None:
+            self.repeat.append(tpl.repeat + d)
+        self.solver.append_formula(tpl.moved(self.starts[-2], self.top))
+        self.top += tpl.size
+        self._prefer_idle(ops_t)
+        self.horizon += 1
+
+    def _extend(self) -> None:
+        self.starts.append(self.top)
         t = self.horizon
         task, lv = self.task, self.levels
         ops_t = {j: self._new() for j, level in enumerate(lv.ops) if level is not None and level <= t}
@@ -252,14 +335,22 @@ class Encoding:
                 clauses += self._conditional(j, o, t, fired)
             clauses += [[-o, atom(a, t + 1)] for a in op.add]
             clauses += [[-o, -atom(a, t + 1)] + [fired[(j, k)] for k, e in enumerate(op.effects) if a in e.add]
-                        for a in op.delete]
+                        for a in op.delete if (j, a) not in self.implied_deletes]
+        moved: dict[int, int] = {}   # group -> M_g at this step (see _group_frames)
         for a in range(len(task.atoms)):
             now, nxt = atom(a, t), atom(a, t + 1)
             if abs(now) == self.true and abs(nxt) == self.true:
                 continue
             clauses.append([now, -nxt] + [ops_t[j] for j in self.adders[a] if j in ops_t]
                            + [fired[x] for x in self.cond_adders[a] if x in fired])
-            clauses.append([-now, nxt] + [ops_t[j] for j in self.deleters[a] if j in ops_t]
+            g = self.frame_group[a]
+            extra = []
+            if g is not None:
+                if g not in moved:
+                    moved[g] = self._new()
+                    clauses.append([-moved[g]] + [ops_t[j] for j in self.movers[g] if j in ops_t])
+                extra = [moved[g]]
+            clauses.append([-now, nxt] + extra + [ops_t[j] for j in self.frame_rest[a] if j in ops_t]
                            + [fired[x] for x in self.cond_deleters[a] if x in fired])
         lits = list(ops_t.values())
         if not self.exists:
@@ -277,8 +368,17 @@ class Encoding:
         if self.redundant and not self.parallel:
             clauses += self._redundancy_step(t, ops_t)
         self._add(clauses)
+        self._prefer_idle(ops_t)
         self.horizon = t + 1
-        self.seconds_encoding += time.perf_counter() - start
+
+    def _prefer_idle(self, ops_t: dict[int, int]) -> None:
+        """The solver tries an operator false first (CaDiCaL then also leaves out its "lucky"
+        phases): on the vault's tight horizons (every landmark once) the default phases hit
+        heavy tails, 60 s and more against under a second (README, ``sat`` section)."""
+        try:
+            self.solver.set_phases([-v for v in ops_t.values()])
+        except NotImplementedError:
+            pass
 
     def _redundancy_step(self, t: int, ops_t: dict[int, int]) -> list[list[int]]:
         """``P_j^t``: operator ``j`` was taken at some step up to ``t`` and every operator since
@@ -521,6 +621,7 @@ class Encoding:
         about 0.05-0.3 s each, with the deadline checked between slices.
         """
         start = time.perf_counter()
+        stable = self._stable_first(True)
         try:
             if deadline is None:
                 return bool(self.solver.solve(assumptions=assumptions))
@@ -528,7 +629,22 @@ class Encoding:
                 return self._solve_interrupted(assumptions, deadline)
             return self._solve_in_slices(assumptions, deadline)
         finally:
+            if stable:
+                self._stable_first(False)
             self.seconds_solving += time.perf_counter() - start
+
+    def _stable_first(self, on: bool) -> bool:
+        """CaDiCaL's stable mode only (``stabilizeonly``: no restarts) for the first call: the lower
+        bound's horizon, where the vault's plan is (150 cabinets: 1.2 s of solving against 7.9 s);
+        the refutations after it (gripper/task04) run twice as fast in the default mode."""
+        if not self.stable or not self.solver_name.startswith("cadical") or (on and self._solved):
+            return False
+        self._solved = True
+        try:
+            self.solver.configure({"stabilizeonly": int(on)})
+        except (AttributeError, NotImplementedError):
+            return False
+        return True
 
     def solve_budget(self, assumptions: list[int], deadline: float | None, conflicts: int) -> bool | None:
         """As ``solve``, but None also when ``conflicts`` conflicts pass first (the caller tells the
