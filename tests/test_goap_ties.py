@@ -100,7 +100,8 @@ def test_the_published_choice_as_a_third_order_keeps_costs_and_expands_fewer():
     assert TIES["three"] == TIES["two"] | 1 << H.PUBLISHED
     folder = SHARED / "benchmarks" / "external" / "ipc-costs" / "elevators-opt08-strips"
     model = load_pddl(folder / "domain.pddl", folder / "p01.pddl")
-    got = {t: solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "numba", "ties": t}))
+    got = {t: solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "numba", "ties": t,
+                                                                     "evaluation": "eager"}))
            for t in ("one", "two", "three")}
     assert {t: (r.cost, r.details["expansions"]) for t, r in got.items()} == {
         "one": (42, 749), "two": (42, 538), "three": (42, 418)}
@@ -112,7 +113,8 @@ def test_the_published_choice_as_a_third_order_keeps_costs_and_expands_fewer():
 def test_the_backend_reports_the_tie_orders_of_the_kernel(ties):
     folder = SHARED / "benchmarks" / "external" / "strips" / "elevators"
     model = load_pddl(folder / "domain.pddl", folder / "task01.pddl")
-    r = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "numba", "ties": ties}))
+    r = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "numba", "ties": ties,
+                                                                "evaluation": "eager"}))
     assert r.cost == 14 and r.details["ties"] == ties and r.details["optimal"] is True
     assert r.details["expansions"] == {"one": 393, "two": 382, "three": 323}[ties]
     py = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "python", "ties": ties}))

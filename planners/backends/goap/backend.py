@@ -65,6 +65,8 @@ HANDOFF_AFTER = 0.5
 #: elevators p05 36,654 expansions against 87,047 with ``two`` (the published choice alone 87,304)
 TIES = {"one": 0, "two": 1 << 3, "three": (1 << 3) | (1 << heuristics.PUBLISHED),
         "four": (1 << 1) | (1 << 2) | (1 << 3)}
+#: the ``evaluation`` option's values (``search_kernel.run``: deferred evaluation)
+EVALUATIONS = ("deferred", "eager")
 STATIC_GUARANTEE = "none: the environment was assumed static"
 
 
@@ -130,6 +132,11 @@ class GOAPBackend:
                        "precondition choice) or four (the maximum over that many tie orders, "
                        "taken when a state is first popped: same costs, fewer expansions)",
                        tuple(TIES)),
+        "evaluation": Option("deferred", str, "when the search kernel's A* evaluates LM-cut: "
+                             "deferred (a state when first popped, opened with a bound from its "
+                             "parent's cuts: same costs, far fewer evaluations) or eager (every "
+                             "generated state, as Fast Downward and the Python loop)",
+                             EVALUATIONS),
         "weight": Option(2.0, _weight, "the weight W of wastar (priority g + W*h)"),
         "determinisation": Option("first", _determinisation, "first (the first outcome of each "
                                   "action) or all-outcomes (one operator per outcome)",
@@ -220,6 +227,8 @@ class GOAPBackend:
             outcome, details["loop"] = self._best_first(bt, h, succ, used, options, limit, s0, prepared)
             if used == "lmcut" and details["loop"].startswith("numba"):
                 details["ties"] = options["ties"]   # the Python loop takes Fast Downward's order
+                if options["search"] == "astar":
+                    details["evaluation"] = options["evaluation"]   # the Python loop: eager
             optimal = options["search"] == "astar" and used in heuristics.ADMISSIBLE
             details.update(search=options["search"], heuristic=used, optimal=optimal)
             if used != options["heuristic"]:
@@ -264,7 +273,8 @@ class GOAPBackend:
             rt = getattr(h, "rt", None)
             prepared[key] = KernelSearch(bt, used, succ, rt)
         ties = TIES[options["ties"]] if used == "lmcut" else 0
-        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0, ties)
+        deferred = used == "lmcut" and search == "astar" and options["evaluation"] == "deferred"
+        outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0, ties, deferred)
         return outcome, (kernel if kernel.startswith("numba")
                          else "numba (after a Python start, searched again)")
 

@@ -179,6 +179,7 @@ class RelaxedTask:
         self.fact_i, self.fact_g = 2 * n, 2 * n + 1
         self.n_facts = 2 * n + 2
         merged: dict[tuple[tuple[int, ...], tuple[int, ...]], int] = {}
+        unit_keys: list[list[tuple[tuple[int, ...], tuple[int, ...]]]] = [[] for _ in ops]
         for i in ops:
             # the operator's unconditional effects, then one unit per conditional effect
             units = [(bt.pre_pos[i], bt.pre_neg[i], bt.add[i], bt.delete[i])]
@@ -190,8 +191,12 @@ class RelaxedTask:
                     continue
                 p = tuple(bits(pp & keep) + [n + x for x in bits(pn & keep)])
                 key = (p or (self.fact_i,), a)
+                unit_keys[i].append(key)
                 if key not in merged or bt.cost[i] < merged[key]:
                     merged[key] = bt.cost[i]
+        index = {k: r for r, k in enumerate(merged)}
+        #: per operator of ``bt`` the relaxed operators of its units (none: it adds nothing needed)
+        self.units: tuple[tuple[int, ...], ...] = tuple(tuple(index[k] for k in u) for u in unit_keys)
         pre = [list(k[0]) for k in merged]
         add = [list(k[1]) for k in merged]
         cost = list(merged.values())

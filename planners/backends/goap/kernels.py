@@ -537,7 +537,10 @@ def lmcut_workspace(n_atoms, true_atoms, false_atoms, pre_ptr, full_idx, preof_p
             (pre_ptr[1:] - pre_ptr[:-1]).astype(np.int32),          # 22 preconditions per operator
             np.zeros(1, dtype=np.int64),                # 23 epoch, the last stamp used
             np.empty(n_ops, dtype=np.int32),            # 24 zops, the operators entering the zone
-            np.zeros(1, dtype=np.int64))                # 25 their number
+            np.zeros(1, dtype=np.int64),                # 25 their number
+            np.zeros(n_ops, dtype=np.int64),            # 26 lm, per operator the costs of its cuts
+            np.empty(n_ops, dtype=np.int32),            # 27 lm_ops, the operators of positive lm
+            np.zeros(2, dtype=np.int64))                # 28 their number; 1 once the value is done
 
 
 @njit(cache=True)
@@ -555,7 +558,11 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
     """LM-cut of ``state``: ``_compute_hmax``, then rounds of ``_goal_plateau``, ``_find_cut``, the
     cut's cheapest cost taken off every cut operator, and ``_update_hmax``, until h_max(G) is 0.
 
-    The effects are trimmed to those that are not facts of the state (``_new_effects``). ``tie``
+    The effects are trimmed to those that are not facts of the state (``_new_effects``). The
+    cuts are recorded in the workspace: ``lm[o]`` is the sum of the costs of the cuts holding
+    operator ``o`` (so the value less ``lm[o]`` is the cost of the cuts without ``o``, a lower
+    bound for the state ``o`` leads to: Pommerening and Helmert 2013), ``lm_n[1]`` is 1 once the
+    value is complete (0 after a dead end or an ``OVERFLOW``). ``tie``
     chooses among supporters of equal h_max: 0 as Fast Downward's default (first in, first out
     in the first exploration, a supporter replaced only by a costlier precondition, and goal
     zone and border detection in ``_goal_plateau``); bit 0 last in, first out in the first
@@ -565,9 +572,13 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
     initial state 12, 12, 9, 9 and 10, 10, 11, 12 with bit 2)."""
     (cost, hf, supp, sup_head, sup_tail, ent_op, ent_next, keys, items, unsat, supp_cost, zone,
      reached, enters, in_cut, stack, pos, cut, start, roots, add_ptr, add_idx, n_pre, epoch, zops,
-     n_zops) = ws
+     n_zops, lm, lm_ops, lm_n) = ws
     cap = ent_op.shape[0]
     n_ops = pre_ptr.shape[0] - 1
+    for i in range(lm_n[0]):
+        lm[lm_ops[i]] = 0
+    lm_n[0] = 0
+    lm_n[1] = 0
     cost[:] = base_cost
     hf[:] = UNREACHED
     supp[:] = -1
@@ -613,11 +624,18 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
             m = min(m, cost[cut[c]])
         total += m
         for c in range(n_cut):
-            cost[cut[c]] -= m
-            in_cut[cut[c]] = 0
+            o = cut[c]
+            cost[o] -= m
+            in_cut[o] = 0
+            if m > 0:
+                if lm[o] == 0:
+                    lm_ops[lm_n[0]] = o
+                    lm_n[0] += 1
+                lm[o] += m
         n_ent = _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
                              sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap,
                              tie & 2)
         if n_ent < 0:
             return OVERFLOW
+    lm_n[1] = 1
     return total

@@ -191,13 +191,15 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
 
 
 def kernel_best_first(ks, search: str = "astar", weight: float = 1.0, deadline: float | None = None,
-                      initial: int | None = None, ties: int = 0) -> SearchOutcome:
+                      initial: int | None = None, ties: int = 0, deferred: bool = False) -> SearchOutcome:
     """``best_first`` in the search kernel ``ks`` (a ``search_kernel.KernelSearch``): the same
-    plans, costs and counters (with ``ties`` 0; otherwise LM-cut's maximum over those tie orders,
-    see ``search_kernel.run``: the same costs under A*, fewer expansions)."""
+    plans, costs and counters (with ``ties`` 0 and ``deferred`` false; otherwise LM-cut's maximum
+    over those tie orders and, with ``deferred``, each state evaluated when first popped, see
+    ``search_kernel.run``: the same costs under A*, other counters)."""
     if search not in SEARCHES:
         raise ValueError(f"unknown search {search!r} (known: {', '.join(SEARCHES)})")
     s0 = ks.bt.initial if initial is None else initial
     w = 1.0 if search == "astar" else float(weight)
-    status, ops, cost, (ex, gen, ev, reo, jump), h0, seconds = ks.search(s0, search == "gbfs", w, deadline, ties)
+    status, ops, cost, (ex, gen, ev, reo, jump), h0, seconds = ks.search(
+        s0, search == "gbfs", w, deadline, ties, deferred)
     return SearchOutcome(status, ops, cost, SearchStats(ex, gen, ev, reo, h0, seconds, jump))

@@ -117,16 +117,19 @@ class KernelSearch:
                      np.array(bt.cost or (0,), dtype=np.int64), words(bt.goal_mask, nw),
                      words(bt.goal_pos, nw), *tree, np.int64(min(bt.cost, default=0)))
         if self.kind >= 2:
-            f = FlatRelaxed.of(rt or RelaxedTask(bt))
+            rt = rt or RelaxedTask(bt)
+            f = FlatRelaxed.of(rt)
+            # per operator its relaxed operator (-1: dropped, it adds nothing needed), for ``_bound``
+            relaxed = np.array([u[0] if u else -1 for u in rt.units] or [-1], dtype=np.int32)
             self.rel = (np.int64(f.n_atoms), np.int64(f.fact_i), np.int64(f.fact_g),
                         np.int64(f.goal_op), f.true_atoms, f.false_atoms, f.pre_ptr, f.pre_idx,
                         f.add_ptr, f.add_idx, f.preof_ptr, f.preof_idx, f.ach_ptr, f.ach_idx,
-                        f.cost)
+                        f.cost, relaxed)
             self.cap0 = f.cap[0]
         else:
             i32, z = np.zeros(1, dtype=np.int32), np.int64(0)
             self.rel = (z, z, z, z, i32, i32, i32, i32, i32, i32, i32, i32, i32, i32,
-                        np.zeros(1, dtype=np.int64))
+                        np.zeros(1, dtype=np.int64), i32)
             self.cap0 = 16
 
     def evaluate(self, s: int) -> int | float:
@@ -137,10 +140,10 @@ class KernelSearch:
         return INF if v >= UNREACHED else int(v)
 
     def search(self, s0: int, greedy: bool, weight: float, deadline: float | None,
-               ties: int = 0):
+               ties: int = 0, deferred: bool = False):
         """``(status, ops, cost, counters, h0, seconds)``: status ``plan``, ``no_plan`` or
         ``timeout``; counters ``(expansions, generated, evaluated, reopened, until_last_jump)``;
-        ``ties`` as in ``run`` (LM-cut only)."""
+        ``ties`` and ``deferred`` as in ``run`` (LM-cut under A* only)."""
         t0 = time.perf_counter()
         nw = self.n_words
         ties = ties if self.kind == 3 else 0
@@ -152,8 +155,10 @@ class KernelSearch:
         # n_states, heap size, counter, expansions, generated, evaluated, reopened, jump, goal,
         # states whose h the other tie orders were asked to raise, those raised, the active orders,
         # raised and expanded, h(s0) to compute (``run`` evaluates it: no second dispatcher to
-        # load from numba's cache), h(s0), the states to enter in a new hash table (after a GROW)
-        ctr = np.array([1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, ties, 0, 1, 0, 0], dtype=np.int64)
+        # load from numba's cache), h(s0), the states to enter in a new hash table (after a GROW),
+        # deferred evaluation
+        lazy = int(deferred and self.kind == 3 and not greedy and weight == 1.0)
+        ctr = np.array([1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, ties, 0, 1, 0, 0, lazy], dtype=np.int64)
         layer = np.zeros(1, dtype=np.float64)
         budget = SLICE
         while True:
@@ -279,8 +284,9 @@ def _evaluate(kind, w, task, rel, cap, tie, ws):
             return np.int64(miss)
         return np.int64(0) if miss == 0 else step
     (n_atoms, fact_i, fact_g, goal_op, true_atoms, false_atoms, pre_ptr, pre_idx, add_ptr,
-     add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, cost) = rel
+     add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, cost) = rel[:15]
     st = w.view(np.uint8)
+    ws[28][1] = 0   # the cuts in ``ws`` are of this state only once ``lmcut_into`` completes here
     if kind == 3 and ws[5].shape[0] >= cap[0]:
         v = lmcut_into(ws, st, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_ptr, pre_idx,
                        add_ptr, add_idx, preof_ptr, preof_idx, ach_ptr, ach_idx, cost, tie)
@@ -390,7 +396,14 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
     value, so A* (which reopens) stays optimal. ``ctr[9]`` counts the states asked, ``ctr[10]``
     those raised, ``ctr[12]`` the raised ones expanded later; at ``TIES_PROBE``, twice, four times...
     that many asked, if ``TIES_WASTED`` of the raised were expanded anyway, the other orders are
-    dropped (``ctr[11] = 0``)."""
+    dropped (``ctr[11] = 0``).
+
+    With deferred evaluation (``ctr[16]``, LM-cut under A*) a new state is not evaluated when it
+    is generated but enters the open list with a lower bound from its parent's cuts (``_bound``)
+    and is evaluated when first popped (lazy A* again, the bound as the cheap heuristic): if its
+    LM-cut is larger it goes back into the open list. A parent with many successors of which few
+    are ever popped (the vault: every move adds the other cabinets' "not at") then costs one
+    evaluation per expansion instead of one per successor."""
     pre_mask, pre_pos, keep, add, cost, gmask, gpos = task[:7]
     tree_ptr, tree_idx, tree_atom, tree_kids = task[7:11]
     states, g_of, parent, op_of, h_of, closed, table = mem
@@ -398,6 +411,8 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
     ops = np.empty(max(n_ops, 1), dtype=np.int32)
     stack = np.empty(tree_atom.shape[0] + 1, dtype=np.int32)
     ws = _workspace(rel, cap)
+    deferred = ctr[16]
+    lm_state, lm_h = -1, np.int64(0)   # the state whose cuts ``ws`` holds, and its value there
     if ctr[15]:     # the arrays grew: the first ``ctr[15]`` states into the new hash table
         _rehash(table, states, ctr[15])
         ctr[15] = 0
@@ -407,6 +422,7 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
         ctr[14] = h0
         if h0 >= UNREACHED:
             return NO_PLAN
+        closed[0] |= 8
         g_of[0], parent[0], op_of[0], h_of[0] = 0, -1, -1, h0
         _insert(table, states, 0)
         p0 = np.float64(h0) if greedy else weight * h0
@@ -423,14 +439,34 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
         ctr[1] -= 1
         if g_of[s] != g:
             continue
+        if deferred and not closed[s] & 8:
+            closed[s] |= 8
+            v = _evaluate(kind, states[s], task, rel, cap, 0, ws)
+            ctr[5] += 1
+            lm_state = -1
+            if ws[28][1]:
+                lm_state, lm_h = s, v
+            if v >= UNREACHED:
+                h_of[s] = UNREACHED     # a dead end: never opened again
+                continue
+            if v > h_of[s]:
+                h_of[s] = v
+                ctr[2] += 1
+                _heap_push(heap, ctr[1], g + np.float64(v), v, ctr[2], g, s)
+                ctr[1] += 1
+                continue
         ties = ctr[11]
         if ties and not closed[s] & 2:
             closed[s] |= 2
             u = h_of[s]
             for tie in range(1, 8):
                 if ties >> tie & 1:
-                    u = max(u, _evaluate(kind, states[s], task, rel, cap, tie, ws))
+                    v = _evaluate(kind, states[s], task, rel, cap, tie, ws)
+                    u = max(u, v)
                     ctr[5] += 1
+                    lm_state = -1
+                    if ws[28][1]:
+                        lm_state, lm_h = s, v
             ctr[9] += 1
             if u > h_of[s]:
                 ctr[10] += 1
@@ -465,6 +501,13 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
         if goal:
             ctr[8] = s
             return PLAN
+        if deferred and lm_state != s:   # the cuts of ``s`` (a state popped again)
+            v = _evaluate(kind, w, task, rel, cap, 0, ws)
+            ctr[5] += 1
+            lm_state = -1
+            if ws[28][1]:
+                lm_state, lm_h = s, v
+        lm, have, relaxed = ws[26], deferred and lm_state == s, rel[15]
         n = _successors(w, tree_ptr, tree_idx, tree_atom, tree_kids, ops, stack)
         for i in range(n):
             o = ops[i]
@@ -476,8 +519,11 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             slot = _find(table, states, states[t])
             old = table[slot]
             if old < 0:
-                ht = _evaluate(kind, states[t], task, rel, cap, 0, ws)
-                ctr[5] += 1
+                if deferred:
+                    ht = _bound(h_of[s], cost[o], have, lm, lm_h, relaxed[o])
+                else:
+                    ht = _evaluate(kind, states[t], task, rel, cap, 0, ws)
+                    ctr[5] += 1
                 table[slot] = t
                 ctr[0] += 1
                 if 2 * ctr[0] > table.shape[0]:
@@ -485,6 +531,8 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
                 target = t
             elif ng < g_of[old]:
                 ht = h_of[old]
+                if deferred and ht < UNREACHED:
+                    ht = max(ht, _bound(h_of[s], cost[o], have, lm, lm_h, relaxed[o]))
                 target = old
             else:
                 continue
@@ -496,6 +544,20 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             _heap_push(heap, ctr[1], p, ht, ctr[2], ng, target)
             ctr[1] += 1
     return SLICE_DONE
+
+
+@njit(cache=True, inline="always")
+def _bound(h, c, have, lm, lm_h, r):
+    """A lower bound on h* of the state an operator of cost ``c`` leads to from a state of value
+    ``h``: ``h - c`` (h* falls by at most ``c`` along it) and, when the parent's cuts are at hand
+    (``have``: ``lm`` as ``kernels.lmcut_into`` leaves it, of total ``lm_h``), the cost of the
+    cuts without its relaxed operator ``r`` (-1: none, it adds nothing a condition needs), which
+    are landmarks of the successor too (Pommerening and Helmert 2013: a plan from the successor
+    after the operator is one from the parent, so it meets every cut the operator is not in)."""
+    b = max(h - c, np.int64(0))
+    if have:
+        b = max(b, lm_h - (lm[r] if r >= 0 else np.int64(0)))
+    return b
 
 
 # the two entry points called from Python read numba's cache without its full target refresh
