@@ -17,7 +17,7 @@ from planners.backends.goap import kernels as K
 from planners.backends.goap.backend import TIES
 from planners.backends.goap.bitset import BitTask, SuccessorGenerator
 from planners.backends.goap.search import best_first, kernel_best_first
-from planners.backends.goap.search_kernel import KernelSearch, _bound
+from planners.backends.goap.search_kernel import DEFER_PROBE, KernelSearch, _bound
 from planners.base import parse_options, solve
 from tests.helpers import requires_shared, strips_bittask
 from tests.test_goap import VAULT, perfect, random_task, with_counter
@@ -95,6 +95,8 @@ def test_the_vault_costs_a_few_evaluations_per_expansion():
     assert eager.stats.evaluated > 1600             # about one per cabinet per expansion
     assert lazy.stats.evaluated <= 2 * lazy.stats.expansions
     assert lazy.stats.generated == eager.stats.generated
+    kept, opened, popped = ks.defer_probe
+    assert kept and opened > 1600 and popped < 2 * lazy.stats.expansions
 
 
 def _vault_task(n: int):
@@ -113,6 +115,7 @@ def test_the_backend_defers_by_default_and_says_so():
     assert {e: (r.cost, r.length, r.details["evaluation"]) for e, r in got.items()} == {
         "deferred": (63, 63, "deferred"), "eager": (63, 63, "eager")}
     assert got["deferred"].details["evaluated"] * 4 < got["eager"].details["evaluated"]
+    assert got["deferred"].details["deferred"]["kept"] is True and "deferred" not in got["eager"].details
     py = solve(GOAPBackend(), model, parse_options(GOAPBackend, {"kernel": "python"}))
     assert py.cost == 63 and "evaluation" not in py.details
 
@@ -126,3 +129,16 @@ def test_deferred_astar_keeps_the_strips_costs(name):
     eager = kernel_best_first(ks, "astar", ties=TIES["three"])
     lazy = kernel_best_first(ks, "astar", ties=TIES["three"], deferred=True)
     assert lazy.status == eager.status == "plan" and lazy.cost == eager.cost
+
+
+@requires_shared
+def test_deferred_evaluation_is_dropped_where_the_opened_states_are_popped_anyway():
+    """gripper: every state opened is popped (the bound is below h); after ``DEFER_PROBE``
+    opened states the search evaluates eagerly, as many evaluations as the eager search."""
+    bt = strips_bittask("gripper/task03")
+    ks = KernelSearch(bt, "lmcut")
+    eager = kernel_best_first(ks, "astar", ties=TIES["three"])
+    lazy = kernel_best_first(ks, "astar", ties=TIES["three"], deferred=True)
+    assert ks.defer_probe == (False, DEFER_PROBE, DEFER_PROBE)
+    assert lazy.cost == eager.cost == 23
+    assert lazy.stats.evaluated == eager.stats.evaluated

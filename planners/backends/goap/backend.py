@@ -275,6 +275,10 @@ class GOAPBackend:
         ties = TIES[options["ties"]] if used == "lmcut" else 0
         deferred = used == "lmcut" and search == "astar" and options["evaluation"] == "deferred"
         outcome = kernel_best_first(prepared[key], search, weight, limit.at, s0, ties, deferred)
+        if deferred:
+            kept, opened, popped = prepared[key].defer_probe
+            outcome = replace(outcome, stats=replace(outcome.stats, deferred={
+                "kept": kept, "opened_unevaluated": opened, "popped": popped}))
         return outcome, (kernel if kernel.startswith("numba")
                          else "numba (after a Python start, searched again)")
 

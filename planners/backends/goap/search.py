@@ -63,13 +63,17 @@ class SearchStats:
     #: expansions before the last rise of the popped priority (Fast Downward's "Expanded until
     #: last jump": with A*, what the last f-layer's tie-breaking does not change)
     until_last_jump: int = 0
+    #: the search kernel's deferred evaluation (``search_kernel.run``): kept to the end, the
+    #: states opened unevaluated and those of them popped (None: every state evaluated when made)
+    deferred: dict[str, object] | None = None
 
     def as_dict(self) -> dict[str, object]:
         """Plain dictionary for ``Result.details``."""
         return {"expansions": self.expansions, "generated": self.generated,
                 "evaluated": self.evaluated, "reopened": self.reopened,
                 "h_init": self.h_init, "seconds": round(self.seconds, 6),
-                "until_last_jump": self.until_last_jump}
+                "until_last_jump": self.until_last_jump,
+                **({"deferred": self.deferred} if self.deferred is not None else {})}
 
 
 @dataclass(frozen=True)

@@ -54,6 +54,11 @@ PLAN, NO_PLAN, SLICE_DONE, GROW = 0, 1, 2, 3
 #: task03 72 of 256 and 68 of 296; at the end gripper/task03 3178 of 3179, elevators/task04 and
 #: task05 8857 of 28595 and 6212 of 16913)
 TIES_PROBE, TIES_WASTED = 1000, (2, 5)
+#: deferred evaluation is dropped once ``DEFER_PROBE`` times a power of two states were opened
+#: unevaluated if at least ``DEFER_POPPED`` (a fraction) of them were popped (and so evaluated)
+#: already: then the bound saves no evaluation (elevators/task03: 7,944 of 8,704; gripper/task03
+#: 10,838 of 11,072; the vault, N=50: about 2 of the 50 each expansion opens)
+DEFER_PROBE, DEFER_POPPED = 1000, (1, 2)
 _M64 = (1 << 64) - 1
 
 
@@ -156,9 +161,10 @@ class KernelSearch:
         # states whose h the other tie orders were asked to raise, those raised, the active orders,
         # raised and expanded, h(s0) to compute (``run`` evaluates it: no second dispatcher to
         # load from numba's cache), h(s0), the states to enter in a new hash table (after a GROW),
-        # deferred evaluation
+        # deferred evaluation, the states opened unevaluated and those of them evaluated when popped
         lazy = int(deferred and self.kind == 3 and not greedy and weight == 1.0)
-        ctr = np.array([1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, ties, 0, 1, 0, 0, lazy], dtype=np.int64)
+        ctr = np.array([1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, ties, 0, 1, 0, 0, lazy, 0, 0],
+                       dtype=np.int64)
         layer = np.zeros(1, dtype=np.float64)
         budget = SLICE
         while True:
@@ -180,6 +186,8 @@ class KernelSearch:
                 continue
             counters = (int(ctr[3]), int(ctr[4]), int(ctr[5]), int(ctr[6]), int(ctr[7]))
             self.tie_probe = tuple(int(x) for x in ctr[9:13])
+            #: deferred evaluation kept to the end, the states opened unevaluated, those popped
+            self.defer_probe = (bool(ctr[16]), int(ctr[17]), int(ctr[18]))
             h0 = int(ctr[14])
             if code == NO_PLAN and h0 >= UNREACHED:
                 return "no_plan", None, None, (0, 0, 1, 0, 0), INF, time.perf_counter() - t0
@@ -403,7 +411,11 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
     and is evaluated when first popped (lazy A* again, the bound as the cheap heuristic): if its
     LM-cut is larger it goes back into the open list. A parent with many successors of which few
     are ever popped (the vault: every move adds the other cabinets' "not at") then costs one
-    evaluation per expansion instead of one per successor."""
+    evaluation per expansion instead of one per successor. The parent's cuts are at hand when it
+    was evaluated on this pop (first popped, or the other tie orders asked); otherwise the bound
+    is ``h - c``. ``ctr[17]`` counts the states opened unevaluated, ``ctr[18]`` those evaluated
+    when popped; at ``DEFER_PROBE``, twice, four times... that many opened, if ``DEFER_POPPED``
+    of them were popped, evaluation is eager from then on (``ctr[16] = 0``)."""
     pre_mask, pre_pos, keep, add, cost, gmask, gpos = task[:7]
     tree_ptr, tree_idx, tree_atom, tree_kids = task[7:11]
     states, g_of, parent, op_of, h_of, closed, table = mem
@@ -411,7 +423,6 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
     ops = np.empty(max(n_ops, 1), dtype=np.int32)
     stack = np.empty(tree_atom.shape[0] + 1, dtype=np.int32)
     ws = _workspace(rel, cap)
-    deferred = ctr[16]
     lm_state, lm_h = -1, np.int64(0)   # the state whose cuts ``ws`` holds, and its value there
     if ctr[15]:     # the arrays grew: the first ``ctr[15]`` states into the new hash table
         _rehash(table, states, ctr[15])
@@ -439,10 +450,11 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
         ctr[1] -= 1
         if g_of[s] != g:
             continue
-        if deferred and not closed[s] & 8:
+        if not closed[s] & 8:   # opened unevaluated (deferred evaluation)
             closed[s] |= 8
             v = _evaluate(kind, states[s], task, rel, cap, 0, ws)
             ctr[5] += 1
+            ctr[18] += 1
             lm_state = -1
             if ws[28][1]:
                 lm_state, lm_h = s, v
@@ -501,13 +513,9 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
         if goal:
             ctr[8] = s
             return PLAN
-        if deferred and lm_state != s:   # the cuts of ``s`` (a state popped again)
-            v = _evaluate(kind, w, task, rel, cap, 0, ws)
-            ctr[5] += 1
-            lm_state = -1
-            if ws[28][1]:
-                lm_state, lm_h = s, v
-        lm, have, relaxed = ws[26], deferred and lm_state == s, rel[15]
+        # the successors' bound: with the cuts of ``s`` when its last evaluation was just now
+        deferred = ctr[16]
+        lm, have, relaxed = ws[26], lm_state == s, rel[15]
         n = _successors(w, tree_ptr, tree_idx, tree_atom, tree_kids, ops, stack)
         for i in range(n):
             o = ops[i]
@@ -521,9 +529,15 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
             if old < 0:
                 if deferred:
                     ht = _bound(h_of[s], cost[o], have, lm, lm_h, relaxed[o])
+                    ctr[17] += 1
+                    if (ctr[17] % DEFER_PROBE == 0
+                            and (ctr[17] // DEFER_PROBE) & (ctr[17] // DEFER_PROBE - 1) == 0
+                            and DEFER_POPPED[1] * ctr[18] >= DEFER_POPPED[0] * ctr[17]):
+                        ctr[16] = deferred = 0  # most were popped anyway: eager from here on
                 else:
                     ht = _evaluate(kind, states[t], task, rel, cap, 0, ws)
                     ctr[5] += 1
+                    closed[t] |= 8
                 table[slot] = t
                 ctr[0] += 1
                 if 2 * ctr[0] > table.shape[0]:

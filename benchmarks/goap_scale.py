@@ -1,0 +1,203 @@
+"""``goap`` at scale on generated inputs, against another tree's ``goap`` and Fast Downward.
+
+    python -m benchmarks.goap_scale --base /tmp/base-goap [--vault 50,100,200,500]
+                                    [--gripper 4,6,8] [--timeout 60] [--out PATH]
+
+Families, made by this module (nothing read from ``../shared``):
+
+- the vault (``examples/vault.adl -D N=n``: 2n+4 actions, each ``moveTo`` leaves the n other
+  cabinets, so n^2 delete effects; the optimal plan has 2n+3 steps). Ours run the command a
+  user types, ``python -m planners solve examples/vault.adl -D N=n --backend goap --json
+  --timeout T`` (loading and grounding count); Fast Downward runs ``astar(lmcut())`` on the
+  PDDL that ``planners export ... --to pddl`` writes (the same grounded task), translator
+  included.
+- gripper with b balls (the IPC domain, written here; problem ``gripper-b``: every ball from
+  room a to room b, optimal length 6*floor(b/2) + 4*(b mod 2) - 1), all three
+  planners on the same PDDL files (``benchmarks.classical_bench.run_one``).
+
+Every planner runs in its own process, one at a time, in an order rotated per task; CPU seconds
+are the child's (``RUSAGE_CHILDREN``), wall seconds around it. Printed as a table with the ratio
+of this tree's CPU to the base's and to Fast Downward's (below 1: this tree is faster), written to
+``--out`` (``.json`` and ``.md``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from . import fast_downward
+from .classical_bench import run_order, run_one
+
+ROOT = Path(__file__).resolve().parents[1]
+VAULT = ROOT / "examples" / "vault.adl"
+RESULTS = ROOT / "benchmarks" / "results"
+
+GRIPPER_DOMAIN = """(define (domain gripper-strips)
+  (:predicates (room ?r) (ball ?b) (gripper ?g) (at-robby ?r) (at ?b ?r) (free ?g) (carry ?o ?g))
+  (:action move :parameters (?from ?to)
+    :precondition (and (room ?from) (room ?to) (at-robby ?from))
+    :effect (and (at-robby ?to) (not (at-robby ?from))))
+  (:action pick :parameters (?obj ?room ?gripper)
+    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (at ?obj ?room)
+                       (at-robby ?room) (free ?gripper))
+    :effect (and (carry ?obj ?gripper) (not (at ?obj ?room)) (not (free ?gripper))))
+  (:action drop :parameters (?obj ?room ?gripper)
+    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (carry ?obj ?gripper)
+                       (at-robby ?room))
+    :effect (and (at ?obj ?room) (free ?gripper) (not (carry ?obj ?gripper)))))
+"""
+
+
+def gripper_problem(balls: int) -> str:
+    """The gripper problem with ``balls`` balls in room a, all wanted in room b."""
+    names = " ".join(f"ball{i}" for i in range(1, balls + 1))
+    init = " ".join(f"(ball ball{i}) (at ball{i} rooma)" for i in range(1, balls + 1))
+    goal = " ".join(f"(at ball{i} roomb)" for i in range(1, balls + 1))
+    return (f"(define (problem gripper-{balls}) (:domain gripper-strips)\n"
+            f"  (:objects rooma roomb {names} left right)\n"
+            f"  (:init (room rooma) (room roomb) (gripper left) (gripper right) (at-robby rooma)\n"
+            f"         (free left) (free right) {init})\n"
+            f"  (:goal (and {goal})))\n")
+
+
+def gripper_optimum(balls: int) -> int:
+    """Two balls per round trip (pick, pick, move, drop, drop, move back), no move back at the end."""
+    pairs, odd = divmod(balls, 2)
+    return 6 * pairs + 4 * odd - 1
+
+
+def _child_cpu() -> float:
+    u = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return u.ru_utime + u.ru_stime
+
+
+def solve_vault(n: int, tree: str | None, timeout: float) -> dict:
+    """``planners solve examples/vault.adl -D N=n --backend goap --json`` from ``tree`` (None:
+    this one): status, cost, expansions, evaluations, CPU and wall seconds."""
+    cmd = [sys.executable, "-m", "planners", "solve", str(VAULT), "-D", f"N={n}", "--backend",
+           "goap", "--json", "--timeout", f"{timeout:g}"]
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    if tree:
+        env["PYTHONPATH"] = os.pathsep.join([tree, *filter(None, [env.get("PYTHONPATH")])])
+    before, t0 = _child_cpu(), time.perf_counter()
+    try:
+        proc = subprocess.run(cmd, cwd=tree or ROOT, capture_output=True, text=True,
+                              timeout=timeout + 30, env=env)
+        try:
+            data = json.loads(proc.stdout)
+        except json.JSONDecodeError:
+            data = {"status": "error", "details": {"reason": (proc.stderr or proc.stdout)[-300:]}}
+    except subprocess.TimeoutExpired:
+        data = {"status": "timeout", "details": {}}
+    details = data.get("details") or {}
+    out = {"status": data.get("status"), "cost": data.get("cost"), "length": data.get("length"),
+           "expansions": details.get("expansions"), "evaluated": details.get("evaluated"),
+           "wall": time.perf_counter() - t0, "cpu": _child_cpu() - before}
+    if out["status"] == "plan" and out["wall"] > timeout:
+        out["status"] = "timeout"
+    return out
+
+
+def vault_pddl(n: int, folder: Path) -> tuple[Path, Path]:
+    """The vault's PDDL export (``planners export examples/vault.adl -D N=n --to pddl``)."""
+    from adlne.load import load_file
+    from adlne.pddl.export import export_pddl
+
+    return export_pddl(load_file(VAULT, {"N": n}), folder / f"vault{n}")
+
+
+def fd_vault(n: int, folder: Path, timeout: float) -> dict:
+    """Fast Downward's A* with LM-cut on the vault's PDDL export."""
+    domain, problem = vault_pddl(n, folder)
+    before, t0 = _child_cpu(), time.perf_counter()
+    r = fast_downward.run(domain, problem, "astar(lmcut())", timeout)
+    return {"status": r.status, "cost": r.cost, "length": r.length, "expansions": r.expansions,
+            "wall": time.perf_counter() - t0, "cpu": _child_cpu() - before}
+
+
+def measure(vault: list[int], gripper: list[int], base: str, timeout: float) -> list[dict]:
+    """One row per task: every planner's outcome (``goap``, ``base``, ``fd``)."""
+    rows: list[dict] = []
+    planners = ["goap", "base", "fd"]
+    with tempfile.TemporaryDirectory(prefix="goap-scale-") as scratch:
+        folder = Path(scratch)
+        tasks = [("vault", n, 2 * n + 3) for n in vault] + [("gripper", b, gripper_optimum(b))
+                                                             for b in gripper]
+        for i, (family, size, optimum) in enumerate(tasks):
+            row: dict = {"family": family, "size": size, "optimum": optimum}
+            if family == "gripper":
+                d, p = folder / "gripper-domain.pddl", folder / f"gripper-{size}.pddl"
+                d.write_text(GRIPPER_DOMAIN, encoding="utf-8")
+                p.write_text(gripper_problem(size), encoding="utf-8")
+                task = {"domain": d, "problem": p, "fd_search": "astar(lmcut())"}
+            for planner in run_order(planners, i):
+                if family == "vault":
+                    row[planner] = (fd_vault(size, folder, timeout) if planner == "fd" else
+                                    solve_vault(size, base if planner == "base" else None, timeout))
+                else:
+                    name = {"goap": "goap", "base": f"goap@{base}", "fd": "fd"}[planner]
+                    row[planner] = run_one(name, task, timeout)
+            rows.append(row)
+            print(_line(row), flush=True)
+    return rows
+
+
+def _cell(r: dict, optimum: int) -> str:
+    if r["status"] != "plan":
+        return f"{r['status']} ({r['cpu']:.2f})"
+    mark = "" if r.get("cost") == optimum or r.get("length") == optimum else " NOT OPTIMAL"
+    return f"{r['cpu']:.2f} / {r['wall']:.2f}{mark}"
+
+
+def _ratio(a: dict, b: dict) -> str:
+    if a["status"] == "plan" and b["status"] == "plan" and b["cpu"] > 0:
+        return f"{a['cpu'] / b['cpu']:.3f}"
+    if a["status"] == "plan":
+        return f"< {a['cpu'] / max(b['cpu'], 1e-9):.3f} ({b['status']})"
+    return "-"
+
+
+def _line(row: dict) -> str:
+    return (f"| {row['family']} | {row['size']} | {row['optimum']} | {_cell(row['goap'], row['optimum'])} | "
+            f"{row['goap'].get('expansions')} / {row['goap'].get('evaluated', '-')} | "
+            f"{_cell(row['base'], row['optimum'])} | {row['base'].get('expansions')} / "
+            f"{row['base'].get('evaluated', '-')} | {_cell(row['fd'], row['optimum'])} | "
+            f"{row['fd'].get('expansions')} | {_ratio(row['goap'], row['base'])} | "
+            f"{_ratio(row['goap'], row['fd'])} |")
+
+
+HEADER = ("| family | size | optimal length | goap CPU / wall s | goap expansions / evaluations | "
+          "base CPU / wall s | base expansions / evaluations | FD CPU / wall s | FD expansions | "
+          "goap / base CPU | goap / FD CPU |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--base", required=True, help="a source tree of the baseline (git archive REV)")
+    ap.add_argument("--vault", default="50,100,200,500")
+    ap.add_argument("--gripper", default="4,6,8")
+    ap.add_argument("--timeout", type=float, default=60.0)
+    ap.add_argument("--out", default=str(RESULTS / "goap_scale"))
+    args = ap.parse_args()
+    sizes = (lambda text: [int(x) for x in text.split(",") if x])
+    print(HEADER, flush=True)
+    rows = measure(sizes(args.vault), sizes(args.gripper), args.base, args.timeout)
+    command = "python -m benchmarks.goap_scale " + " ".join(sys.argv[1:])
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps({"command": command, "timeout": args.timeout,
+                                                    "rows": rows}, indent=1, default=str), encoding="utf-8")
+    out.with_suffix(".md").write_text(f"`{command}`\n\n{HEADER}\n" + "\n".join(map(_line, rows)) + "\n",
+                                      encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
