@@ -261,10 +261,10 @@ def _new_effects(full_ptr, full_idx, hf, ptr, idx):
 
 @njit(cache=True)
 def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, add_idx,
-                  sup_head, sup_tail, ent_op, ent_next, keys, items, cap, lifo):
+                  sup_head, sup_tail, ent_op, ent_next, keys, items, cap, lifo, ach):
     """h_max of every fact from ``start`` (whose ``hf`` are 0), each reached operator's supporter
-    (the precondition that made it applicable) and the supporter lists; the entries used, or -1
-    when ``cap`` was too small."""
+    (the precondition that made it applicable), the supporter lists and in ``ach`` the operator
+    that last lowered each fact's h_max; the entries used, or -1 when ``cap`` was too small."""
     size = 0
     order = np.int64(0)
     for f in start:
@@ -290,6 +290,7 @@ def _compute_hmax(start, hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr, a
                 e = add_idx[k]
                 if nv < hf[e]:
                     hf[e] = nv
+                    ach[e] = o
                     if size == cap:
                         return -1
                     size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order if lifo else order), e)
@@ -425,6 +426,39 @@ def _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, 
     return n_cut
 
 
+#: how far ``_chain_cut`` follows the achievers back before it leaves the cut to ``_find_cut``
+CHAIN_STEPS = 64
+
+
+@njit(cache=True)
+def _chain_cut(zops, n_zops, supp, zone, enters, mark, ach, rootm, root_mark, cut):
+    """The cut when only one operator can be in it (``_cut_target`` is 1), found without the
+    walk of ``_find_cut``: 1 (the operator in ``cut[0]``) when its supporter is reached from a
+    root along achievers (``ach``) that enter no zone fact, each an edge the walk would take (an
+    operator is on its supporter's list, and it adds the fact it lowered), so the walk would
+    cut that operator and no other; -1 when the chain does not show it (the walk decides). On
+    the vault each round's one cut is a move or a survey two or three edges from the state,
+    where the walk visits every cabinet first."""
+    o = -1
+    for i in range(n_zops):
+        p = supp[zops[i]]
+        if p >= 0 and zone[p] != mark:
+            o = zops[i]
+            break
+    p = supp[o]
+    for _ in range(CHAIN_STEPS):
+        if rootm[p] == root_mark:
+            cut[0] = o
+            return 1
+        a = ach[p]
+        if a < 0 or enters[a] == mark:
+            return -1
+        p = supp[a]
+        if p < 0:
+            return -1
+    return -1
+
+
 @njit(cache=True)
 def _cut_target(zops, n_zops, supp, zone, mark):
     """How many operators the cut can hold: those adding a zone fact whose supporter is outside
@@ -439,10 +473,10 @@ def _cut_target(zops, n_zops, supp, zone, mark):
 
 @njit(cache=True)
 def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
-                 sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap, later):
+                 sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap, later, ach):
     """h_max after the cut's costs fell: only what got cheaper is propagated (Fast Downward's
-    ``first_exploration_incremental``), popping equal values last in, first out; the entries
-    used, or -1 when ``cap`` was too small."""
+    ``first_exploration_incremental``), popping equal values last in, first out (``ach`` kept
+    as in ``_compute_hmax``); the entries used, or -1 when ``cap`` was too small."""
     size = 0
     order = np.int64(0)
     for c in range(n_cut):
@@ -452,6 +486,7 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
             e = add_idx[k]
             if nv < hf[e]:
                 hf[e] = nv
+                ach[e] = o
                 if size == cap:
                     return -1
                 size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
@@ -496,6 +531,7 @@ def _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_pt
                     e = add_idx[k]
                     if nv < hf[e]:
                         hf[e] = nv
+                        ach[e] = o
                         if size == cap:
                             return -1
                         size = _push(keys, items, size, (nv << _SHIFT) | (_LOW - order), e)
@@ -540,7 +576,9 @@ def lmcut_workspace(n_atoms, true_atoms, false_atoms, pre_ptr, full_idx, preof_p
             np.zeros(1, dtype=np.int64),                # 25 their number
             np.zeros(n_ops, dtype=np.int64),            # 26 lm, per operator the costs of its cuts
             np.empty(n_ops, dtype=np.int32),            # 27 lm_ops, the operators of positive lm
-            np.zeros(2, dtype=np.int64))                # 28 their number; 1 once the value is done
+            np.zeros(2, dtype=np.int64),                # 28 their number; 1 once the value is done
+            np.empty(n_facts, dtype=np.int32),          # 29 ach, the operator that set hf last
+            np.zeros(n_facts, dtype=np.int64))          # 30 the roots of the cut search (stamps)
 
 
 @njit(cache=True)
@@ -572,7 +610,7 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
     initial state 12, 12, 9, 9 and 10, 10, 11, 12 with bit 2)."""
     (cost, hf, supp, sup_head, sup_tail, ent_op, ent_next, keys, items, unsat, supp_cost, zone,
      reached, enters, in_cut, stack, pos, cut, start, roots, add_ptr, add_idx, n_pre, epoch, zops,
-     n_zops, lm, lm_ops, lm_n) = ws
+     n_zops, lm, lm_ops, lm_n, ach, rootm) = ws
     cap = ent_op.shape[0]
     n_ops = pre_ptr.shape[0] - 1
     for i in range(lm_n[0]):
@@ -583,6 +621,7 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
     hf[:] = UNREACHED
     supp[:] = -1
     sup_head[:] = -1
+    ach[:] = -1
     unsat[:] = n_pre
     n_start = _start_into(start, state, n_atoms, fact_i, true_atoms, false_atoms)
     if n_start > cap:
@@ -591,7 +630,8 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
         hf[start[i]] = 0
     _new_effects(full_ptr, full_idx, hf, add_ptr, add_idx)
     n_ent = _compute_hmax(start[:n_start], hf, unsat, supp, cost, preof_ptr, preof_idx, add_ptr,
-                          add_idx, sup_head, sup_tail, ent_op, ent_next, keys, items, cap, tie & 1)
+                          add_idx, sup_head, sup_tail, ent_op, ent_next, keys, items, cap, tie & 1,
+                          ach)
     if n_ent < 0:
         return OVERFLOW
     if hf[fact_g] >= UNREACHED:
@@ -607,6 +647,10 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
             if (f == fact_i) == first and sup_head[f] >= 0:
                 roots[n_roots] = f
                 n_roots += 1
+    epoch[0] += 1
+    root_mark = epoch[0]
+    for i in range(n_roots):
+        rootm[roots[i]] = root_mark
     total = np.int64(0)
     while hf[fact_g]:
         epoch[0] += 1
@@ -616,9 +660,13 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
                               ent_op, ent_next, n_ent, cap, detect)
         if n_ent < 0:
             return OVERFLOW
-        n_cut = _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op, ent_next,
-                          add_ptr, add_idx, enters, mark, reached, in_cut, stack, cut,
-                          _cut_target(zops, n_zops[0], supp, zone, mark))
+        target = _cut_target(zops, n_zops[0], supp, zone, mark)
+        n_cut = _chain_cut(zops, n_zops[0], supp, zone, enters, mark, ach, rootm, root_mark,
+                           cut) if target == 1 else -1
+        if n_cut < 0:
+            n_cut = _find_cut(start, n_start, roots, n_roots, supp, sup_head, sup_tail, ent_op,
+                              ent_next, add_ptr, add_idx, enters, mark, reached, in_cut, stack, cut,
+                              target)
         m = UNREACHED
         for c in range(n_cut):
             m = min(m, cost[cut[c]])
@@ -634,7 +682,7 @@ def lmcut_into(ws, state, n_atoms, fact_i, fact_g, true_atoms, false_atoms, pre_
                 lm[o] += m
         n_ent = _update_hmax(cut, n_cut, hf, supp, supp_cost, cost, pre_ptr, pre_idx, add_ptr, add_idx,
                              sup_head, sup_tail, ent_op, ent_next, n_ent, keys, items, cap,
-                             tie & 2)
+                             tie & 2, ach)
         if n_ent < 0:
             return OVERFLOW
     lm_n[1] = 1

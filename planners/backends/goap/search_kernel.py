@@ -22,8 +22,9 @@ room (the caller doubles it, in Python, so ``--memory`` stays a ``MemoryError``)
 conditional effects and the heuristics without a kernel (h_add, h_FF) stay with the Python loop
 (``search.kernel_unsupported`` says why).
 
-numba's cache is keyed to this file only: after a change to ``kernels.py`` touch this file too
-(``search.loop_cached`` then reports the cache stale and ``auto`` waits as for a first compile).
+numba's cache is keyed to this file only, to its text (numba 0.68 hashes the source; a touch
+does not do): after a change to ``kernels.py`` raise ``KERNELS_REVISION`` below (its mtime also
+tells ``search.loop_cached`` the cache is stale, so ``auto`` waits as for a first compile).
 """
 
 from __future__ import annotations
@@ -40,6 +41,8 @@ from .kernels import (OVERFLOW, UNREACHED, FlatRelaxed, hmax_value, lmcut_into, 
                       lmcut_workspace)
 from .numba_cache import lean
 
+#: raised with every change to ``kernels.py``, whose code this file's cached kernels contain
+KERNELS_REVISION = 2
 #: expansions of the first kernel call; later calls double or halve it so that one call takes
 #: about ``SLICE_SECONDS`` (the deadline is checked in Python between calls)
 SLICE = 16
