@@ -152,16 +152,19 @@ def measure(vault: list[int], gripper: list[int], base: str, timeout: float) -> 
 
 def _cell(r: dict, optimum: int) -> str:
     if r["status"] != "plan":
-        return f"{r['status']} ({r['cpu']:.2f})"
+        return f"{r['status']} ({r['cpu']:.2f} / {r['wall']:.2f})"
     mark = "" if r.get("cost") == optimum or r.get("length") == optimum else " NOT OPTIMAL"
     return f"{r['cpu']:.2f} / {r['wall']:.2f}{mark}"
 
 
 def _ratio(a: dict, b: dict) -> str:
+    """``a``'s CPU over ``b``'s; against a ``b`` that found no plan, an upper bound from the
+    larger of its CPU and wall seconds (a stopped Fast Downward's search is not counted in
+    ``RUSAGE_CHILDREN``: its driver is killed before the search process is waited for)."""
     if a["status"] == "plan" and b["status"] == "plan" and b["cpu"] > 0:
         return f"{a['cpu'] / b['cpu']:.3f}"
     if a["status"] == "plan":
-        return f"< {a['cpu'] / max(b['cpu'], 1e-9):.3f} ({b['status']})"
+        return f"< {a['cpu'] / max(b['cpu'], b['wall'], 1e-9):.3f} ({b['status']})"
     return "-"
 
 
@@ -177,6 +180,12 @@ def _line(row: dict) -> str:
 HEADER = ("| family | size | optimal length | goap CPU / wall s | goap expansions / evaluations | "
           "base CPU / wall s | base expansions / evaluations | FD CPU / wall s | FD expansions | "
           "goap / base CPU | goap / FD CPU |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+
+
+def render(path: Path) -> str:
+    """The table of a results file written by ``main`` (``.json``), as ``main`` writes it."""
+    data = json.loads(path.read_text(encoding="utf-8"))
+    return f"`{data['command']}`\n\n{HEADER}\n" + "\n".join(map(_line, data["rows"])) + "\n"
 
 
 def main() -> None:

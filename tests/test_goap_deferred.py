@@ -139,6 +139,7 @@ def test_deferred_evaluation_is_dropped_where_the_opened_states_are_popped_anywa
     ks = KernelSearch(bt, "lmcut")
     eager = kernel_best_first(ks, "astar", ties=TIES["three"])
     lazy = kernel_best_first(ks, "astar", ties=TIES["three"], deferred=True)
-    assert ks.defer_probe == (False, DEFER_PROBE, DEFER_PROBE)
+    kept, opened, popped = ks.defer_probe
+    assert not kept and opened == DEFER_PROBE and 2 * popped >= opened
     assert lazy.cost == eager.cost == 23
     assert lazy.stats.evaluated == eager.stats.evaluated

@@ -60,8 +60,9 @@ TIES_PROBE, TIES_WASTED = 1000, (2, 5)
 #: deferred evaluation is dropped once ``DEFER_PROBE`` times a power of two states were opened
 #: unevaluated if at least ``DEFER_POPPED`` (a fraction) of them were popped (and so evaluated)
 #: already: then the bound saves no evaluation (elevators/task03: 7,944 of 8,704; gripper/task03
-#: 10,838 of 11,072; the vault, N=50: about 2 of the 50 each expansion opens)
-DEFER_PROBE, DEFER_POPPED = 1000, (1, 2)
+#: 10,838 of 11,072; the vault, N=50: about 2 of the 50 each expansion opens; N=500: 503 of the
+#: first 1000, two expansions, hence a first probe at 4000)
+DEFER_PROBE, DEFER_POPPED = 4000, (1, 2)
 _M64 = (1 << 64) - 1
 
 
@@ -414,9 +415,8 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
     and is evaluated when first popped (lazy A* again, the bound as the cheap heuristic): if its
     LM-cut is larger it goes back into the open list. A parent with many successors of which few
     are ever popped (the vault: every move adds the other cabinets' "not at") then costs one
-    evaluation per expansion instead of one per successor. The parent's cuts are at hand when it
-    was evaluated on this pop (first popped, or the other tie orders asked); otherwise the bound
-    is ``h - c``. ``ctr[17]`` counts the states opened unevaluated, ``ctr[18]`` those evaluated
+    evaluation per expansion instead of one per successor. The parent's cuts are those of its
+    evaluation on this pop (first popped, or the other tie orders asked), else of one more. ``ctr[17]`` counts the states opened unevaluated, ``ctr[18]`` those evaluated
     when popped; at ``DEFER_PROBE``, twice, four times... that many opened, if ``DEFER_POPPED``
     of them were popped, evaluation is eager from then on (``ctr[16] = 0``)."""
     pre_mask, pre_pos, keep, add, cost, gmask, gpos = task[:7]
@@ -516,8 +516,16 @@ def run(kind, greedy, weight, budget, n_ops, task, rel, mem, heap, ctr, layer, c
         if goal:
             ctr[8] = s
             return PLAN
-        # the successors' bound: with the cuts of ``s`` when its last evaluation was just now
+        # the successors' bound, with the cuts of ``s``: evaluated again when its last evaluation
+        # was not just now (popped again, or in an earlier call of ``run``, whose workspace is gone:
+        # at N = 500 on the vault a call holds one or two expansions)
         deferred = ctr[16]
+        if deferred and lm_state != s:
+            v = _evaluate(kind, w, task, rel, cap, 0, ws)
+            ctr[5] += 1
+            lm_state = -1
+            if ws[28][1]:
+                lm_state, lm_h = s, v
         lm, have, relaxed = ws[26], lm_state == s, rel[15]
         n = _successors(w, tree_ptr, tree_idx, tree_atom, tree_kids, ops, stack)
         for i in range(n):
