@@ -69,7 +69,7 @@ def gripper_problem(balls: int) -> str:
 
 
 def gripper_optimum(balls: int) -> int:
-    """Two balls per round trip (pick, pick, move, drop, drop, move back), no move back at the end."""
+    """Two balls a round trip (pick, pick, move, drop, drop, move back), none back at the end."""
     pairs, odd = divmod(balls, 2)
     return 6 * pairs + 4 * odd - 1
 
@@ -204,8 +204,7 @@ def main() -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".json").write_text(json.dumps({"command": command, "timeout": args.timeout,
                                                     "rows": rows}, indent=1, default=str), encoding="utf-8")
-    out.with_suffix(".md").write_text(f"`{command}`\n\n{HEADER}\n" + "\n".join(map(_line, rows)) + "\n",
-                                      encoding="utf-8")
+    out.with_suffix(".md").write_text(render(out.with_suffix(".json")), encoding="utf-8")
 
 
 if __name__ == "__main__":
