@@ -63,13 +63,17 @@ class SearchStats:
     #: expansions before the last rise of the popped priority (Fast Downward's "Expanded until
     #: last jump": with A*, what the last f-layer's tie-breaking does not change)
     until_last_jump: int = 0
+    #: the search kernel's deferred evaluation (``search_kernel.run``): kept to the end, the
+    #: states opened unevaluated and those of them popped (None: every state evaluated when made)
+    deferred: dict[str, object] | None = None
 
     def as_dict(self) -> dict[str, object]:
         """Plain dictionary for ``Result.details``."""
         return {"expansions": self.expansions, "generated": self.generated,
                 "evaluated": self.evaluated, "reopened": self.reopened,
                 "h_init": self.h_init, "seconds": round(self.seconds, 6),
-                "until_last_jump": self.until_last_jump}
+                "until_last_jump": self.until_last_jump,
+                **({"deferred": self.deferred} if self.deferred is not None else {})}
 
 
 @dataclass(frozen=True)
@@ -191,13 +195,15 @@ def best_first(bt: BitTask, h: Heuristic, search: str = "astar", weight: float =
 
 
 def kernel_best_first(ks, search: str = "astar", weight: float = 1.0, deadline: float | None = None,
-                      initial: int | None = None, ties: int = 0) -> SearchOutcome:
+                      initial: int | None = None, ties: int = 0, deferred: bool = False) -> SearchOutcome:
     """``best_first`` in the search kernel ``ks`` (a ``search_kernel.KernelSearch``): the same
-    plans, costs and counters (with ``ties`` 0; otherwise LM-cut's maximum over those tie orders,
-    see ``search_kernel.run``: the same costs under A*, fewer expansions)."""
+    plans, costs and counters (with ``ties`` 0 and ``deferred`` false; otherwise LM-cut's maximum
+    over those tie orders and, with ``deferred``, each state evaluated when first popped, see
+    ``search_kernel.run``: the same costs under A*, other counters)."""
     if search not in SEARCHES:
         raise ValueError(f"unknown search {search!r} (known: {', '.join(SEARCHES)})")
     s0 = ks.bt.initial if initial is None else initial
     w = 1.0 if search == "astar" else float(weight)
-    status, ops, cost, (ex, gen, ev, reo, jump), h0, seconds = ks.search(s0, search == "gbfs", w, deadline, ties)
+    status, ops, cost, (ex, gen, ev, reo, jump), h0, seconds = ks.search(
+        s0, search == "gbfs", w, deadline, ties, deferred)
     return SearchOutcome(status, ops, cost, SearchStats(ex, gen, ev, reo, h0, seconds, jump))
