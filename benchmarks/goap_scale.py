@@ -33,6 +33,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from planners.testing.pddl_families import gripper_optimum, write_gripper
+
 from . import fast_downward
 from .classical_bench import run_order, run_one
 
@@ -40,38 +42,8 @@ ROOT = Path(__file__).resolve().parents[1]
 VAULT = ROOT / "examples" / "vault.adl"
 RESULTS = ROOT / "benchmarks" / "results"
 
-GRIPPER_DOMAIN = """(define (domain gripper-strips)
-  (:predicates (room ?r) (ball ?b) (gripper ?g) (at-robby ?r) (at ?b ?r) (free ?g) (carry ?o ?g))
-  (:action move :parameters (?from ?to)
-    :precondition (and (room ?from) (room ?to) (at-robby ?from))
-    :effect (and (at-robby ?to) (not (at-robby ?from))))
-  (:action pick :parameters (?obj ?room ?gripper)
-    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (at ?obj ?room)
-                       (at-robby ?room) (free ?gripper))
-    :effect (and (carry ?obj ?gripper) (not (at ?obj ?room)) (not (free ?gripper))))
-  (:action drop :parameters (?obj ?room ?gripper)
-    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (carry ?obj ?gripper)
-                       (at-robby ?room))
-    :effect (and (at ?obj ?room) (free ?gripper) (not (carry ?obj ?gripper)))))
-"""
 
 
-def gripper_problem(balls: int) -> str:
-    """The gripper problem with ``balls`` balls in room a, all wanted in room b."""
-    names = " ".join(f"ball{i}" for i in range(1, balls + 1))
-    init = " ".join(f"(ball ball{i}) (at ball{i} rooma)" for i in range(1, balls + 1))
-    goal = " ".join(f"(at ball{i} roomb)" for i in range(1, balls + 1))
-    return (f"(define (problem gripper-{balls}) (:domain gripper-strips)\n"
-            f"  (:objects rooma roomb {names} left right)\n"
-            f"  (:init (room rooma) (room roomb) (gripper left) (gripper right) (at-robby rooma)\n"
-            f"         (free left) (free right) {init})\n"
-            f"  (:goal (and {goal})))\n")
-
-
-def gripper_optimum(balls: int) -> int:
-    """Two balls a round trip (pick, pick, move, drop, drop, move back), none back at the end."""
-    pairs, odd = divmod(balls, 2)
-    return 6 * pairs + 4 * odd - 1
 
 
 def _child_cpu() -> float:
@@ -134,9 +106,7 @@ def measure(vault: list[int], gripper: list[int], base: str, timeout: float) -> 
         for i, (family, size, optimum) in enumerate(tasks):
             row: dict = {"family": family, "size": size, "optimum": optimum}
             if family == "gripper":
-                d, p = folder / "gripper-domain.pddl", folder / f"gripper-{size}.pddl"
-                d.write_text(GRIPPER_DOMAIN, encoding="utf-8")
-                p.write_text(gripper_problem(size), encoding="utf-8")
+                d, p = write_gripper(folder, size)
                 task = {"domain": d, "problem": p, "fd_search": "astar(lmcut())"}
             for planner in run_order(planners, i):
                 if family == "vault":

@@ -28,38 +28,15 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
+from planners.testing.pddl_families import write_gripper
+
 from . import fast_downward
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 VAULT = ROOT / "examples" / "vault.adl"
 
-GRIPPER_DOMAIN = """(define (domain gripper-strips)
-  (:predicates (room ?r) (ball ?b) (gripper ?g) (at-robby ?r) (at ?b ?r) (free ?g) (carry ?o ?g))
-  (:action move :parameters (?from ?to)
-    :precondition (and (room ?from) (room ?to) (at-robby ?from))
-    :effect (and (at-robby ?to) (not (at-robby ?from))))
-  (:action pick :parameters (?obj ?room ?gripper)
-    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (at ?obj ?room)
-                       (at-robby ?room) (free ?gripper))
-    :effect (and (carry ?obj ?gripper) (not (at ?obj ?room)) (not (free ?gripper))))
-  (:action drop :parameters (?obj ?room ?gripper)
-    :precondition (and (ball ?obj) (room ?room) (gripper ?gripper) (carry ?obj ?gripper)
-                       (at-robby ?room))
-    :effect (and (at ?obj ?room) (free ?gripper) (not (carry ?obj ?gripper)))))
-"""
 
-
-def gripper_problem(balls: int) -> str:
-    """Gripper with ``balls`` balls in room a, all to be carried to room b."""
-    names = " ".join(f"ball{i}" for i in range(balls))
-    facts = " ".join(f"(ball ball{i}) (at ball{i} rooma)" for i in range(balls))
-    goal = " ".join(f"(at ball{i} roomb)" for i in range(balls))
-    return (f"(define (problem gripper-{balls}) (:domain gripper-strips)\n"
-            f"  (:objects rooma roomb left right {names})\n"
-            f"  (:init (room rooma) (room roomb) (gripper left) (gripper right) (at-robby rooma)\n"
-            f"         (free left) (free right) {facts})\n"
-            f"  (:goal (and {goal})))\n")
 
 
 def run_sat(tree: Path, args: list[str], timeout: float) -> dict[str, Any]:
@@ -106,9 +83,7 @@ def cases(sizes: list[int], balls: list[int], scratch: Path) -> list[tuple[str, 
         subprocess.run(export, env={**os.environ, "PYTHONPATH": str(ROOT)}, capture_output=True, text=True)
         out.append((f"vault N={n}", [str(VAULT), "-D", f"N={n}"], (domain, problem)))
     for b in balls:
-        domain, problem = scratch / "gripper-domain.pddl", scratch / f"gripper{b}.pddl"
-        domain.write_text(GRIPPER_DOMAIN, encoding="utf-8")
-        problem.write_text(gripper_problem(b), encoding="utf-8")
+        domain, problem = write_gripper(scratch, b)
         out.append((f"gripper balls={b}", [str(domain), str(problem)], (domain, problem)))
     return out
 
