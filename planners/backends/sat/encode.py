@@ -47,7 +47,6 @@ time in Python.
 
 from __future__ import annotations
 
-import threading
 import time
 from bisect import bisect_right
 from dataclasses import dataclass, field
@@ -59,47 +58,13 @@ from adlne.errors import BackendError, UnsupportedError
 from adlne.grounding.relaxed import Levels, relaxed_levels
 from adlne.grounding.task import GroundTask
 
+from .commuting import dependent
 from .frames import group_frames
 from .landmarks import Landmarks
+from .solving import SolverCalls
 from .template import Step, Template
 
 ORDERS = ("lex", "adjacent", "off")
-
-
-def dependent(task: GroundTask, levels: Levels) -> list[frozenset[int]]:
-    """Per reachable operator ``j``, the reachable operators that do not commute with it (``j``
-    itself included): one changes an atom that the other reads or changes (preconditions, effect
-    conditions, effects). Two operators that commute give the same state in either order."""
-    n = len(task.atoms)
-    writers: list[list[int]] = [[] for _ in range(n)]
-    readers: list[list[int]] = [[] for _ in range(n)]
-    writes, reads = [], []
-    for j, op in enumerate(task.operators):
-        w = set(op.add) | set(op.delete)
-        r = set(op.pre_pos) | set(op.pre_neg)
-        for e in op.effects:
-            w |= e.add | e.delete
-            r |= e.cond_pos | e.cond_neg
-        r |= w
-        writes.append(w)
-        reads.append(r)
-        if levels.ops[j] is None:
-            continue
-        for x in w:
-            writers[x].append(j)
-        for x in r:
-            readers[x].append(j)
-    out: list[frozenset[int]] = []
-    for j in range(len(task.operators)):
-        dep: set[int] = set()
-        if levels.ops[j] is not None:
-            dep.add(j)
-            for x in writes[j]:
-                dep.update(readers[x])
-            for x in reads[j]:
-                dep.update(writers[x])
-        out.append(frozenset(dep))
-    return out
 
 
 AMO_ENCODINGS = {"pairwise": EncType.pairwise, "seqcounter": EncType.seqcounter,
@@ -126,13 +91,13 @@ class Encoding:
     horizon: int = 0
     levels: Levels = field(init=False)
     seconds_encoding: float = 0.0
-    seconds_solving: float = 0.0
 
     def __post_init__(self) -> None:
         try:
             self.solver = Solver(name=self.solver_name)
         except Exception as exc:  # pysat raises a bare exception for unknown names
             raise BackendError(f"cannot start SAT solver {self.solver_name!r}: {exc}") from None
+        self.calls = SolverCalls(self.solver, self.solver_name, self.stable)
         task = self.task
         self.levels = relaxed_levels(task)
         self.top = 1
@@ -186,7 +151,6 @@ class Encoding:
         self.stable_from = max(finite, default=0) + 2   # every later step has the same structure
         self._log: list[list[int]] | None = None   # the clauses of the step being logged
         self._last: Step | None = None
-        self._solved = False
         self.starts: list[int] = []   # per step: the variables before the step's block
         self.template: Template | None = None
         start = time.perf_counter()
@@ -612,103 +576,17 @@ class Encoding:
 
     # --- solving -----------------------------------------------------------------------------
     def solve(self, assumptions: list[int], deadline: float | None) -> bool | None:
-        """Satisfiable, unsatisfiable, or None when the deadline passed first.
-
-        Under a deadline, a solver that can be interrupted (glucose, minisat, ...) runs with
-        ``solve_limited(expect_interrupt=True)`` and a timer calls its ``interrupt()`` at the
-        deadline, so a hard horizon is stopped inside the search; CaDiCaL in pysat has no
-        interrupt, so it runs in slices of a conflict budget (``conf_budget``) sized to take
-        about 0.05-0.3 s each, with the deadline checked between slices.
-        """
-        start = time.perf_counter()
-        stable = self._stable_first(True)
-        try:
-            if deadline is None:
-                return bool(self.solver.solve(assumptions=assumptions))
-            if self._interruptible():
-                return self._solve_interrupted(assumptions, deadline)
-            return self._solve_in_slices(assumptions, deadline)
-        finally:
-            if stable:
-                self._stable_first(False)
-            self.seconds_solving += time.perf_counter() - start
-
-    def _stable_first(self, on: bool) -> bool:
-        """CaDiCaL's stable mode only (``stabilizeonly``: no restarts) for the first call: the lower
-        bound's horizon, where the vault's plan is (150 cabinets: 1.2 s of solving against 7.9 s);
-        the refutations after it (gripper/task04) run twice as fast in the default mode."""
-        if not self.stable or not self.solver_name.startswith("cadical") or (on and self._solved):
-            return False
-        self._solved = True
-        try:
-            self.solver.configure({"stabilizeonly": int(on)})
-        except (AttributeError, NotImplementedError):
-            return False
-        return True
+        """Satisfiable, unsatisfiable, or None when the deadline passed first (``SolverCalls.solve``)."""
+        return self.calls.solve(assumptions, deadline)
 
     def solve_budget(self, assumptions: list[int], deadline: float | None, conflicts: int) -> bool | None:
-        """As ``solve``, but None also when ``conflicts`` conflicts pass first (the caller tells the
-        two apart by the deadline); solvers without a conflict budget run to the end."""
-        start = time.perf_counter()
-        try:
-            spent, budget = 0, min(2000, conflicts)
-            while spent < conflicts:
-                if deadline is not None and deadline - time.perf_counter() <= 0:
-                    return None
-                try:
-                    self.solver.conf_budget(budget)
-                except NotImplementedError:
-                    return self.solve(assumptions, deadline)
-                result = self.solver.solve_limited(assumptions=assumptions)
-                if result is not None:
-                    return bool(result)
-                spent += budget
-                budget = min(2 * budget, conflicts - spent)
-            return None
-        finally:
-            self.seconds_solving += time.perf_counter() - start
+        """As ``solve``, but None also when ``conflicts`` conflicts pass first (``SolverCalls.solve_budget``)."""
+        return self.calls.solve_budget(assumptions, deadline, conflicts)
 
-    def _interruptible(self) -> bool:
-        if not hasattr(self, "_can_interrupt"):
-            try:
-                self.solver.clear_interrupt()
-                self._can_interrupt = True
-            except NotImplementedError:
-                self._can_interrupt = False
-        return self._can_interrupt
-
-    def _solve_interrupted(self, assumptions: list[int], deadline: float) -> bool | None:
-        left = deadline - time.perf_counter()
-        if left <= 0:
-            return None
-        timer = threading.Timer(left, self.solver.interrupt)
-        timer.daemon = True
-        timer.start()
-        try:
-            result = self.solver.solve_limited(assumptions=assumptions, expect_interrupt=True)
-        finally:
-            timer.cancel()
-            self.solver.clear_interrupt()
-        return None if result is None else bool(result)
-
-    def _solve_in_slices(self, assumptions: list[int], deadline: float) -> bool | None:
-        budget = 2000
-        while True:
-            if deadline - time.perf_counter() <= 0:
-                return None
-            t0 = time.perf_counter()
-            try:
-                self.solver.conf_budget(budget)
-            except NotImplementedError:
-                return bool(self.solver.solve(assumptions=assumptions))
-            result = self.solver.solve_limited(assumptions=assumptions)
-            if result is not None:
-                return bool(result)
-            spent = time.perf_counter() - t0
-            if spent < 0.05:
-                budget *= 2
-            elif spent > 0.3 and budget > 100:
-                budget //= 2
+    @property
+    def seconds_solving(self) -> float:
+        """Seconds spent in the solver's calls."""
+        return self.calls.seconds
 
     def plan_steps(self, horizon: int | None = None) -> list[list[int]]:
         """The operators taken at each step of the last model up to ``horizon`` (default: all),
