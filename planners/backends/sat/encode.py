@@ -211,7 +211,7 @@ class Encoding:
         self.atom_vars.append(layer)
         clauses: list[list[int]] = []
         for g in self.task.groups:
-            lits = [self.atom(a, t) for a in g]
+            lits = [self.atom(a, t) for a in sorted(g)]
             if self.true in lits:
                 clauses += [[-x] for x in lits if x != self.true]
                 continue
@@ -293,13 +293,13 @@ class Encoding:
         fired: dict[tuple[int, int], int] = {}
         for j, o in ops_t.items():
             op = task.operators[j]
-            clauses += [[-o, atom(a, t)] for a in op.pre_pos]
-            clauses += [[-o, -atom(a, t)] for a in op.pre_neg]
+            clauses += [[-o, atom(a, t)] for a in sorted(op.pre_pos)]   # sorted: the same clauses
+            clauses += [[-o, -atom(a, t)] for a in sorted(op.pre_neg)]  # in the same order, any hash seed
             if op.effects:
                 clauses += self._conditional(j, o, t, fired)
-            clauses += [[-o, atom(a, t + 1)] for a in op.add]
+            clauses += [[-o, atom(a, t + 1)] for a in sorted(op.add)]
             clauses += [[-o, -atom(a, t + 1)] + [fired[(j, k)] for k, e in enumerate(op.effects) if a in e.add]
-                        for a in op.delete if (j, a) not in self.implied_deletes]
+                        for a in sorted(op.delete) if (j, a) not in self.implied_deletes]
         moved: dict[int, int] = {}   # group -> M_g at this step (see _group_frames)
         for a in range(len(task.atoms)):
             now, nxt = atom(a, t), atom(a, t + 1)
@@ -413,14 +413,14 @@ class Encoding:
         for k, e in enumerate(op.effects):
             z = self._new()
             fired[(j, k)] = z
-            cond = [atom(a, t) for a in e.cond_pos] + [-atom(a, t) for a in e.cond_neg]
+            cond = [atom(a, t) for a in sorted(e.cond_pos)] + [-atom(a, t) for a in sorted(e.cond_neg)]
             clauses.append([-z, o])
             clauses += [[-z, c] for c in cond]
             clauses.append([z, -o] + [-c for c in cond])
         for k, e in enumerate(op.effects):
             z = fired[(j, k)]
-            clauses += [[-z, atom(a, t + 1)] for a in e.add]
-            for a in e.delete:
+            clauses += [[-z, atom(a, t + 1)] for a in sorted(e.add)]
+            for a in sorted(e.delete):
                 if a in op.add:
                     continue
                 rescue = [fired[(j, m)] for m, f in enumerate(op.effects) if a in f.add]
