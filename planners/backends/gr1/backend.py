@@ -87,6 +87,9 @@ OPTIONS: dict[str, Option] = {
                         "clusters with early quantification of the next inputs: auto (only a relation over "
                         f"{CLUSTER_NODES} nodes) or on (one cluster per conjunct); off by default, as it paid "
                         "on no family measured (image.py)", PARTITIONS),
+    "reachable": Option(False, parse_bool, "solve the game on the states reachable from the initial states "
+                        "only (reach.py: the same answer and strategy from the initial states); off by default, "
+                        "as it paid on some families and lost on others (docs/performance/gr1.md)"),
     "bdd": Option("cudd", _choice("bdd", KINDS), "BDD package: cudd (dd.cudd) or autoref (pure Python)", KINDS),
     "max_strategy_states": Option(100_000, _positive_int, "largest explicit automaton to build"),
     "minimize": Option(False, parse_bool, "minimise the explicit strategy (its Mealy machine's "
@@ -146,7 +149,9 @@ def synthesize_spec(spec: GR1Spec, options: Mapping[str, Any], deadline: LimitLi
                                   targets=not options["realizability_only"])
         if fix is None:
             fix = solve_game(game, stats, deadline, recycle=options["recycle"],
-                             targets=not options["realizability_only"], fair=fair)
+                             targets=not options["realizability_only"], fair=fair, reachable=options["reachable"])
+            if stats.reachable is not None:
+                details["reachable"] = stats.reachable
     if on_fixpoint is not None:
         on_fixpoint(mgr)
     if fix.realizable:

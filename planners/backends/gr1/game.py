@@ -47,6 +47,7 @@ from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
 from .image import env_partition
+from .reach import restricted
 from .layers import LayerView, Layers, LazyTargets, MirroredPaths, SplitTargets, applies, mirrored_attractor
 from planners.bdd.manager import Manager
 
@@ -86,6 +87,7 @@ class Stats:
     y: int = 0
     x: int = 0
     seconds: dict[str, float] = field(default_factory=dict)
+    reachable: dict[str, Any] | None = None   # reach.restricted's findings, where the game was cut to them
 
 
 @dataclass(frozen=True)
@@ -349,7 +351,7 @@ class _Recycler:
 def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = True,
                stop_early: bool = True, start: Any = None, hints: Any = None,
                record: list[list[Any]] | None = None, targets: bool = True,
-               fair: Any = None) -> SysFixpoint:
+               fair: Any = None, reachable: bool = False) -> SysFixpoint:
     """``W = nu Z. AND_j mu Y. OR_i nu X. Z & cpre((J_j & Z') | Y' | (X' & ~A_i))`` (Bloem et al. 2012, section 4).
 
     ``Z`` starts at the safety region ``nu Z. Z & cpre(Z')`` (``_safety_region``), which
@@ -374,7 +376,13 @@ def solve_game(game: Game, stats: Stats, deadline: Deadline, recycle: bool = Tru
     counts the fixpoint's products, and one shorter than its 200 left sifting on through the
     strategy's (switching case 9: strategy 1.0 s, or 6.8-7.5 s when the warm-up's time budget
     was not spent before the fixpoint ended).
+
+    ``reachable`` (twelfth round): the game is first cut to the states reachable from the initial
+    states (``reach.py``: the same answer, winning initial states and strategy from them; the
+    winning region becomes ``W & R``); not with a ``start``, hints, a record or ``fair``.
     """
+    if reachable and start is None and hints is None and record is None and fair is None:
+        game, stats.reachable = restricted(game, deadline)
     try:
         return _solve_game(game, stats, deadline, recycle, stop_early, start, hints, record, targets, fair)
     finally:
