@@ -3,6 +3,8 @@ realizability, winning initial states and strategy from them; the winning region
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from hypothesis import HealthCheck, given, settings
 
 from adlne.expr import And, Cmp, Const, Implies, Var
@@ -107,3 +109,15 @@ def test_the_option_is_off_by_default_and_reported_when_on():
     assert "reachable" not in off.details
     assert on.details["reachable"]["states"] == 4 and on.details["reachable"]["domain_states"] == 8
     assert on.status == off.status and on.details["strategy_states"] == off.details["strategy_states"]
+
+
+def test_an_unrealizable_start_gives_the_same_answer_and_witness():
+    # started at x >= 2: x = 3 loses (the goal never holds there), x = 2 wins
+    spec = replace(_hand_made(), env_init=(Part(Cmp(">=", Var("x"), Const(2)), ""),))
+    off = GR1Backend().solve_spec(spec, {})
+    on = GR1Backend().solve_spec(spec, {"reachable": "true"})
+    assert off.status.value == on.status.value == "unrealizable"
+    assert on.details["reachable"]["states"] == 4                       # x in {2, 3}, y either
+    assert off.details["winning_initial_states"] == on.details["winning_initial_states"] == 2
+    assert off.details["witness"] == on.details["witness"]
+    assert on.details["witness"]["steps"] == [{"x": 3, "y": 0}]
