@@ -27,8 +27,8 @@ Measured (docs/performance/gr1.md, "Dynamic navigation under 1 s", twelfth round
 unreachable states take many ``Z`` rounds to fall out, the fixpoint runs far fewer rounds
 (switching cases 4, 5, 6), but inside ``R`` the sets' diagrams are larger (dynamic navigation:
 ``W`` 3,529 nodes, ``W & R`` 6,794), and where ``R`` saves no rounds the fixpoint is slower
-(dynamic navigation, switching cases 1-3, 7-9, the grid): hence an option, off by default
-(``--opt reachable=true``).
+(dynamic navigation, switching cases 1-3 and 7-9, two_customer_waiter) or no faster (the grid):
+hence an option, off by default (``--opt reachable=true``).
 """
 
 from __future__ import annotations
