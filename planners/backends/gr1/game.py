@@ -47,8 +47,8 @@ from adlne.limits import Deadline
 
 from .encoding import Encoding, conjoin
 from .image import env_partition
-from .reach import restricted
 from .layers import LayerView, Layers, LazyTargets, MirroredPaths, SplitTargets, applies, mirrored_attractor
+from .reach import restricted
 from planners.bdd.manager import Manager
 
 
