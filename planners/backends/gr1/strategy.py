@@ -23,6 +23,7 @@ from adlne.gr1spec import GR1Spec
 from planners.base import Automaton as ProtocolAutomaton
 from planners.base import AutomatonState, Move
 
+from . import world_run
 from .game import Game, Stats, SysFixpoint
 from .layers import SplitTargets
 
@@ -401,18 +402,22 @@ class Strategy:
         ctl = self.controller()
         states = [dict(x0, **ctl.step(x0))]
         seen = {(tuple(sorted(states[0].items())), ctl.goal)}
+        by_steps = world_run.applies(self)
         while not stop(states[-1]):
             if deadline is not None:
                 deadline.check("gr1 plan (the forced run)")
             if len(states) > max_steps:
                 return Run(tuple(states), f"no goal within {max_steps} steps")
-            options = mgr.cofactor(g.rho_e, ctl.assignment)
-            k = mgr.count(options, len(enc.next_inputs))
-            if k != 1:
-                return Run(tuple(states), f"the environment has {k} moves at step {len(states)}: "
-                                          f"the run is not forced")
-            nxt = enc.decode(mgr.pick_one(options, enc.next_inputs), enc.inputs, primed=True)
-            states.append(dict(nxt, **ctl.step(nxt)))
+            state = world_run.step_by_steps(self, ctl) if by_steps else None   # world form: its steps
+            if state is None:
+                options = mgr.cofactor(g.rho_e, ctl.assignment)
+                k = mgr.count(options, len(enc.next_inputs))
+                if k != 1:
+                    return Run(tuple(states), f"the environment has {k} moves at step {len(states)}: "
+                                              f"the run is not forced")
+                nxt = enc.decode(mgr.pick_one(options, enc.next_inputs), enc.inputs, primed=True)
+                state = dict(nxt, **ctl.step(nxt))
+            states.append(state)
             key = (tuple(sorted(states[-1].items())), ctl.goal)
             if key in seen:
                 return Run(tuple(states), "the run cycles without reaching the goal")
