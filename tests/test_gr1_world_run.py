@@ -96,3 +96,11 @@ def test_random_world_runs_by_steps_are_the_controller_s(spec):
     fast, slow, _ = runs(syn.strategy, lambda: (lambda state: False), max_steps=12)
     assert fast.states == slow.states
     assert fast.reason == slow.reason
+
+
+def test_full_form_runs_by_the_controller_alone():
+    model = load_file(EXAMPLES / "vault.adl", {"N": 3})
+    syn = synthesize_spec(to_gr1(model), dict(OPTS, world=False))
+    assert syn.details.get("world_form") is None and not world_run.applies(syn.strategy)
+    fast, slow, used = runs(syn.strategy, goal_of(model))
+    assert fast.states == slow.states and len(fast.states) == 2 * 3 + 4 and used == []

@@ -3,15 +3,16 @@
 ``Strategy.forced_run`` steps a ``Controller``: per step it cuts the environment's relation at
 the state twice (its moves, then the controller's check that the next inputs are allowed), the
 strategy's moves of the breadth-first round that holds the state, the goal counter's update, and
-builds a cube of every bit in Python each time (0.42 s of CPU for the vault's 203 steps at
-N = 100, ``rho_e`` of 52,734 nodes). The world form's search (``world.WorldStrategy``) has
-already made ``Strategy.steps``: the strategy's transitions from every state it reaches,
+builds a cube of every bit in Python each time (0.32-0.42 s of CPU for the vault's 203 steps
+at N = 100, ``rho_e`` of 52,734 nodes). With the world form's search (``world.WorldStrategy``),
+``Strategy.steps`` (made once, before the plan in ``backend._extract``) holds the strategy's
+transitions from every state it reaches,
 ``reached & adv[j][k] & rho_e & moves[j]``. A run of the strategy from a reached state stays in
 reached states, so its next state is the one valuation of the next bits in the cut of
 ``steps[j][k]`` at the state, and the goal counter moves to the first ``k`` whose cut is not
 empty (the ``Controller``'s first ``k`` whose ``adv[j][k]`` holds: the transition is in
-``steps[j][k]`` exactly when ``adv[j][k]`` holds on it). One cut of a diagram of a few
-thousand nodes per step (0.08 s for the 203 steps).
+``steps[j][k]`` exactly when ``adv[j][k]`` holds on it). One cut of the steps per step (a path
+per reached state: 43,464 nodes at N = 100; 0.08 s for the 203 cuts and picks alone).
 
 Where the cut does not decide a single next state (no transition: the environment has no move,
 or the state was not reached; several: the environment has several moves), ``None`` leaves the
@@ -21,6 +22,8 @@ step to the ``Controller``, which gives the same answer and the same reasons as 
 from __future__ import annotations
 
 from typing import Any
+
+from .world import WorldStrategy
 
 
 def step_by_steps(strategy: Any, ctl: Any) -> dict[str, int] | None:
@@ -47,5 +50,5 @@ def step_by_steps(strategy: Any, ctl: Any) -> dict[str, int] | None:
 
 
 def applies(strategy: Any) -> bool:
-    """The strategy's steps come from the world form's search and are already made (``Strategy.steps``)."""
-    return getattr(strategy.fixpoint.moves, "reached", None) is not None and strategy._steps is not None
+    """The strategy is the world form's (its steps, made on first use, hold only the states it reaches)."""
+    return isinstance(getattr(strategy.fixpoint, "moves", None), WorldStrategy)
