@@ -131,10 +131,26 @@ def _cache_file(grammar: str) -> str | None:
 
 def parse_text(text: str, file: str = "<text>", deadline: Deadline | None = None) -> Document:
     """Parse ADLnE source text; raise ``LoadError`` on a syntax error (``deadline``: checked while
-    lark reads, ``lalr_standalone.parse_within``)."""
+    it reads). ``adlne.fastparse`` reads well-formed files; whatever it gives up on, lark reads
+    (``parse_text_lark``: its errors, its collapsing of deep nesting)."""
     if text.startswith("\ufeff"):  # a UTF-8 byte order mark is not part of the text
         text = text[1:]
     lines = tuple(text.splitlines())
+    from .fastparse import Fallback, parse_fast
+
+    try:
+        return parse_fast(text, file, lines, deadline)
+    except Fallback:
+        return parse_text_lark(text, file, deadline, lines)
+
+
+def parse_text_lark(text: str, file: str = "<text>", deadline: Deadline | None = None,
+                    lines: tuple[str, ...] | None = None) -> Document:
+    """``parse_text`` by lark's parser and ``_Builder`` only (what ``adlne.fastparse`` falls back to)."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    if lines is None:
+        lines = tuple(text.splitlines())
     try:
         tree = parse_within(_parser(), text, deadline, "loading: parsing")
     except _errors().UnexpectedInput as e:

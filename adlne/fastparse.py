@@ -1,0 +1,651 @@
+"""A hand-written reader of ADLnE for well-formed files: the same syntax tree as lark's, about 8x faster.
+
+``adlne.parse.parse_text`` tries this reader first and falls back to lark's LALR parser and
+its tree builder (``adlne.parse``) whenever this one gives up (``Fallback``): on any syntax
+error (so every diagnostic is lark's, word for word), on a keyword spelled where a name is
+expected (lark's contextual lexer reads ``goal`` as a name where the keyword cannot stand;
+this reader does not try to tell), on characters it does not know, on nesting deeper than
+``NESTING`` or past ``MAX_DEPTH`` (the builder then reports or collapses it). What it accepts
+it builds exactly as ``_Builder`` does from lark's tree (``tests/test_parse_fast.py`` compares
+both on the examples, the fixtures and random files): the same nodes, positions (line and
+column of a token's first character, lines counted at ``\\n`` as lark does), runs of ``!`` and
+unary minus collapsed, ``((x))`` read as ``(x)`` and long chains of one operator balanced.
+
+The lexer is one regular expression (possessive whitespace and comments before each token, an
+empty token at the end); the parser is recursive descent, one function per precedence level.
+"""
+
+from __future__ import annotations
+
+import gc
+import re
+from bisect import bisect_left
+from typing import Any
+
+from .limits import Deadline
+from .parse import CHAIN, MAX_DEPTH, _OPS, _balanced
+from .pos import Pos
+from .syntax import (ActionStmt, AgentDecl, Bin, Binding, Bool, ClauseE, ClauseList, CondStmt,
+                     ConstDecl, Document, DomainDecl, DSet, Expr, Group, InitStmt, Neg, NotE, Num,
+                     PenaltyStmt, Quant, RangeE, Ref, Section, SetE, SuchThat, VarDecl)
+
+NESTING = 40
+"""Deepest nesting of parentheses, indices and quantifiers read here (deeper: lark's path, iterative)."""
+CHECK_EVERY = 4096
+"""Tokens lexed, or operands of one chain read, between two checks of a limited deadline."""
+
+_TOKEN = re.compile(
+    r"(?:[ \t\f\r\n]++|#[^\n]*+)*+"                      # lark's WS and COMMENT, never given back
+    r"([sS]\.[tT]\.|[A-Za-z_][A-Za-z0-9_]*+|[0-9]++|<->|->|!=|<=|>=|\.\.|[^ \t\f\r\n]|\Z)")
+
+_SYMBOLS = {
+    "<->": "IFF", "↔": "IFF", "⇔": "IFF", "->": "IMP", "→": "IMP", "⇒": "IMP",
+    "|": "OR", "∨": "OR", "&": "AND", "∧": "AND", "!": "NOT", "¬": "NOT",
+    "!=": "CMPOP", "≠": "CMPOP", "<=": "CMPOP", "≤": "CMPOP", ">=": "CMPOP", "≥": "CMPOP",
+    "<": "CMPOP", ">": "CMPOP", "=": "EQ", "+": "PLUS", "-": "MINUS", "*": "STAR",
+    "..": "DOTDOT", "\\": "BACKSLASH", "∖": "BACKSLASH", "'": "PRIME", "’": "PRIME", "′": "PRIME",
+    "s.t.": "ST", "s.T.": "ST", "S.t.": "ST", "S.T.": "ST", "(": "LPAR", ")": "RPAR", "{": "LBRACE", "}": "RBRACE", "[": "LSQB", "]": "RSQB",
+    ",": "COMMA", ":": "COLON", "∀": "FORALL", "∃": "EXISTS", "∈": "IN", "": "$END",
+}
+_KEYWORDS = {w: w.upper() for w in (
+    "domain", "const", "var", "input", "agent", "bool", "init", "action", "precond", "effect",
+    "cost", "fair", "goal", "fairness", "guarantee", "assume", "penalty", "true", "false",
+    "forall", "exists", "in")}
+_KEYWORDS["effects"] = "EFFECT"
+_CONDITIONS = {"GOAL": "goal", "FAIRNESS": "fairness", "GUARANTEE": "guarantee", "ASSUME": "assume"}
+
+
+class Fallback(Exception):
+    """This reader gives up; lark's parser reads the file (and reports its error, if any)."""
+
+
+def _kind(value: str) -> str:
+    """The terminal of a token that is not a symbol: a keyword, NAME, INT or BAD (unknown)."""
+    first = value[0]
+    if first.isascii() and (first.isalpha() or first == "_"):
+        return _KEYWORDS.get(value.lower(), "NAME")
+    if first.isascii() and first.isdigit():
+        return "INT"
+    return "BAD"
+
+
+def _lex(text: str, deadline: Deadline | None) -> tuple[list[str], list[str], list[int]]:
+    """The tokens' terminals, texts and offsets, ending with ``$END`` (checked against ``deadline``)."""
+    values: list[str] = []
+    offsets: list[int] = []
+    matches = _TOKEN.finditer(text)
+    limited = deadline is not None and deadline.limited
+    for m in matches:
+        values.append(m[1])
+        offsets.append(m.start(1))
+        if limited and not len(values) % CHECK_EVERY:
+            deadline.check("loading: parsing")
+    if not values or values[-1] != "":
+        raise Fallback("the text does not end in the end token")
+    get = _SYMBOLS.get
+    kinds = [get(v) or _kind(v) for v in values]
+    kinds.append("$END")                    # one more: the reader looks one token ahead
+    values.append("")
+    offsets.append(len(text))
+    return kinds, values, offsets
+
+
+def parse_fast(text: str, file: str, lines: tuple[str, ...], deadline: Deadline | None = None) -> Document:
+    """The document of ``text`` (without a byte order mark), or ``Fallback``."""
+    collecting = gc.isenabled()
+    gc.disable()        # the tree has no cycles; the collector's passes over it were half the time
+    try:
+        kinds, values, offsets = _lex(text, deadline)
+        statements = _Reader(kinds, values, offsets, text, file, deadline).document()
+    except RecursionError:
+        raise Fallback("nested too deeply for this reader") from None
+    finally:
+        if collecting:
+            gc.enable()
+    return Document(statements, file, lines)
+
+
+class _Reader:
+    """Recursive descent over the tokens, building ``adlne.syntax`` nodes (and their depths)."""
+
+    def __init__(self, kinds: list[str], values: list[str], offsets: list[int], text: str,
+                 file: str, deadline: Deadline | None):
+        self.k, self.v, self.o = kinds, values, offsets
+        self.i = 0
+        self.file = file
+        self.newlines = [m.start() for m in re.finditer("\n", text)]
+        self.deadline = deadline if deadline is not None and deadline.limited else None
+        self.nesting = 0
+
+    # --- tokens ----------------------------------------------------------------------------
+    def pos(self, i: int) -> Pos:
+        """The place of token ``i``: lark's line (``\\n`` counted) and 1-based column."""
+        off = self.o[i]
+        n = bisect_left(self.newlines, off)
+        return Pos(self.file, n + 1, off - self.newlines[n - 1] if n else off + 1)
+
+    def name_at(self, i: int, keywords: frozenset[str] = frozenset()) -> bool:
+        """Whether token ``i`` is a NAME for lark's contextual lexer where its parser state accepts
+        NAME and ``keywords``: a keyword's word is a name wherever its keyword cannot stand."""
+        kind = self.k[i]
+        return kind == "NAME" or (kind in _WORDS and kind not in keywords and self.v[i].isascii())
+
+    def take_name(self) -> int:
+        """The index of the next token, which must be a name (where lark accepts no keyword)."""
+        i = self.i
+        if not self.name_at(i):
+            raise Fallback(f"a name expected at token {i}")
+        self.i = i + 1
+        return i
+
+    def take(self, kind: str) -> int:
+        """The index of the next token, which must be ``kind``."""
+        i = self.i
+        if self.k[i] != kind:
+            raise Fallback(f"{kind} expected at token {i}")
+        self.i = i + 1
+        return i
+
+    def skip(self, kind: str) -> bool:
+        """Take the next token if it is ``kind``."""
+        if self.k[self.i] == kind:
+            self.i += 1
+            return True
+        return False
+
+    # --- statements ------------------------------------------------------------------------
+    def document(self) -> tuple[Any, ...]:
+        out = []
+        k = self.k
+        while k[self.i] != "$END":
+            if self.deadline is not None:
+                self.deadline.check("loading: parsing")
+            kind = k[self.i]
+            if kind in _CONDITIONS:
+                out.append(self.cond_stmt())
+            elif kind == "VAR" or kind == "INPUT":
+                out.append(self.var_decl())
+            elif kind == "ACTION":
+                out.append(self.action_stmt())
+            elif kind == "INIT":
+                kw = self.take("INIT")
+                self.take("LPAR")
+                cl = self.clause_list()
+                self.take("RPAR")
+                out.append(InitStmt(cl, self.pos(kw)))
+            elif kind == "CONST":
+                kw = self.take("CONST")
+                name = self.take_name()
+                self.take("EQ")
+                out.append(ConstDecl(self.v[name], self.expr(), self.pos(kw), self.pos(name)))
+            elif kind == "DOMAIN":
+                kw = self.take("DOMAIN")
+                out.append(DomainDecl(self.v[self.take_name()], self.pos(kw)))
+            elif kind == "AGENT":
+                out.append(self.agent_decl())
+            elif kind == "PENALTY":
+                kw = self.take("PENALTY")
+                self.take("LPAR")
+                weight = self.expr()
+                self.take("COMMA")
+                cl = self.clause_list()
+                self.take("RPAR")
+                out.append(PenaltyStmt(weight, cl, self.st(), self.pos(kw)))
+            else:
+                raise Fallback(f"a statement expected at token {self.i}")
+        return tuple(out)
+
+    def cond_stmt(self) -> CondStmt:
+        kw = self.i
+        self.i += 1
+        self.take("LPAR")
+        cl = self.clause_list()
+        self.take("RPAR")
+        return CondStmt(_CONDITIONS[self.k[kw]], cl, self.st(), self.pos(kw))
+
+    def var_decl(self) -> VarDecl:
+        kw = self.i
+        self.i += 1
+        name = self.take_name()
+        dims = []
+        while self.skip("LSQB"):
+            dims.append(self.range())
+            self.take("RSQB")
+        self.take("COLON")
+        typ = None if self.skip("BOOL") else self.range()
+        return VarDecl(self.v[kw].lower(), self.v[name], tuple(dims), typ, self.pos(kw), self.pos(name))
+
+    def agent_decl(self) -> AgentDecl:
+        kw = self.take("AGENT")
+        name = self.take_name()
+        indices = []
+        while self.skip("LSQB"):
+            indices.append(self.expr())
+            self.take("RSQB")
+        self.take("EQ")
+        self.take("LPAR")
+        x = self.top_ref()
+        self.take("COMMA")
+        y = self.top_ref()
+        self.take("RPAR")
+        return AgentDecl(self.v[name], tuple(indices), x, y, self.st(), self.pos(kw))
+
+    def top_ref(self) -> Expr:
+        """A ``ref`` read as an expression of its own (``atom`` checks its depth)."""
+        if not self.name_at(self.i):
+            raise Fallback("a name expected")
+        return self.ref(0)[0]
+
+    def action_stmt(self) -> ActionStmt:
+        kw = self.take("ACTION")
+        self.take("LPAR")
+        name = self.take_name()
+        indices = []
+        while self.skip("LSQB"):
+            indices.append(self.expr())
+            self.take("RSQB")
+        self.take("COMMA")
+        tag = tag_pos = None
+        if self.k[self.i] not in _SECTIONS and self.name_at(self.i):
+            t = self.take_name()
+            tag, tag_pos = self.v[t], self.pos(t)
+            self.skip("COMMA")
+        sections = []
+        while True:
+            kind = self.k[self.i]
+            if kind == "PRECOND":
+                s = self.take("PRECOND")
+                self.take("COLON")
+                sections.append(Section("precond", self.clause_list(), self.pos(s)))
+            elif kind == "EFFECT":
+                s = self.take("EFFECT")
+                self.take("COLON")
+                fair = self.skip("FAIR")
+                sections.append(Section("effect", self.clause_list(), self.pos(s), fair))
+            elif kind == "COST":
+                s = self.take("COST")
+                self.take("COLON")
+                sections.append(Section("cost", self.expr(), self.pos(s)))
+                self.skip("COMMA")
+            else:
+                break
+        if not sections:
+            raise Fallback("a section expected")
+        self.take("RPAR")
+        return ActionStmt(self.v[name], tuple(indices), tag, tag_pos, tuple(sections), self.st(),
+                          self.pos(kw), self.pos(name))
+
+    # --- clause lists and s.t. -------------------------------------------------------------
+    def clause_list(self) -> ClauseList:
+        k = self.k
+        first = self.i
+        kind = k[first]
+        if kind == "TRUE" or kind == "FALSE":
+            self.i += 1
+            self.skip("COMMA")
+            return ClauseList((), self.pos(first), kind == "TRUE")
+        braced = kind == "LBRACE" and k[first + 1] == "LBRACE"
+        if braced:
+            self.i += 1
+        clauses = [self.clause()]
+        while k[self.i] == "COMMA":
+            self.i += 1
+            if k[self.i] != "LBRACE":
+                break
+            clauses.append(self.clause())
+        if braced:
+            self.take("RBRACE")
+            self.skip("COMMA")
+        return ClauseList(tuple(clauses), self.pos(first))
+
+    def clause(self) -> ClauseE:
+        brace = self.take("LBRACE")
+        items = []
+        if self.k[self.i] != "RBRACE":
+            items.append(self.expr())
+            while self.skip("COMMA"):
+                items.append(self.expr())
+        self.take("RBRACE")
+        return ClauseE(tuple(items), self.pos(brace))
+
+    def st(self) -> SuchThat | None:
+        k = self.k
+        first = self.i
+        if k[first] == "ST":
+            self.i += 1
+            paren = self.skip("LPAR")
+        elif k[first] == "LPAR":
+            self.i += 1
+            paren = True
+        else:
+            return None
+        start = self.i
+        items: list[Any] = [self.binding(0)]
+        while self.skip("COMMA"):
+            if k[self.i + 1] == "IN" and self.name_at(self.i, _EXPR_KEYWORDS):
+                items.append(self.binding(0))
+            else:
+                items.append(self.expr())
+        if paren:
+            self.take("RPAR")
+        return SuchThat(tuple(items), self.pos(first if k[first] == "ST" else start))
+
+    def binding(self, base: int) -> Binding:
+        name = self.take_name()
+        self.take("IN")
+        start = self.i
+        base_set = self.set_e(base) if self.k[start] == "LBRACE" else self.range(base)
+        minus = []
+        while self.skip("BACKSLASH"):
+            minus.append(self.set_e(base) if self.k[self.i] == "LBRACE" else self.expr(base))
+        return Binding(self.v[name], DSet(base_set, tuple(minus), self.pos(start)), self.pos(name))
+
+    def set_e(self, base: int) -> SetE:
+        brace = self.take("LBRACE")
+        items = [self.expr(base)]
+        while self.skip("COMMA"):
+            items.append(self.expr(base))
+        self.take("RBRACE")
+        return SetE(tuple(items), self.pos(brace))
+
+    def range(self, base: int = 0) -> RangeE:
+        start = self.i
+        lo = self.expr(base)
+        self.take("DOTDOT")
+        return RangeE(lo, self.expr(base), self.pos(start))
+
+    # --- expressions: (node, depth) as the builder counts it; past MAX_DEPTH: Fallback -----
+    def expr(self, base: int = 0) -> Expr:
+        """One expression read on its own (``_Builder.expr``: depth from 1 at ``base``)."""
+        return self.expr_depth(base)[0]
+
+    def expr_depth(self, base: int) -> tuple[Expr, int]:
+        """``iff`` (right-associative over ``implies``); a lone name or number in one step."""
+        k, i = self.k, self.i
+        if k[i + 1] in _ENDS:
+            kind = k[i]
+            if kind == "NAME":
+                self.i = i + 1
+                return Ref(self.v[i], (), False, self.pos(i), None), 1
+            if kind == "INT" and len(self.v[i]) <= _DIGITS:
+                self.i = i + 1
+                return Num(int(self.v[i]), self.pos(i)), 1
+        left, depth = self.implies(base)
+        if k[self.i] != "IFF":
+            return left, depth
+        op = self.i
+        self.i += 1
+        right, rdepth = self.expr_depth(base)
+        return self._bin(left, right, op, depth, rdepth, base)
+
+    def implies(self, base: int) -> tuple[Expr, int]:
+        left, depth = self.disj(base)
+        if self.k[self.i] != "IMP":
+            return left, depth
+        op = self.i
+        self.i += 1
+        right, rdepth = self.implies(base)
+        return self._bin(left, right, op, depth, rdepth, base)
+
+    def _bin(self, left: Expr, right: Expr, op: int, depth: int, rdepth: int,
+             base: int) -> tuple[Expr, int]:
+        d = 1 + max(depth, rdepth)
+        if base + d > MAX_DEPTH:
+            raise Fallback("too deep")
+        sym = self.v[op]
+        return Bin(_OPS.get(sym, sym), left, right, left.pos, self.pos(op)), d
+
+    def disj(self, base: int) -> tuple[Expr, int]:
+        k = self.k
+        first, depth = self.conj(base)
+        if k[self.i] != "OR":
+            return first, depth
+        terms, ops = [first], []
+        while k[self.i] == "OR":
+            ops.append(self.i)
+            self.i += 1
+            term, d = self.conj(base)
+            terms.append(term)
+            if d > depth:
+                depth = d
+            self._tick(ops)
+        return self._chain("or", terms, ops, depth, base)
+
+    def conj(self, base: int) -> tuple[Expr, int]:
+        k = self.k
+        first, depth = self.neg(base)
+        if k[self.i] != "AND":
+            return first, depth
+        terms, ops = [first], []
+        while k[self.i] == "AND":
+            ops.append(self.i)
+            self.i += 1
+            term, d = self.neg(base)
+            terms.append(term)
+            if d > depth:
+                depth = d
+            self._tick(ops)
+        return self._chain("and", terms, ops, depth, base)
+
+    def sum(self, base: int, first: Expr | None = None, depth: int = 0) -> tuple[Expr, int]:
+        k = self.k
+        first, depth = self.prod(base, first, depth)
+        if k[self.i] != "PLUS" and k[self.i] != "MINUS":
+            return first, depth
+        terms, ops = [first], []
+        while k[self.i] == "PLUS" or k[self.i] == "MINUS":
+            ops.append(self.i)
+            self.i += 1
+            term, d = self.prod(base)
+            terms.append(term)
+            if d > depth:
+                depth = d
+            self._tick(ops)
+        return self._chain("add", terms, ops, depth, base)
+
+    def prod(self, base: int, first: Expr | None = None, depth: int = 0) -> tuple[Expr, int]:
+        k = self.k
+        if first is None:
+            first, depth = self.unary(base)
+        if k[self.i] != "STAR":
+            return first, depth
+        terms, ops = [first], []
+        while k[self.i] == "STAR":
+            ops.append(self.i)
+            self.i += 1
+            term, d = self.unary(base)
+            terms.append(term)
+            if d > depth:
+                depth = d
+            self._tick(ops)
+        return self._chain("mul", terms, ops, depth, base)
+
+    def _tick(self, ops: list[int]) -> None:
+        """Check a limited deadline every ``CHECK_EVERY`` operands of a chain."""
+        if self.deadline is not None and not len(ops) % CHECK_EVERY:
+            self.deadline.check("loading: parsing")
+
+    def _chain(self, cls: str, terms: list[Expr], ops: list[int], depth: int,
+               base: int) -> tuple[Expr, int]:
+        """``_Builder._plan_chain``'s tree: left-deep up to ``CHAIN`` terms, else balanced."""
+        v = self.v
+        syms = [_OPS.get(v[o], v[o]) for o in ops]
+        op_pos = [self.pos(o) for o in ops]
+        if len(terms) <= CHAIN:
+            depth += len(ops)
+            e = terms[0]
+            for sym, p, r in zip(syms, op_pos, terms[1:]):
+                e = Bin(sym, e, r, e.pos, p)
+        else:
+            depth += 2 * max(1, (len(terms) - 1).bit_length())
+            e = _balanced(cls, terms, syms, op_pos)
+        if base + depth > MAX_DEPTH:
+            raise Fallback("too deep")
+        return e, depth
+
+    def neg(self, base: int) -> tuple[Expr, int]:
+        """A run of ``!`` (collapsed as ``_Builder._plan_unary``), a quantifier or a comparison."""
+        k = self.k
+        kind = k[self.i]
+        if kind == "NOT":
+            first = self.i
+            while k[self.i] == "NOT":
+                self.i += 1
+            count = self.i - first
+            inner, depth = self.quant(base) if k[self.i] in _QUANTIFIERS else self.compare(base)
+            return self._run(NotE, count, first, inner, depth, base)
+        if kind in _QUANTIFIERS:
+            return self.quant(base)
+        if kind == "NAME" or self.name_at(self.i, _EXPR_KEYWORDS):   # a reference, maybe compared
+            left, depth = self.ref(base)
+            if k[self.i] in _ARITHMETIC:
+                return self.compare(base, left, depth)
+            return left, depth
+        return self.compare(base)
+
+    def _run(self, make: Any, count: int, first: int, inner: Expr, depth: int,
+             base: int) -> tuple[Expr, int]:
+        if count > CHAIN:
+            count = 2 - count % 2
+        pos = self.pos(first)
+        for _ in range(count):
+            inner = make(inner, pos)
+        depth += count
+        if base + depth > MAX_DEPTH:
+            raise Fallback("too deep")
+        return inner, depth
+
+    def compare(self, base: int, first: Expr | None = None, depth: int = 0) -> tuple[Expr, int]:
+        left, depth = self.sum(base, first, depth)
+        kind = self.k[self.i]
+        if kind != "CMPOP" and kind != "EQ":
+            return left, depth
+        op = self.i
+        self.i += 1
+        right, rdepth = self.sum(base)
+        return self._bin(left, right, op, depth, rdepth, base)
+
+    def unary(self, base: int) -> tuple[Expr, int]:
+        k = self.k
+        if k[self.i] != "MINUS":
+            return self.atom(base)
+        first = self.i
+        while k[self.i] == "MINUS":
+            self.i += 1
+        count = self.i - first
+        inner, depth = self.atom(base)
+        return self._run(Neg, count, first, inner, depth, base)
+
+    def quant(self, base: int) -> tuple[Expr, int]:
+        """``forall``/``exists``: bindings read on their own at ``base + 1``, conditions and body here."""
+        kw = self.i
+        self.i += 1
+        self._enter()
+        items: list[Any] = [self.binding(base + 1)]
+        depth = 0
+        k = self.k
+        while self.skip("COMMA"):
+            if k[self.i + 1] == "IN" and self.name_at(self.i, _EXPR_KEYWORDS):
+                items.append(self.binding(base + 1))
+            else:
+                item, d = self.expr_depth(base)
+                items.append(item)
+                if d > depth:
+                    depth = d
+        self.take("COLON")
+        body, d = self.expr_depth(base)
+        self.nesting -= 1
+        depth = 1 + max(depth, d)
+        if base + depth > MAX_DEPTH:
+            raise Fallback("too deep")
+        return Quant("forall" if k[kw] == "FORALL" else "exists", tuple(items), body,
+                     self.pos(kw)), depth
+
+    def _enter(self) -> None:
+        self.nesting += 1
+        if self.nesting > NESTING:
+            raise Fallback("nested too deeply for this reader")
+
+    def atom(self, base: int) -> tuple[Expr, int]:
+        """An atom where lark accepts TRUE and FALSE besides a name (``forall`` is a name here)."""
+        i = self.i
+        kind = self.k[i]
+        if kind == "NAME" or self.name_at(i, _ATOM_KEYWORDS):
+            return self.ref(base)
+        if kind == "INT":
+            if len(self.v[i]) > _DIGITS:
+                raise Fallback("an integer too long for int()")
+            self.i = i + 1
+            return Num(int(self.v[i]), self.pos(i)), 1
+        if kind == "TRUE" or kind == "FALSE":
+            self.i = i + 1
+            return Bool(kind == "TRUE", self.pos(i)), 1
+        if kind == "LPAR":
+            return self.paren(base)
+        raise Fallback(f"an expression expected at token {i}")
+
+    def ref(self, base: int) -> tuple[Expr, int]:
+        """``NAME index* PRIME?`` (the current token is the name)."""
+        k = self.k
+        i = self.i
+        self.i = i + 1
+        indices, depth = [], 0
+        if k[i + 1] == "LSQB":
+            self._enter()
+            while k[self.i] == "LSQB":
+                self.i += 1
+                e, d = self.expr_depth(base)
+                indices.append(e)
+                if d > depth:
+                    depth = d
+                self.take("RSQB")
+            self.nesting -= 1
+        prime_pos = None
+        if k[self.i] == "PRIME":
+            prime_pos = self.pos(self.i)
+            self.i += 1
+        node = Ref(self.v[i], tuple(indices), prime_pos is not None, self.pos(i), prime_pos)
+        if not indices:
+            return node, 1
+        depth += 1
+        if base + depth > MAX_DEPTH:
+            raise Fallback("too deep")
+        return node, depth
+
+    def paren(self, base: int) -> tuple[Expr, int]:
+        """``( expr, ... )`` (the current token is the parenthesis)."""
+        i = self.i
+        self.i = i + 1
+        self._enter()
+        items, depth = [], 0
+        while True:
+            e, d = self.expr_depth(base)
+            items.append(e)
+            if d > depth:
+                depth = d
+            if not self.skip("COMMA"):
+                break
+        self.take("RPAR")
+        self.nesting -= 1
+        if len(items) == 1 and type(items[0]) is Group and len(items[0].items) == 1:
+            return Group(items[0].items, self.pos(i)), depth    # ((x)) is (x): a Group is a parenthesis
+        depth += 1
+        if base + depth > MAX_DEPTH:
+            raise Fallback("too deep")
+        return Group(tuple(items), self.pos(i)), depth
+
+
+_ENDS = frozenset({"RSQB", "COMMA", "RBRACE", "RPAR", "DOTDOT", "COLON"})
+"""Tokens that end an expression: a name or number before one is the whole expression."""
+_ARITHMETIC = frozenset({"CMPOP", "EQ", "PLUS", "MINUS", "STAR"})
+"""Tokens that continue an operand of ``&`` into a comparison, a sum or a product."""
+_QUANTIFIERS = frozenset({"FORALL", "EXISTS"})
+_ATOM_KEYWORDS = frozenset({"TRUE", "FALSE"})
+"""The keywords lark's states accept where an atom starts (after ``-``, a comparison, ``+`` or ``*``)."""
+_EXPR_KEYWORDS = _ATOM_KEYWORDS | _QUANTIFIERS
+"""The keywords lark's states accept where an operand of ``&`` starts (besides ``bool`` in a ``var``'s type)."""
+_SECTIONS = frozenset({"PRECOND", "EFFECT", "COST"})
+_WORDS = frozenset(_KEYWORDS.values())
+"""Keywords spelled as words: a name where lark's state does not accept them (``adlne/grammar.lark``)."""
+_DIGITS = 4000
+"""Longest integer literal read here (``int()`` refuses more than 4300 digits; lark's path reports it)."""
