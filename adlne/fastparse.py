@@ -20,6 +20,7 @@ from __future__ import annotations
 import gc
 import re
 from bisect import bisect_left
+from itertools import islice
 from typing import Any
 
 from .limits import Deadline
@@ -75,15 +76,23 @@ def _lex(text: str, deadline: Deadline | None) -> tuple[list[str], list[str], li
     offsets: list[int] = []
     matches = _TOKEN.finditer(text)
     limited = deadline is not None and deadline.limited
-    for m in matches:
-        values.append(m[1])
-        offsets.append(m.start(1))
-        if limited and not len(values) % CHECK_EVERY:
+    while True:
+        chunk = list(islice(matches, CHECK_EVERY))
+        if not chunk:
+            break
+        values += [m[1] for m in chunk]
+        offsets += [m.start(1) for m in chunk]
+        if limited:
             deadline.check("loading: parsing")
     if not values or values[-1] != "":
         raise Fallback("the text does not end in the end token")
-    get = _SYMBOLS.get
-    kinds = [get(v) or _kind(v) for v in values]
+    known = dict(_SYMBOLS)          # each distinct word classified once
+
+    def classify(value: str) -> str:
+        kind = known[value] = _kind(value)
+        return kind
+
+    kinds = [known.get(v) or classify(v) for v in values]
     kinds.append("$END")                    # one more: the reader looks one token ahead
     values.append("")
     offsets.append(len(text))
@@ -593,7 +602,13 @@ class _Reader:
         if k[i + 1] == "LSQB":
             self._enter()
             while k[self.i] == "LSQB":
-                self.i += 1
+                j = self.i + 1
+                if k[j + 1] == "RSQB" and k[j] == "NAME":          # x[X]: a leaf, depth 1
+                    indices.append(Ref(self.v[j], (), False, self.pos(j), None))
+                    depth = depth or 1
+                    self.i = j + 2
+                    continue
+                self.i = j
                 e, d = self.expr_depth(base)
                 indices.append(e)
                 if d > depth:

@@ -18,7 +18,10 @@ Results: ``benchmarks/results/loading.json``. The inputs:
 - ``gridK``: a W x W grid world with a move per cell and direction (about 4 W^2 SYS actions,
   W^2 Boolean cells, a quantified Init);
 - ``countersN``: N integer counters with an increment action each;
-- ``deepM``: a file of M kB of long conjunctions (the parse).
+- ``deepM``: a file of M kB of long conjunctions (the parse; ``deep10000`` is 10 MB).
+
+The parse's rate is given in tokens per second (``tokens/s``): the file's tokens, lark's
+terminals as ``adlne.fastparse``'s lexer counts them, over the parse's CPU seconds.
 """
 
 from __future__ import annotations
@@ -80,9 +83,9 @@ INPUTS: dict[str, Callable[[], str]] = {
     "vault100": lambda: vault(100), "vault500": lambda: vault(500),
     "grid25": lambda: grid(25), "grid50": lambda: grid(50),
     "counters500": lambda: counters(500), "counters2000": lambda: counters(2000),
-    "deep1000": lambda: deep(1000),
+    "deep1000": lambda: deep(1000), "deep10000": lambda: deep(10_000),
 }
-PARSE_ONLY = {"deep1000"}
+PARSE_ONLY = {"deep1000", "deep10000"}
 
 
 def _stages(path: str, parse_only: bool) -> dict[str, Any]:
@@ -122,6 +125,14 @@ def _stages(path: str, parse_only: bool) -> dict[str, Any]:
     return out
 
 
+def tokens(text: str) -> int:
+    """The tokens of ``text`` (lark's terminals: comments and white space are none)."""
+    from adlne.fastparse import _lex
+
+    kinds, _, _ = _lex(text, None)
+    return len(kinds) - 2              # the two end markers are not the file's
+
+
 def _run(checkout: Path, path: str, parse_only: bool) -> dict[str, Any]:
     env = dict(os.environ, PYTHONPATH=str(checkout))
     code = (f"import json, runpy, sys; sys.path.insert(0, {str(checkout)!r}); "   # one worker for both
@@ -143,10 +154,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     names = [n for n in args.only.split(",") if n] or list(INPUTS)
     folder = Path(tempfile.mkdtemp(prefix="planners-loading-"))
-    files = {}
+    files, counts = {}, {}
     for name in names:
         files[name] = folder / f"{name}.adl"
-        files[name].write_text(INPUTS[name]())
+        text = INPUTS[name]()
+        files[name].write_text(text)
+        counts[name] = tokens(text)
     runs: dict[str, dict[str, list[dict[str, Any]]]] = {n: {"ours": [], "baseline": []} for n in names}
     try:
         for _ in range(args.rounds):
@@ -160,17 +173,23 @@ def main(argv: list[str] | None = None) -> int:
         ours, base = runs[name]["ours"], runs[name]["baseline"]
         if ours[0]["built"] != base[0]["built"]:
             raise SystemExit(f"{name}: ours built {ours[0]['built']}, the baseline {base[0]['built']}")
-        row: dict[str, Any] = {"input": name, "built": ours[0]["built"], "bytes": ours[0]["tokens_file_bytes"]}
+        row: dict[str, Any] = {"input": name, "built": ours[0]["built"], "bytes": ours[0]["tokens_file_bytes"],
+                               "tokens": counts[name]}
         for stage in STAGES:
             if stage in ours[0]:
                 a = statistics.median(r[stage] for r in ours)
                 b = statistics.median(r[stage] for r in base)
                 row[stage] = {"ours": round(a, 4), "baseline": round(b, 4),
                               "ratio": round(a / b, 3) if b > 0 else None}
+        parse = row["parse"]
+        row["tokens_per_second"] = {who: round(counts[name] / parse[who]) if parse[who] > 0 else None
+                                    for who in ("ours", "baseline")}
         table.append(row)
         cells = "  ".join(f"{s} {row[s]['ours']:.3f}/{row[s]['baseline']:.3f} ({row[s]['ratio']})"
                           for s in STAGES if s in row)
-        print(f"{name:9s} {cells}\n          {row['built']}")
+        rate = row["tokens_per_second"]
+        print(f"{name:9s} {cells}\n          {row['built']}; {counts[name]} tokens, "
+              f"{rate['ours']}/{rate['baseline']} tokens/s")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({
         "command": "python -m benchmarks.loading " + " ".join(argv if argv is not None else sys.argv[1:]),

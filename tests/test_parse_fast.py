@@ -302,11 +302,15 @@ def test_50000_nested_parentheses_answer_without_a_traceback() -> None:
 
 
 def test_depth_limit_is_the_builders() -> None:
-    """Nesting exactly at ``MAX_DEPTH`` is read by the fast reader; one more is lark's error."""
-    for depth in range(MAX_DEPTH - 3, MAX_DEPTH + 3):
-        text = "Goal({" + "!(" * (depth // 2) + "x" + ")" * (depth // 2) + "})"
-        assert_alike(text)
-        assert isinstance(lark_reading(text), tuple) == (fast_reading(text) is None) or depth // 2 > NESTING
+    """Depth counted as ``_Builder`` counts it: up to ``MAX_DEPTH`` read here, past it lark's error."""
+    for k in range(MAX_DEPTH - 3, MAX_DEPTH + 2):
+        chain = "x -> " * k + "x"                                # k + 1 levels, no parentheses
+        for goal in (chain, f"y & x[{chain}]", f"forall X in 1..({chain}): y", f"!!({chain})",
+                     f"forall X in 1..3, {chain}: y"):
+            text = "Goal({" + goal + "})"
+            lark, fast = lark_reading(text), fast_reading(text)
+            assert (fast is None) == isinstance(lark, tuple), (k, goal)
+            assert fast is None or fast == lark
 
 
 def test_an_expired_deadline_stops_the_reader() -> None:
