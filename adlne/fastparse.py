@@ -178,10 +178,7 @@ class _Reader:
                 out.append(self.action_stmt())
             elif kind == "INIT":
                 kw = self.take("INIT")
-                self.take("LPAR")
-                cl = self.clause_list()
-                self.take("RPAR")
-                out.append(InitStmt(cl, self.pos(kw)))
+                out.append(InitStmt(self.enclosed_clauses(), self.pos(kw)))
             elif kind == "CONST":
                 kw = self.take("CONST")
                 name = self.take_name()
@@ -204,12 +201,25 @@ class _Reader:
                 raise Fallback(f"a statement expected at token {self.i}")
         return tuple(out)
 
-    def cond_stmt(self) -> CondStmt:
-        kw = self.i
-        self.i += 1
+    def enclosed_clauses(self) -> ClauseList:
+        """``( clause_list )``."""
         self.take("LPAR")
         cl = self.clause_list()
         self.take("RPAR")
+        return cl
+
+    def indices(self) -> tuple[Expr, ...]:
+        """``[expr]*``, each read on its own (a declaration's or an action's indices)."""
+        out = []
+        while self.skip("LSQB"):
+            out.append(self.expr())
+            self.take("RSQB")
+        return tuple(out)
+
+    def cond_stmt(self) -> CondStmt:
+        kw = self.i
+        self.i += 1
+        cl = self.enclosed_clauses()
         return CondStmt(_CONDITIONS[self.k[kw]], cl, self.st(), self.pos(kw))
 
     def var_decl(self) -> VarDecl:
@@ -227,17 +237,14 @@ class _Reader:
     def agent_decl(self) -> AgentDecl:
         kw = self.take("AGENT")
         name = self.take_name()
-        indices = []
-        while self.skip("LSQB"):
-            indices.append(self.expr())
-            self.take("RSQB")
+        indices = self.indices()
         self.take("EQ")
         self.take("LPAR")
         x = self.top_ref()
         self.take("COMMA")
         y = self.top_ref()
         self.take("RPAR")
-        return AgentDecl(self.v[name], tuple(indices), x, y, self.st(), self.pos(kw))
+        return AgentDecl(self.v[name], indices, x, y, self.st(), self.pos(kw))
 
     def top_ref(self) -> Expr:
         """A ``ref`` read as an expression of its own (``atom`` checks its depth)."""
@@ -249,10 +256,7 @@ class _Reader:
         kw = self.take("ACTION")
         self.take("LPAR")
         name = self.take_name()
-        indices = []
-        while self.skip("LSQB"):
-            indices.append(self.expr())
-            self.take("RSQB")
+        indices = self.indices()
         self.take("COMMA")
         tag = tag_pos = None
         if self.k[self.i] not in _SECTIONS and self.name_at(self.i):
@@ -281,7 +285,7 @@ class _Reader:
         if not sections:
             raise Fallback("a section expected")
         self.take("RPAR")
-        return ActionStmt(self.v[name], tuple(indices), tag, tag_pos, tuple(sections), self.st(),
+        return ActionStmt(self.v[name], indices, tag, tag_pos, tuple(sections), self.st(),
                           self.pos(kw), self.pos(name))
 
     # --- clause lists and s.t. -------------------------------------------------------------
@@ -380,24 +384,20 @@ class _Reader:
                 self.i = i + 1
                 return Num(int(self.v[i]), self.pos(i)), 1
         left, depth = self.implies(base)
-        if k[self.i] != "IFF":
-            return left, depth
-        op = self.i
-        self.i += 1
-        right, rdepth = self.expr_depth(base)
-        return self._bin(left, right, op, depth, rdepth, base)
+        return self._binary(left, depth, _IFF, self.expr_depth, base)
 
     def implies(self, base: int) -> tuple[Expr, int]:
         left, depth = self.disj(base)
-        if self.k[self.i] != "IMP":
-            return left, depth
-        op = self.i
-        self.i += 1
-        right, rdepth = self.implies(base)
-        return self._bin(left, right, op, depth, rdepth, base)
+        return self._binary(left, depth, _IMP, self.implies, base)
 
-    def _bin(self, left: Expr, right: Expr, op: int, depth: int, rdepth: int,
-             base: int) -> tuple[Expr, int]:
+    def _binary(self, left: Expr, depth: int, ops: frozenset[str], right: Any,
+                base: int) -> tuple[Expr, int]:
+        """``left OP right`` when the next token is one of ``ops`` (``right`` reads the right side)."""
+        op = self.i
+        if self.k[op] not in ops:
+            return left, depth
+        self.i += 1
+        right, rdepth = right(base)
         d = 1 + max(depth, rdepth)
         if base + d > MAX_DEPTH:
             raise Fallback("too deep")
@@ -405,69 +405,38 @@ class _Reader:
         return Bin(_OPS.get(sym, sym), left, right, left.pos, self.pos(op)), d
 
     def disj(self, base: int) -> tuple[Expr, int]:
-        k = self.k
         first, depth = self.conj(base)
-        if k[self.i] != "OR":
-            return first, depth
-        terms, ops = [first], []
-        while k[self.i] == "OR":
-            ops.append(self.i)
-            self.i += 1
-            term, d = self.conj(base)
-            terms.append(term)
-            if d > depth:
-                depth = d
-            self._tick(ops)
-        return self._chain("or", terms, ops, depth, base)
+        return self._operands(first, depth, "OR", "OR", self.conj, "or", base)
 
     def conj(self, base: int) -> tuple[Expr, int]:
-        k = self.k
         first, depth = self.neg(base)
-        if k[self.i] != "AND":
-            return first, depth
-        terms, ops = [first], []
-        while k[self.i] == "AND":
-            ops.append(self.i)
-            self.i += 1
-            term, d = self.neg(base)
-            terms.append(term)
-            if d > depth:
-                depth = d
-            self._tick(ops)
-        return self._chain("and", terms, ops, depth, base)
+        return self._operands(first, depth, "AND", "AND", self.neg, "and", base)
 
     def sum(self, base: int, first: Expr | None = None, depth: int = 0) -> tuple[Expr, int]:
-        k = self.k
         first, depth = self.prod(base, first, depth)
-        if k[self.i] != "PLUS" and k[self.i] != "MINUS":
-            return first, depth
-        terms, ops = [first], []
-        while k[self.i] == "PLUS" or k[self.i] == "MINUS":
-            ops.append(self.i)
-            self.i += 1
-            term, d = self.prod(base)
-            terms.append(term)
-            if d > depth:
-                depth = d
-            self._tick(ops)
-        return self._chain("add", terms, ops, depth, base)
+        return self._operands(first, depth, "PLUS", "MINUS", self.prod, "add", base)
 
     def prod(self, base: int, first: Expr | None = None, depth: int = 0) -> tuple[Expr, int]:
-        k = self.k
         if first is None:
             first, depth = self.unary(base)
-        if k[self.i] != "STAR":
+        return self._operands(first, depth, "STAR", "STAR", self.unary, "mul", base)
+
+    def _operands(self, first: Expr, depth: int, op: str, other: str, operand: Any, cls: str,
+                  base: int) -> tuple[Expr, int]:
+        """``first OP operand OP operand ...`` (``OP``: ``op`` or ``other``) as one chain of class ``cls``."""
+        k = self.k
+        if k[self.i] != op and k[self.i] != other:
             return first, depth
         terms, ops = [first], []
-        while k[self.i] == "STAR":
+        while k[self.i] == op or k[self.i] == other:
             ops.append(self.i)
             self.i += 1
-            term, d = self.unary(base)
+            term, d = operand(base)
             terms.append(term)
             if d > depth:
                 depth = d
             self._tick(ops)
-        return self._chain("mul", terms, ops, depth, base)
+        return self._chain(cls, terms, ops, depth, base)
 
     def _tick(self, ops: list[int]) -> None:
         """Check a limited deadline every ``CHECK_EVERY`` operands of a chain."""
@@ -526,13 +495,7 @@ class _Reader:
 
     def compare(self, base: int, first: Expr | None = None, depth: int = 0) -> tuple[Expr, int]:
         left, depth = self.sum(base, first, depth)
-        kind = self.k[self.i]
-        if kind != "CMPOP" and kind != "EQ":
-            return left, depth
-        op = self.i
-        self.i += 1
-        right, rdepth = self.sum(base)
-        return self._bin(left, right, op, depth, rdepth, base)
+        return self._binary(left, depth, _COMPARISONS, self.sum, base)
 
     def unary(self, base: int) -> tuple[Expr, int]:
         k = self.k
@@ -655,6 +618,7 @@ _ENDS = frozenset({"RSQB", "COMMA", "RBRACE", "RPAR", "DOTDOT", "COLON"})
 _ARITHMETIC = frozenset({"CMPOP", "EQ", "PLUS", "MINUS", "STAR"})
 """Tokens that continue an operand of ``&`` into a comparison, a sum or a product."""
 _QUANTIFIERS = frozenset({"FORALL", "EXISTS"})
+_IFF, _IMP, _COMPARISONS = frozenset({"IFF"}), frozenset({"IMP"}), frozenset({"CMPOP", "EQ"})
 _ATOM_KEYWORDS = frozenset({"TRUE", "FALSE"})
 """The keywords lark's states accept where an atom starts (after ``-``, a comparison, ``+`` or ``*``)."""
 _EXPR_KEYWORDS = _ATOM_KEYWORDS | _QUANTIFIERS

@@ -141,16 +141,18 @@ def parse_text(text: str, file: str = "<text>", deadline: Deadline | None = None
     try:
         return parse_fast(text, file, lines, deadline)
     except Fallback:
-        return parse_text_lark(text, file, deadline, lines)
+        return _lark_document(text, file, lines, deadline)
 
 
-def parse_text_lark(text: str, file: str = "<text>", deadline: Deadline | None = None,
-                    lines: tuple[str, ...] | None = None) -> Document:
+def parse_text_lark(text: str, file: str = "<text>", deadline: Deadline | None = None) -> Document:
     """``parse_text`` by lark's parser and ``_Builder`` only (what ``adlne.fastparse`` falls back to)."""
     if text.startswith("\ufeff"):
         text = text[1:]
-    if lines is None:
-        lines = tuple(text.splitlines())
+    return _lark_document(text, file, tuple(text.splitlines()), deadline)
+
+
+def _lark_document(text: str, file: str, lines: tuple[str, ...], deadline: Deadline | None) -> Document:
+    """lark's parse tree of ``text`` built into the document, or its syntax error as a ``LoadError``."""
     try:
         tree = parse_within(_parser(), text, deadline, "loading: parsing")
     except _errors().UnexpectedInput as e:

@@ -276,6 +276,8 @@ def test_mutated_texts_are_read_alike_or_left_to_lark(chunk: int) -> None:
     "var bool: bool\nvar x[1..3][0..2]: 0 .. bool\n",
     "Goal({ {x}, {}, }, ) S.T. (X ∈ 1..2, ∀ Y ∈ 1..X, Y ≠ X: ¬x[Y] ⇔ x[X])\n",
     "Goal({(((x))), ((x, y)), ((x), y), - - -3 * 2 - 1 + n})\n",
+    "const bool = 2\nvar x[1..bool]: bool\n",                # bool is a keyword only as a type
+    "Goal({x})\rGoal({y})\f\r\n  Goal({z})",                 # lines are counted at \\n only
     "# only a comment",
     "",
 ])
@@ -291,6 +293,17 @@ def test_edge_cases_are_read_alike(text: str) -> None:
 ])
 def test_what_the_reader_gives_up_on(text: str) -> None:
     assert fast_reading(text) is None
+
+
+@pytest.mark.parametrize("text", ["\ufeffGoal({x})\n", "\ufeff\ufeffGoal({x})\n", "Goal({x})\ufeff"])
+def test_byte_order_marks_as_before(text: str) -> None:
+    """One leading mark is dropped; a second one is lark's syntax error, as it was."""
+    try:
+        mine = parse_text(text, "bom.adl")
+    except LoadError as e:
+        mine = ("error", str(e))
+    assert mine == lark_reading(text, "bom.adl")
+    assert isinstance(mine, tuple) == (text.count("\ufeff") > 1 or not text.startswith("\ufeff"))
 
 
 def test_50000_nested_parentheses_answer_without_a_traceback() -> None:
