@@ -86,6 +86,8 @@ def _lex(text: str, deadline: Deadline | None) -> tuple[list[str], list[str], li
             deadline.check("loading: parsing")
     if not values or values[-1] != "":
         raise Fallback("the text does not end in the end token")
+    if len(values) > 1 and values[-2] == "":        # white space at the end: an empty match after it
+        del values[-1], offsets[-1]
     known = dict(_SYMBOLS)          # each distinct word classified once
 
     def classify(value: str) -> str:

@@ -306,6 +306,13 @@ def test_byte_order_marks_as_before(text: str) -> None:
     assert isinstance(mine, tuple) == (text.count("\ufeff") > 1 or not text.startswith("\ufeff"))
 
 
+@pytest.mark.parametrize("text", ["x", "x\n", "x  # the end", "x # a\n\n"])
+def test_one_end_token(text: str) -> None:
+    from adlne.fastparse import _lex
+
+    assert _lex(text, None)[0] == ["NAME", "$END", "$END"]      # the file's, then the look-ahead's
+
+
 def test_50000_nested_parentheses_answer_without_a_traceback() -> None:
     doc = parse_text("Goal({" + "(" * 50_000 + "x" + ")" * 50_000 + "})")
     assert doc.statements[0].clauses.clauses[0].items[0].items[0].name == "x"
