@@ -1,4 +1,4 @@
-"""A hand-written reader of ADLnE for well-formed files: the same syntax tree as lark's, about 8x faster.
+"""A hand-written reader of well-formed ADLnE: lark's syntax tree, 10x faster (docs/performance/parse.md).
 
 ``adlne.parse.parse_text`` tries this reader first and falls back to lark's LALR parser and
 its tree builder (``adlne.parse``) whenever this one gives up (``Fallback``): on any syntax
@@ -11,8 +11,8 @@ both on the examples, the fixtures and random files): the same nodes, positions 
 column of a token's first character, lines counted at ``\\n`` as lark does), runs of ``!`` and
 unary minus collapsed, ``((x))`` read as ``(x)`` and long chains of one operator balanced.
 
-The lexer is one regular expression (possessive whitespace and comments before each token, an
-empty token at the end); the parser is recursive descent, one function per precedence level.
+The tokens are ``adlne.fastlex``'s; the reader is recursive descent, one function per
+precedence level.
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ from __future__ import annotations
 import gc
 import re
 from bisect import bisect_left
-from itertools import islice
 from typing import Any
 
+from .fastlex import _KEYWORDS, CHECK_EVERY, Fallback, _lex
 from .limits import Deadline
 from .parse import CHAIN, MAX_DEPTH, _OPS, _balanced
 from .pos import Pos
@@ -30,75 +30,9 @@ from .syntax import (ActionStmt, AgentDecl, Bin, Binding, Bool, ClauseE, ClauseL
                      ConstDecl, Document, DomainDecl, DSet, Expr, Group, InitStmt, Neg, NotE, Num,
                      PenaltyStmt, Quant, RangeE, Ref, Section, SetE, SuchThat, VarDecl)
 
+_CONDITIONS = {"GOAL": "goal", "FAIRNESS": "fairness", "GUARANTEE": "guarantee", "ASSUME": "assume"}
 NESTING = 40
 """Deepest nesting of parentheses, indices and quantifiers read here (deeper: lark's path, iterative)."""
-CHECK_EVERY = 4096
-"""Tokens lexed, or operands of one chain read, between two checks of a limited deadline."""
-
-_TOKEN = re.compile(
-    r"(?:[ \t\f\r\n]++|#[^\n]*+)*+"                      # lark's WS and COMMENT, never given back
-    r"([sS]\.[tT]\.|[A-Za-z_][A-Za-z0-9_]*+|[0-9]++|<->|->|!=|<=|>=|\.\.|[^ \t\f\r\n]|\Z)")
-
-_SYMBOLS = {
-    "<->": "IFF", "↔": "IFF", "⇔": "IFF", "->": "IMP", "→": "IMP", "⇒": "IMP",
-    "|": "OR", "∨": "OR", "&": "AND", "∧": "AND", "!": "NOT", "¬": "NOT",
-    "!=": "CMPOP", "≠": "CMPOP", "<=": "CMPOP", "≤": "CMPOP", ">=": "CMPOP", "≥": "CMPOP",
-    "<": "CMPOP", ">": "CMPOP", "=": "EQ", "+": "PLUS", "-": "MINUS", "*": "STAR",
-    "..": "DOTDOT", "\\": "BACKSLASH", "∖": "BACKSLASH", "'": "PRIME", "’": "PRIME", "′": "PRIME",
-    "s.t.": "ST", "s.T.": "ST", "S.t.": "ST", "S.T.": "ST", "(": "LPAR", ")": "RPAR", "{": "LBRACE", "}": "RBRACE", "[": "LSQB", "]": "RSQB",
-    ",": "COMMA", ":": "COLON", "∀": "FORALL", "∃": "EXISTS", "∈": "IN", "": "$END",
-}
-_KEYWORDS = {w: w.upper() for w in (
-    "domain", "const", "var", "input", "agent", "bool", "init", "action", "precond", "effect",
-    "cost", "fair", "goal", "fairness", "guarantee", "assume", "penalty", "true", "false",
-    "forall", "exists", "in")}
-_KEYWORDS["effects"] = "EFFECT"
-_CONDITIONS = {"GOAL": "goal", "FAIRNESS": "fairness", "GUARANTEE": "guarantee", "ASSUME": "assume"}
-
-
-class Fallback(Exception):
-    """This reader gives up; lark's parser reads the file (and reports its error, if any)."""
-
-
-def _kind(value: str) -> str:
-    """The terminal of a token that is not a symbol: a keyword, NAME, INT or BAD (unknown)."""
-    first = value[0]
-    if first.isascii() and (first.isalpha() or first == "_"):
-        return _KEYWORDS.get(value.lower(), "NAME")
-    if first.isascii() and first.isdigit():
-        return "INT"
-    return "BAD"
-
-
-def _lex(text: str, deadline: Deadline | None) -> tuple[list[str], list[str], list[int]]:
-    """The tokens' terminals, texts and offsets, ending with ``$END`` (checked against ``deadline``)."""
-    values: list[str] = []
-    offsets: list[int] = []
-    matches = _TOKEN.finditer(text)
-    limited = deadline is not None and deadline.limited
-    while True:
-        chunk = list(islice(matches, CHECK_EVERY))
-        if not chunk:
-            break
-        values += [m[1] for m in chunk]
-        offsets += [m.start(1) for m in chunk]
-        if limited:
-            deadline.check("loading: parsing")
-    if not values or values[-1] != "":
-        raise Fallback("the text does not end in the end token")
-    if len(values) > 1 and values[-2] == "":        # white space at the end: an empty match after it
-        del values[-1], offsets[-1]
-    known = dict(_SYMBOLS)          # each distinct word classified once
-
-    def classify(value: str) -> str:
-        kind = known[value] = _kind(value)
-        return kind
-
-    kinds = [known.get(v) or classify(v) for v in values]
-    kinds.append("$END")                    # one more: the reader looks one token ahead
-    values.append("")
-    offsets.append(len(text))
-    return kinds, values, offsets
 
 
 def parse_fast(text: str, file: str, lines: tuple[str, ...], deadline: Deadline | None = None) -> Document:
@@ -624,7 +558,7 @@ _IFF, _IMP, _COMPARISONS = frozenset({"IFF"}), frozenset({"IMP"}), frozenset({"C
 _ATOM_KEYWORDS = frozenset({"TRUE", "FALSE"})
 """The keywords lark's states accept where an atom starts (after ``-``, a comparison, ``+`` or ``*``)."""
 _EXPR_KEYWORDS = _ATOM_KEYWORDS | _QUANTIFIERS
-"""The keywords lark's states accept where an operand of ``&`` starts (besides ``bool`` in a ``var``'s type)."""
+"""The keywords lark's states accept where an operand of ``&`` starts (and ``bool`` in a type)."""
 _SECTIONS = frozenset({"PRECOND", "EFFECT", "COST"})
 _WORDS = frozenset(_KEYWORDS.values())
 """Keywords spelled as words: a name where lark's state does not accept them (``adlne/grammar.lark``)."""

@@ -21,7 +21,7 @@ Results: ``benchmarks/results/loading.json``. The inputs:
 - ``deepM``: a file of M kB of long conjunctions (the parse; ``deep10000`` is 10 MB).
 
 The parse's rate is given in tokens per second (``tokens/s``): the file's tokens, lark's
-terminals as ``adlne.fastparse``'s lexer counts them, over the parse's CPU seconds.
+terminals as ``adlne.fastlex`` counts them, over the parse's CPU seconds.
 """
 
 from __future__ import annotations
@@ -127,7 +127,7 @@ def _stages(path: str, parse_only: bool) -> dict[str, Any]:
 
 def tokens(text: str) -> int:
     """The tokens of ``text`` (lark's terminals: comments and white space are none)."""
-    from adlne.fastparse import _lex
+    from adlne.fastlex import _lex
 
     kinds, _, _ = _lex(text, None)
     return len(kinds) - 2              # the two end markers are not the file's

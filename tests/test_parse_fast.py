@@ -289,7 +289,7 @@ def test_edge_cases_are_read_alike(text: str) -> None:
     "Goal({x} ", "Goal({x & })", "Goal({x < y < z})", "var x: bool\nvar y: é\n", "Goal({x})\v",
     "Goal({" + "(" * (NESTING + 1) + "x" + ")" * (NESTING + 1) + "})",
     "Goal({" + "x -> " * 5000 + "x})",                      # past the recursion limit: lark's path
-    "var domain: bool\nGoal({x[1" + "0" * 5000 + "]})",    # a keyword as a name where lark takes it; int() refuses
+    "var domain: bool\nGoal({x[1" + "0" * 5000 + "]})",    # int() refuses more than 4,300 digits
 ])
 def test_what_the_reader_gives_up_on(text: str) -> None:
     assert fast_reading(text) is None
@@ -308,7 +308,7 @@ def test_byte_order_marks_as_before(text: str) -> None:
 
 @pytest.mark.parametrize("text", ["x", "x\n", "x  # the end", "x # a\n\n"])
 def test_one_end_token(text: str) -> None:
-    from adlne.fastparse import _lex
+    from adlne.fastlex import _lex
 
     assert _lex(text, None)[0] == ["NAME", "$END", "$END"]      # the file's, then the look-ahead's
 
