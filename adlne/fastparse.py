@@ -17,14 +17,13 @@ precedence level.
 
 from __future__ import annotations
 
-import gc
 import re
 from bisect import bisect_left
 from typing import Any
 
 from .fastlex import _KEYWORDS, CHECK_EVERY, Fallback, _lex
 from .limits import Deadline
-from .parse import CHAIN, MAX_DEPTH, _OPS, _balanced
+from .parse import CHAIN, MAX_DEPTH, _OPS, _balanced, collector_paused
 from .pos import Pos
 from .syntax import (ActionStmt, AgentDecl, Bin, Binding, Bool, ClauseE, ClauseList, CondStmt,
                      ConstDecl, Document, DomainDecl, DSet, Expr, Group, InitStmt, Neg, NotE, Num,
@@ -37,16 +36,12 @@ NESTING = 40
 
 def parse_fast(text: str, file: str, lines: tuple[str, ...], deadline: Deadline | None = None) -> Document:
     """The document of ``text`` (without a byte order mark), or ``Fallback``."""
-    collecting = gc.isenabled()
-    gc.disable()        # the tree has no cycles; the collector's passes over it were half the time
     try:
-        kinds, values, offsets = _lex(text, deadline)
-        statements = _Reader(kinds, values, offsets, text, file, deadline).document()
+        with collector_paused():
+            kinds, values, offsets = _lex(text, deadline)
+            statements = _Reader(kinds, values, offsets, text, file, deadline).document()
     except RecursionError:
         raise Fallback("nested too deeply for this reader") from None
-    finally:
-        if collecting:
-            gc.enable()
     return Document(statements, file, lines)
 
 

@@ -9,11 +9,13 @@ quantifiers are not expanded; ``adlne.load`` does all of that. Syntax errors bec
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 from .errors import Diagnostic, LoadError
 from .lalr_standalone import parse_within
@@ -153,11 +155,26 @@ def parse_text_lark(text: str, file: str = "<text>", deadline: Deadline | None =
 
 def _lark_document(text: str, file: str, lines: tuple[str, ...], deadline: Deadline | None) -> Document:
     """lark's parse tree of ``text`` built into the document, or its syntax error as a ``LoadError``."""
+    with collector_paused():
+        try:
+            tree = parse_within(_parser(), text, deadline, "loading: parsing")
+        except _errors().UnexpectedInput as e:
+            raise LoadError(_syntax_diagnostic(e, text, file, lines)) from None
+        return Document(tuple(_Builder(file, lines).statements(tree)), file, lines)
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off while a syntax tree is built: the trees hold no
+    cycles, and the collector's passes over their growing number of objects were about half of
+    the parse (docs/performance/parse.md); it is on again after, as it was."""
+    collecting = gc.isenabled()
+    gc.disable()
     try:
-        tree = parse_within(_parser(), text, deadline, "loading: parsing")
-    except _errors().UnexpectedInput as e:
-        raise LoadError(_syntax_diagnostic(e, text, file, lines)) from None
-    return Document(tuple(_Builder(file, lines).statements(tree)), file, lines)
+        yield
+    finally:
+        if collecting:
+            gc.enable()
 
 
 _OPS = {"≠": "!=", "≤": "<=", "≥": ">=", "∧": "&", "∨": "|", "→": "->", "⇒": "->",
