@@ -34,7 +34,7 @@ tests/explain_cases/block.adl:10:1: warning: the system can keep the Fairness at
 DEADLOCK = """\
 tests/explain_cases/deadlock.adl:9:1: warning: the system can force the environment into a state where it has no legal move, violating Assume at line 9 (o' != r'): it would win by that, not by its goals
     state 1: r = 0, o = 2, SYS: idle
-    here the environment has no move that satisfies the idle action of SYS (what it writes keeps its value); the actions of ENV (chase) at line 8; Assume at line 9 (o' != r')
+    here the environment has no move that satisfies the frame of r at line 3 (it keeps its value unless an action that writes it is taken); the actions of ENV (chase) at line 8; Assume at line 9 (o' != r')
 """
 
 VACUOUS = """\

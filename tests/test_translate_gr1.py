@@ -125,13 +125,22 @@ def test_vault_precondition_n_is_the_listings(vault, thesis, n: int) -> None:
     assert equivalent(ours.formula, theirs.formula, _doms(vault))
 
 
+def _frames(spec):
+    """The ENV_TRANS parts ``law 2: frame of v`` (translate_gr1's linear frames)."""
+    return [p.formula for p in spec.env_trans if p.origin.startswith("law 2: frame of ")]
+
+
 @pytest.mark.parametrize("n", range(1, 15))
 def test_vault_effect_n_is_the_listings_with_its_frame(vault, thesis, n: int) -> None:
+    """Action ``n``'s part with the variables' frame parts is the listing's part, where ``act = n``."""
     ours, theirs = vault.env_trans[n - 1], thesis.env_trans[n - 1]
     assert ours.formula.left == Cmp("=", Var("act_SYS"), Const(n))
-    assert equivalent(ours.formula, theirs.formula, _doms(vault))
+    chosen = Cmp("=", Var("act_SYS"), Const(n))
+    assert equivalent(conj(chosen, ours.formula, *_frames(vault)), conj(chosen, theirs.formula), _doms(vault))
     # every variable is either set by the effect or framed: the next state is fully determined
-    assert {v.name for v in var_refs(ours.formula.right) if v.primed} == set(THESIS_TO_OURS.get(v, v) for v in ALL)
+    framed = {v.name for f in _frames(vault) if chosen not in f.args for v in var_refs(f) if v.primed}
+    assert {v.name for v in var_refs(ours.formula.right) if v.primed} | framed \
+        == set(THESIS_TO_OURS.get(v, v) for v in ALL)
 
 
 def test_vault_init_and_goal_are_the_listings(vault, thesis) -> None:
@@ -156,17 +165,17 @@ def test_sys_init_holds_the_preconditions_where_the_thesis_is_empty(vault, thesi
 
 
 def test_idle_keeps_everything_where_the_listing_says_nothing(vault, thesis) -> None:
-    """Our one ENV_TRANS part beyond the listing: ``act = 0`` keeps every variable."""
-    assert len(vault.env_trans) == 15 and len(thesis.env_trans) == 14
-    idle = vault.env_trans[14]
-    assert idle.origin == "idle: act_SYS = 0 -> FRAME(SYS, none)'"
-    assert idle.formula.left == Cmp("=", Var("act_SYS"), Const(0))
+    """Beyond the listing: at ``act = 0`` the frame parts (one per variable) keep every variable."""
+    assert len(vault.env_trans) == 14 + 13 and len(thesis.env_trans) == 14
+    assert [p.origin for p in vault.env_trans[14:16]] == ["law 2: frame of docked", "law 2: frame of battery_low"]
     s = {v.name: 0 for v in vault.variables}
     moved = dict(s, docked=1)
     for_all = conj(*(p.formula for p in thesis.env_trans))
+    ours = conj(*(p.formula for p in vault.env_trans))
     assert holds(for_all, s, moved)            # the listing lets the world move while idle
-    assert not holds(idle.formula, s, moved)   # ours does not
-    assert holds(idle.formula, s, s)
+    assert not holds(ours, s, moved)           # ours does not
+    assert holds(ours, s, s)
+    assert holds(ours, s, moved) is False and holds(ours, dict(s, act_SYS=13), moved)   # dock writes docked
 
 
 def test_origins_and_positions_name_the_source(vault) -> None:
@@ -174,7 +183,9 @@ def test_origins_and_positions_name_the_source(vault) -> None:
     dock = vault.sys_trans[12]
     assert dock.origin == "law 4: act_SYS' = 13 -> PRE*(dock)'"
     assert dock.pos.line == line_of(path, "Action(dock, SYS")
-    assert vault.env_trans[12].origin == "laws 2 and 5: act_SYS = 13 -> EFF(dock) & FRAME(SYS)'"
+    assert vault.env_trans[12].origin == "laws 2 and 5: act_SYS = 13 -> EFF(dock) & FRAME(SYS)' on W(dock)"
+    assert vault.env_trans[14].origin == "law 2: frame of docked"
+    assert vault.env_trans[14].pos.line == line_of(path, "var docked")
     assert vault.sys_liveness[0].origin == "Goal" and vault.sys_liveness[0].pos.line == line_of(path, "Goal(")
     assert vault.env_init[0].pos.line == line_of(path, "Init(")
 
@@ -196,9 +207,10 @@ def test_switching_shape(switching) -> None:
     assert len(switching.sys_trans) == 18
     assert [p.origin for p in switching.sys_trans[16:]] == [
         "Action minimumBattery (SYS_2, law 3)", "Action noWallCollision (SYS_3, law 3)"]
-    # 12 effects + idle + ENV_1, ENV_2, ENV_3 + inertia of o1_x, o2_x
+    # 12 effects + the frames of a_x, a_y + ENV_1, ENV_2, ENV_3 + inertia of o1_x, o2_x
     assert [p.origin.split(":")[0] for p in switching.env_trans[12:]] == [
-        "idle", "ENV tag ENV_1", "ENV tag ENV_2", "ENV tag ENV_3", "inertia", "inertia"]
+        "law 2", "law 2", "ENV tag ENV_1", "ENV tag ENV_2", "ENV tag ENV_3", "inertia", "inertia"]
+    assert [p.origin for p in switching.env_trans[12:14]] == ["law 2: frame of a_x", "law 2: frame of a_y"]
     assert switching.env_trans[-1].formula == Cmp("=", Var("o2_x", True), Var("o2_x"))
 
 
@@ -216,7 +228,7 @@ def test_north3steps_has_its_three_outcomes(switching) -> None:
 
 
 def test_env_tags_have_no_action_variable_and_move_with_their_frame(switching) -> None:
-    env3 = switching.env_trans[15].formula   # batteryStatus | batteryReset
+    env3 = switching.env_trans[16].formula   # batteryStatus | batteryReset
     home = {"a_x": 2, "a_y": 2, "battery": 10}
     away = {"a_x": 3, "a_y": 2, "battery": 10}
     assert [b for b in range(32) if holds(env3, home, dict(home, battery=b))] == [31]
@@ -264,19 +276,20 @@ def test_several_sys_tags_inputs_and_assumptions() -> None:
     assert [(v.name, v.lo, v.hi) for v in spec.outputs] == [("act_SYS_", 0, 2), ("act_SYS_2", 0, 1)]
     assert dict(spec.action_names) == {"act_SYS_": ((1, "setX"), (2, "bump")), "act_SYS_2": ((1, "setY"),)}
     origins = [p.origin for p in spec.env_trans]
-    assert origins == ["laws 2 and 5: act_SYS_ = 1 -> EFF(setX) & FRAME(SYS)'",
-                       "laws 2 and 5: act_SYS_ = 2 -> EFF(bump) & FRAME(SYS)'",
-                       "idle: act_SYS_ = 0 -> FRAME(SYS, none)'",
-                       "laws 2 and 5: act_SYS_2 = 1 -> EFF(setY) & FRAME(SYS_2)'",
-                       "idle: act_SYS_2 = 0 -> FRAME(SYS_2, none)'",
+    assert origins == ["laws 2 and 5: act_SYS_ = 1 -> EFF(setX) & FRAME(SYS)' on W(setX)",
+                       "laws 2 and 5: act_SYS_ = 2 -> EFF(bump) & FRAME(SYS)' on W(bump)",
+                       "law 2: frame of x", "law 2: frame of k",
+                       "laws 2 and 5: act_SYS_2 = 1 -> EFF(setY) & FRAME(SYS_2)' on W(setY)",
+                       "law 2: frame of y",
                        "inertia: act_SYS' = act_SYS", "inertia: z' = z", "Assume"]
     doms = {v.name: (v.lo, v.hi) for v in spec.variables}
     # setX: x' and the frame of SYS (k) -- not y (SYS_2's), not the input i
-    assert equivalent(spec.env_trans[0].formula,
-                      Implies(Cmp("=", Var("act_SYS_"), Const(1)),
-                              conj(Var("x", True), Cmp("=", Var("k", True), Var("k")))), doms)
-    assert equivalent(spec.env_trans[4].formula,
-                      Implies(Cmp("=", Var("act_SYS_2"), Const(0)), Cmp("=", Var("y", True), Var("y"))), doms)
+    chosen = Cmp("=", Var("act_SYS_"), Const(1))
+    assert equivalent(conj(chosen, *(p.formula for p in spec.env_trans[:4])),
+                      conj(chosen, Var("x", True), Cmp("=", Var("k", True), Var("k"))), doms)
+    # the idle action of SYS_2 keeps y: its frame part, where act_SYS_2 = 0
+    idle = Cmp("=", Var("act_SYS_2"), Const(0))
+    assert equivalent(conj(idle, spec.env_trans[5].formula), conj(idle, Cmp("=", Var("y", True), Var("y"))), doms)
     # a precondition with two clauses is their disjunction
     assert equivalent(spec.sys_trans[2].formula,
                       Implies(Cmp("=", Var("act_SYS_2", True), Const(1)), Or((Not(Var("y", True)), Var("x", True)))),

@@ -12,7 +12,7 @@ semantics' ``adlne.expr.holds``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Mapping
 
 from adlne.expr import (And, Arith, BoolConst, Cmp, Const, Formula, Iff, Implies, IntExpr, Not, Or, Var,
                         to_text, walk)
@@ -78,11 +78,11 @@ def _where(pos: Any) -> str:
     return f" ({pos})" if getattr(pos, "line", 0) else ""
 
 
-def _action(model: Model, a: Action, indent: str) -> str:
+def _action(model: Model, a: Action, indent: str, rank: Mapping[str, int]) -> str:
     clauses = ", ".join(_conjuncts(c.formula, indent + "    ") for c in a.precondition)
     outcomes = []
     for o in a.outcomes:
-        frame = tuple(sorted(model.frame(a.tag, o), key=[v.name for v in model.variables].index))
+        frame = tuple(sorted(model.frame(a.tag, o), key=rank.__getitem__))
         outcomes.append(f"({_conjuncts(o.formula, indent + '    ')}, {frame!r})")
     return (f"{indent}({a.name!r}, {a.number},\n{indent} ({clauses},),\n"
             f"{indent} {_conjuncts(a.domain_guard, indent)},\n{indent} ({', '.join(outcomes)},)),")
@@ -91,6 +91,7 @@ def _action(model: Model, a: Action, indent: str) -> str:
 def rules_source(model: Model) -> str:
     """The Python expression of the ``RULES`` dictionary for ``model`` (standard library only)."""
     order = [v.name for v in model.variables]
+    rank = {name: k for k, name in enumerate(order)}     # declaration order, looked up per frame
     variables = tuple((v.name, v.lo, v.hi, v.is_bool) for v in model.variables)
     assumes = []
     for c in model.assumptions:
@@ -100,7 +101,7 @@ def rules_source(model: Model) -> str:
     for tag in model.tags:
         writes = tuple(n for n in order if n in model.tag_writes.get(tag, frozenset())
                        and model.var[n].kind is VarKind.STATE)
-        acts = "\n".join(_action(model, a, "      ") for a in model.actions_of(tag))
+        acts = "\n".join(_action(model, a, "      ", rank) for a in model.actions_of(tag))
         tags.append(f"    ({tag!r}, {is_sys_tag(tag)!r}, {writes!r}, (\n{acts}\n    )),")
     init_label = f"Init{_where(model.init_pos)}"
     return "\n".join([

@@ -293,9 +293,9 @@ def _adlne_name(p: Part) -> str:
     """An ENV_TRANS part of the ADLnE translation in the file's terms (``translate_gr1`` origins)."""
     o = p.origin
     at = f" at line {p.pos.line}" if p.pos.line > 0 else ""
-    m = re.match(r"idle: \S+ = 0 -> FRAME\((\S+), none\)", o)
+    m = re.match(r"law 2: frame of (\S+)$", o)
     if m:
-        return f"the idle action of {m.group(1)} (what it writes keeps its value)"
+        return f"the frame of {m.group(1)}{at} (it keeps its value unless an action that writes it is taken)"
     m = re.match(r"laws 2 and 5: \S+ = \d+ -> EFF\((.+)\) & FRAME", o)
     if m:
         return f"the effect of {m.group(1)}{at}"
