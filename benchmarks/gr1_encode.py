@@ -163,6 +163,7 @@ def main(argv: list[str] | None = None) -> int:
             for name in names:
                 for w, checkout in (who if r % 2 == 0 else who[::-1]):
                     runs[name][w].append(_run(checkout, str(files[name]), name in MONOLITHIC))
+                    print(f"round {r + 1} {name} {w}: done", file=sys.stderr, flush=True)
                     if args.solve:
                         solves[name][w].append(_solve(checkout, str(files[name]), args.solve))
     finally:
