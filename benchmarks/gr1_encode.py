@@ -189,13 +189,13 @@ def main(argv: list[str] | None = None) -> int:
                   f"{x['export_bytes'] if x['export_bytes'] is not None else '-'} B  rho_e "
                   f"{x['rho_e_nodes'] if x['rho_e_nodes'] is not None else '-'} nodes"
                   + (f"  solve {x['solve']}" if args.solve else ""))
+    command = " ".join(["python -m benchmarks.gr1_encode", *(sys.argv[1:] if argv is None else argv)])
+    result = dict(command=command, ended=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                  load_average=list(os.getloadavg()), python=platform.python_version(),
+                  rounds=args.rounds, rows=table,
+                  seconds="CPU/wall per stage, median of the rounds (one fresh process each, alternating)")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({
-        "command": "python -m benchmarks.gr1_encode " + " ".join(argv if argv is not None else sys.argv[1:]),
-        "ended": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-        "load_average": os.getloadavg(), "python": platform.python_version(), "rounds": args.rounds,
-        "seconds": "CPU/wall per stage, median of the rounds (one fresh process each, alternating)",
-        "rows": table}, indent=1) + "\n")
+    args.out.write_text(json.dumps(result, indent=1) + "\n")
     return 0
 
 
