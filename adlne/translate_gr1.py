@@ -45,7 +45,6 @@ from typing import TYPE_CHECKING, Iterable
 
 from .expr import Cmp, Const, Formula, Implies, Var, conj, disj, prime
 from .gr1spec import GR1Spec, GR1Variable, Part
-from .model import VarKind
 
 if TYPE_CHECKING:
     from .model import Action, Model, Outcome
@@ -159,11 +158,12 @@ class Frames:
         self._chosen: dict[tuple[str, int], Formula] = {}
         self._parts: dict[str, tuple[Part, ...]] = {}
         self._index = {v.name: k for k, v in enumerate(model.variables)}
+        from .model import VarKind      # here, not at the top: a Slugs solve imports this module, not the model's classes
+        self._state = frozenset(v.name for v in model.variables if v.kind is VarKind.STATE)
 
     def keep(self, names: Iterable[str]) -> Formula:
         """``v' = v`` for each state variable of ``names``, in declaration order."""
-        var = self.model.var
-        kept = sorted((v for v in names if var[v].kind is VarKind.STATE), key=self._index.__getitem__)
+        kept = sorted((v for v in names if v in self._state), key=self._index.__getitem__)
         return conj(*(self.unchanged.get(v) or self.unchanged.setdefault(v, _unchanged(v)) for v in kept))
 
     def chosen(self, out: str, a: Action) -> Formula:
@@ -189,7 +189,7 @@ class Frames:
                     writers.setdefault(v, []).append(self.chosen(out, a))
             parts = []
             for v in sorted(writers, key=self._index.__getitem__):
-                if model.var[v].kind is VarKind.STATE:
+                if v in self._state:
                     parts.append(Part(disj(self.keep((v,)), *writers[v]), f"law 2: frame of {v}",
                                       model.var[v].pos))
             self._parts[tag] = tuple(parts)

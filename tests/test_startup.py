@@ -145,7 +145,8 @@ def test_solve_on_a_slugs_file_imports_only_what_gr1_needs(tmp_path: Path, form:
 def test_gr1_on_an_adl_problem_imports_no_other_backend(tmp_path: Path) -> None:
     env = {**os.environ, "PLANNERS_CACHE": str(tmp_path / "cache")}
     first, seen = run_hooked(tmp_path, "solve", str(VAULT), "-D", "N=2", "--backend", "gr1", "--json", env=env)
-    assert first.returncode == 0 and loaded(seen, "lark") != [], first.stderr   # makes the standalone parser
+    # a well-formed file is read by adlne.fastparse: not even the first run imports lark
+    assert first.returncode == 0 and loaded(seen, "lark") == [], first.stderr
     proc, seen = run_hooked(tmp_path, "solve", str(VAULT), "-D", "N=2", "--backend", "gr1", "--json", env=env)
     assert proc.returncode == 0, proc.stderr
     record = json.loads(proc.stdout)
