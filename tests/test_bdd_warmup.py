@@ -52,7 +52,8 @@ def test_end_warmup_leaves_a_waiting_warm_up_waiting(monkeypatch):
 def test_the_fixpoint_ends_a_started_warm_up(monkeypatch):
     from adlne.limits import Deadline
     from benchmarks.gr1_families import grid_game
-    from planners.backends.gr1.game import Stats, build_game, solve_game
+    from planners.backends.gr1.arena import Stats, build_game
+    from planners.backends.gr1.game import solve_game
     monkeypatch.setattr(manager_mod, "WARMUP_NODES", 0)
     mgr = Manager("cudd", "warmup")
     game = build_game(grid_game(6), mgr)

@@ -19,7 +19,7 @@ from planners.backends.gr1 import GR1Backend
 from planners.backends.gr1.backend import OPTIONS, synthesize_spec
 from planners.backends.gr1.counter import env_fixpoint
 from adlne.limits import Deadline
-from planners.backends.gr1.game import Stats
+from planners.backends.gr1.arena import Stats
 from tests.explicit_gr1 import solve_gr1
 
 DOMAINS = [(0, 1, True), (0, 2, False), (1, 3, False), (0, 4, False)]

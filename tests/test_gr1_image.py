@@ -16,7 +16,8 @@ from hypothesis import strategies as st
 from adlne.limits import Deadline
 from adlne.load import load_file
 from adlne.translate_gr1 import to_gr1
-from planners.backends.gr1.game import Stats, build_game, solve_game
+from planners.backends.gr1.arena import Stats, build_game
+from planners.backends.gr1.game import solve_game
 from planners.backends.gr1.image import partition
 from planners.backends.gr1.strategy import Strategy
 from planners.bdd import Manager

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from adlne.limits import Deadline
 from adlne.load import load_file
 from adlne.translate_gr1 import to_gr1
-from planners.backends.gr1.game import Stats, build_game
+from planners.backends.gr1.arena import Stats, build_game
 from planners.backends.gr1.layers import LayerView, LazyTargets
 from planners.backends.gr1.world import WorldGame, solve_world
 from planners.bdd import Manager

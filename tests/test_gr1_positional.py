@@ -9,7 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from adlne.limits import Deadline
 from adlne.load import load_file
 from adlne.translate_gr1 import to_gr1
-from planners.backends.gr1.game import Stats, build_game, solve_game
+from planners.backends.gr1.arena import Stats, build_game
+from planners.backends.gr1.game import solve_game
 from planners.backends.gr1.layers import SplitTargets
 from planners.backends.gr1.strategy import positional
 from planners.bdd import Manager

@@ -13,7 +13,8 @@ from adlne.limits import Deadline
 from adlne.load import load_text
 from planners.base import solve
 from planners.backends.gr1 import GR1Backend, build_automaton
-from planners.backends.gr1.game import Stats, build_game, solve_game
+from planners.backends.gr1.arena import Stats, build_game
+from planners.backends.gr1.game import solve_game
 from planners.backends.gr1.reach import reachable, restricted
 from planners.backends.gr1.strategy import Strategy
 from planners.bdd import Manager

@@ -9,7 +9,8 @@ from adlne.expr import Cmp, Const, Var
 from adlne.gr1spec import GR1Spec, GR1Variable, Part
 from adlne.limits import Deadline
 from planners.backends.gr1 import game as game_module
-from planners.backends.gr1.game import Stats, build_game, solve_game
+from planners.backends.gr1.arena import Stats, build_game
+from planners.backends.gr1.game import solve_game
 from planners.backends.gr1.layers import SplitTargets
 from planners.bdd import Manager
 from tests.test_gr1_explicit import specs

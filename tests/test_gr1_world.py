@@ -84,7 +84,7 @@ def world_specs(draw):
 
 def random_worlds(spec, seed):
     """The game of ``spec``, its world form, every world, and a random set of them (``seed``)."""
-    from planners.backends.gr1.game import build_game
+    from planners.backends.gr1.arena import build_game
     from planners.backends.gr1.world import world_game
 
     rng = random.Random(seed)

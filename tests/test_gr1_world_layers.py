@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from adlne.expr import And, Cmp, Const, Implies, Var
 from adlne.gr1spec import GR1Spec, GR1Variable, Part
 from adlne.limits import Deadline
-from planners.backends.gr1.game import Stats, build_game
+from planners.backends.gr1.arena import Stats, build_game
 from planners.backends.gr1.world import applicability, solve_world, world_game
 from planners.bdd import Manager
 from tests.test_gr1_world import world_specs

@@ -18,7 +18,8 @@ from adlne.load import load_file, load_text
 from adlne.model import Action, Clause, Condition, Model, Outcome, Variable
 from adlne.translate_gr1 import to_gr1
 from planners.backends.gr1.encoding import Encoding, conjoin
-from planners.backends.gr1.game import Stats, build_game, solve_game
+from planners.backends.gr1.arena import Stats, build_game
+from planners.backends.gr1.game import solve_game
 from planners.bdd.manager import Manager
 from adlne.limits import Deadline
 from benchmarks.loading import counters, grid

@@ -1,6 +1,6 @@
 """The ``gr1`` backend: options, the synthesis pipeline, and the ``Result`` it reports.
 
-Pipeline: encode (``encoding``/``game.build_game``), solve the fixpoint (``game.solve_game``),
+Pipeline: encode (``encoding``/``arena.build_game``), solve the fixpoint (``game.solve_game``),
 then either extract the strategy (its size, the forced run as a plan, exports) or compute the
 environment's counter-strategy and a witness (``counter``). Turn model: Mealy, as Slugs (the
 environment picks next inputs, the system answers having seen them). Initial states: realizable
@@ -21,7 +21,8 @@ from adlne.limits import Deadline, LimitLike
 from planners.base import Capabilities, Option, Result, Status, parse_bool, parse_options, run_checked
 
 from .fair import fair_groups
-from .game import Stats, SysFixpoint, build_game, solve_game
+from .arena import Stats, build_game
+from .game import SysFixpoint, solve_game
 from .image import CLUSTER_NODES
 from .world import applicability, solve_world
 from planners.bdd.manager import KINDS, REORDER_MODES, WARMUP_NODES, Manager

@@ -42,7 +42,9 @@ from adlne.translate_gr1 import action_variable_names
 from planners.base import Obligation
 from planners.bdd.manager import Manager
 
-from .game import Game, Stats, build_game, short_text, solve_game
+from .arena import Game, Stats, build_game, short_text
+
+from .game import solve_game
 
 if TYPE_CHECKING:
     from adlne.model import Model

@@ -23,7 +23,7 @@ from adlne.gr1spec import GR1Spec, Part
 
 from adlne.limits import Deadline
 
-from .game import Game, Stats, part_name
+from .arena import Game, Stats, part_name
 
 
 @dataclass(frozen=True)

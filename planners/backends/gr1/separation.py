@@ -31,7 +31,8 @@ from planners.base import Finding
 from planners.bdd.manager import Manager
 
 from .cores import SubGames, model_elements, spec_elements
-from .game import Game, Stats, short_text, solve_game
+from .arena import Game, Stats, short_text
+from .game import solve_game
 from .strategy import Strategy, StrategyError
 
 if TYPE_CHECKING:

@@ -31,7 +31,7 @@ from adlne.limits import Deadline
 
 from .counter import EnvController, env_fixpoint
 from .cores import SubGames
-from .game import Game, Stats
+from .arena import Game, Stats
 
 TAKEN, NOT_ALLOWED, BREAKS, DEAD_END, LOSES, ESCAPES = (
     "taken", "not allowed", "breaks", "dead end", "loses", "escapes")

@@ -24,7 +24,8 @@ from planners.base import Automaton as ProtocolAutomaton
 from planners.base import AutomatonState, Move
 
 from . import world_run
-from .game import Game, Stats, SysFixpoint
+from .arena import Game, Stats
+from .game import SysFixpoint
 from .layers import SplitTargets
 
 

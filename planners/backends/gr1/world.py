@@ -37,7 +37,8 @@ from typing import Any, Callable, Mapping, Sequence
 from adlne.limits import Deadline
 
 from .encoding import disjoin
-from .game import Game, Stats, SysFixpoint, solve_game
+from .arena import Game, Stats
+from .game import SysFixpoint, solve_game
 from .layers import LazySequence, LazyTargets
 
 
