@@ -135,8 +135,7 @@ def parse_text(text: str, file: str = "<text>", deadline: Deadline | None = None
     """Parse ADLnE source text; raise ``LoadError`` on a syntax error (``deadline``: checked while
     it reads). ``adlne.fastparse`` reads well-formed files; whatever it gives up on, lark reads
     (``parse_text_lark``: its errors, its collapsing of deep nesting)."""
-    if text.startswith("\ufeff"):  # a UTF-8 byte order mark is not part of the text
-        text = text[1:]
+    text = _unmarked(text)
     lines = tuple(text.splitlines())
     from .fastparse import Fallback, parse_fast
 
@@ -148,9 +147,13 @@ def parse_text(text: str, file: str = "<text>", deadline: Deadline | None = None
 
 def parse_text_lark(text: str, file: str = "<text>", deadline: Deadline | None = None) -> Document:
     """``parse_text`` by lark's parser and ``_Builder`` only (what ``adlne.fastparse`` falls back to)."""
-    if text.startswith("\ufeff"):
-        text = text[1:]
+    text = _unmarked(text)
     return _lark_document(text, file, tuple(text.splitlines()), deadline)
+
+
+def _unmarked(text: str) -> str:
+    """The text without one leading UTF-8 byte order mark (it is not part of the text)."""
+    return text[1:] if text.startswith("\ufeff") else text
 
 
 def _lark_document(text: str, file: str, lines: tuple[str, ...], deadline: Deadline | None) -> Document:

@@ -65,23 +65,17 @@ def action_variable_names(model: Model) -> dict[str, str]:
     return out
 
 
-def frame_formula(model: Model, tag: str, outcome: Outcome | None,
-                  shared: dict[str, Formula] | None = None) -> Formula:
-    """``FRAME(TAG, c)'``: every state variable of ``tag`` that ``c`` does not write keeps its value.
-
-    ``shared``: one ``x' = x`` node per variable for all the frames of a translation, so that
-    readers that remember nodes (the BDD encoding) build each once, not once per action (the
-    vault at N = 100: 41,000 such nodes in 205 frames)."""
-    keep = model.frame(tag, outcome)
-    if shared is None:
-        shared = {}
-    return conj(*(shared.get(v.name) or shared.setdefault(v.name, _unchanged(v.name))
-                  for v in model.variables if v.name in keep))
+def frame_formula(model: Model, tag: str, outcome: Outcome | None, frames: Frames | None = None) -> Formula:
+    """``FRAME(TAG, c)'`` as the table of spec section 6 writes it: every state variable of ``tag``
+    that ``c`` does not write keeps its value (``frames``: the translation's shared nodes)."""
+    return (frames or Frames(model)).keep(model.frame(tag, outcome))
 
 
-def effect_formula(model: Model, action: Action, shared: dict[str, Formula] | None = None) -> Formula:
-    """``OR over outcomes c of (c & FRAME(TAG, c)')`` for one action (``shared``: as ``frame_formula``)."""
-    return disj(*(conj(o.formula, frame_formula(model, action.tag, o, shared)) for o in action.outcomes))
+def effect_formula(model: Model, action: Action, frames: Frames | None = None) -> Formula:
+    """``OR over outcomes c of (c & FRAME(TAG, c)')`` for one action, as the table writes it
+    (an ``ENV`` tag's actions, which have no action variable for the linear frames)."""
+    frames = frames or Frames(model)
+    return disj(*(conj(o.formula, frame_formula(model, action.tag, o, frames)) for o in action.outcomes))
 
 
 def to_gr1(model: Model) -> GR1Spec:
@@ -121,7 +115,7 @@ def to_gr1(model: Model) -> GR1Spec:
 
     for tag in model.env_tags:
         acts = model.actions_of(tag)
-        body = disj(*(conj(a.pre, effect_formula(model, a, frames.unchanged)) for a in acts))
+        body = disj(*(conj(a.pre, effect_formula(model, a, frames)) for a in acts))
         listed = ", ".join(a.name for a in acts)
         env_trans.append(Part(
             body, f"ENV tag {tag}: OR over {listed} of PRE & EFF & FRAME({tag})'", acts[0].pos))
@@ -149,8 +143,9 @@ def to_gr1(model: Model) -> GR1Spec:
 class Frames:
     """The linear frames of one translation (module docstring), every node built once.
 
-    ``unchanged``: one ``v' = v`` node per variable; ``chosen``: one ``act = a`` node per action;
-    the variable parts of a tag once (ENV_TRANS and the fair outcomes share them)."""
+    ``unchanged``: one ``v' = v`` node per variable (so that readers that remember nodes, the BDD
+    encoding, build each once); ``chosen``: one ``act = a`` node per action; the variable parts of
+    a tag once (ENV_TRANS and the fair outcomes share them)."""
 
     def __init__(self, model: Model):
         self.model = model

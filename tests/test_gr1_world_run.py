@@ -77,10 +77,7 @@ def test_unreached_state_is_left_to_the_controller():
     ctl = strategy.controller()
     x = {v.name: 0 for v in strategy.game.enc.inputs}    # nothing docked nor surveyed: never reached
     x["battery_low"] = 1
-    try:
-        ctl.step(x)
-    except Exception:                                      # outside the winning region: nothing to read
-        pytest.skip("the state is not winning")
+    ctl.step(x)                                            # a winning state the strategy never reaches
     assert world_run.step_by_steps(strategy, ctl) is None
 
 
