@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -36,6 +34,7 @@ from pathlib import Path
 from planners.testing.pddl_families import gripper_optimum, write_gripper
 
 from . import fast_downward
+from .child import checkout_env, children_cpu, measured, run_timed
 from .classical_bench import run_order, run_one
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,23 +45,15 @@ RESULTS = ROOT / "benchmarks" / "results"
 
 
 
-def _child_cpu() -> float:
-    u = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return u.ru_utime + u.ru_stime
-
-
 def solve_vault(n: int, tree: str | None, timeout: float) -> dict:
     """``planners solve examples/vault.adl -D N=n --backend goap --json`` from ``tree`` (None:
     this one): status, cost, expansions, evaluations, CPU and wall seconds."""
     cmd = [sys.executable, "-m", "planners", "solve", str(VAULT), "-D", f"N={n}", "--backend",
            "goap", "--json", "--timeout", f"{timeout:g}"]
-    env = dict(os.environ, PYTHONHASHSEED="0")
-    if tree:
-        env["PYTHONPATH"] = os.pathsep.join([tree, *filter(None, [env.get("PYTHONPATH")])])
-    before, t0 = _child_cpu(), time.perf_counter()
+    env = checkout_env(tree, PYTHONHASHSEED="0")
+    before, t0 = children_cpu(), time.perf_counter()
     try:
-        proc = subprocess.run(cmd, cwd=tree or ROOT, capture_output=True, text=True,
-                              timeout=timeout + 30, env=env)
+        proc = run_timed(cmd, timeout=timeout + 30, cwd=tree or ROOT, env=env)
         try:
             data = json.loads(proc.stdout)
         except json.JSONDecodeError:
@@ -72,7 +63,7 @@ def solve_vault(n: int, tree: str | None, timeout: float) -> dict:
     details = data.get("details") or {}
     out = {"status": data.get("status"), "cost": data.get("cost"), "length": data.get("length"),
            "expansions": details.get("expansions"), "evaluated": details.get("evaluated"),
-           "wall": time.perf_counter() - t0, "cpu": _child_cpu() - before}
+           "wall": time.perf_counter() - t0, "cpu": children_cpu() - before}
     if out["status"] == "plan" and out["wall"] > timeout:
         out["status"] = "timeout"
     return out
@@ -89,10 +80,9 @@ def vault_pddl(n: int, folder: Path) -> tuple[Path, Path]:
 def fd_vault(n: int, folder: Path, timeout: float) -> dict:
     """Fast Downward's A* with LM-cut on the vault's PDDL export."""
     domain, problem = vault_pddl(n, folder)
-    before, t0 = _child_cpu(), time.perf_counter()
-    r = fast_downward.run(domain, problem, "astar(lmcut())", timeout)
+    r, wall, cpu = measured(lambda: fast_downward.run(domain, problem, "astar(lmcut())", timeout))
     return {"status": r.status, "cost": r.cost, "length": r.length, "expansions": r.expansions,
-            "wall": time.perf_counter() - t0, "cpu": _child_cpu() - before}
+            "wall": wall, "cpu": cpu}
 
 
 def measure(vault: list[int], gripper: list[int], base: str, timeout: float) -> list[dict]:

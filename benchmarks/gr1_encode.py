@@ -23,10 +23,8 @@ import argparse
 import json
 import os
 import platform
-import resource
 import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -104,35 +102,22 @@ def _stages(path: str, monolithic: bool) -> dict[str, Any]:
     return out
 
 
-def _child(checkout: Path, argv: list[str], timeout: float) -> tuple[str, float, float]:
-    """Run a command with ``checkout`` first on the path, from the temporary folder: (stdout, wall, CPU)."""
-    env = dict(os.environ, PYTHONPATH=str(checkout))
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    wall = time.perf_counter()
-    done = subprocess.run(argv, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir(),
-                          check=False, timeout=timeout)
-    wall = time.perf_counter() - wall
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    if done.returncode != 0 and not done.stdout.strip():
-        raise SystemExit(f"{checkout}: {' '.join(argv)}: {done.stderr.strip()[-2000:]}")
-    return done.stdout, wall, cpu
-
-
 def _run(checkout: Path, path: str, monolithic: bool) -> dict[str, Any]:
-    code = (f"import json, runpy, sys; sys.path.insert(0, {str(checkout)!r}); "   # one worker for both
-            f"w = runpy.run_path({str(Path(__file__))!r}, run_name='gr1_encode_worker'); "
-            f"print(json.dumps(w['_stages']({path!r}, {monolithic!r})))")
-    stdout, _, _ = _child(checkout, [sys.executable, "-c", code], 3600)
-    return json.loads(stdout.strip().splitlines()[-1])
+    from benchmarks.child import run_worker      # here: the worker runs this file with the baseline's package
+
+    return run_worker(checkout, Path(__file__), "_stages", path, monolithic, timeout=3600)
 
 
 def _solve(checkout: Path, path: str, seconds: float) -> dict[str, Any]:
     argv = [sys.executable, "-m", "planners", "solve", path, "--backend", "gr1", "--timeout", str(seconds),
             "--json"]
-    stdout, wall, cpu = _child(checkout, argv, seconds + 120)
-    record = json.loads(stdout.strip().splitlines()[-1])
-    return {"status": record["status"], "wall": round(wall, 2), "cpu": round(cpu, 2)}
+    from benchmarks.child import run_timed
+
+    done = run_timed(argv, checkout, seconds + 120)
+    if not done.stdout.strip():
+        raise SystemExit(f"{checkout}: {' '.join(argv)}: {done.stderr.strip()[-2000:]}")
+    record = json.loads(done.stdout.strip().splitlines()[-1])
+    return {"status": record["status"], "wall": round(done.wall, 2), "cpu": round(done.cpu, 2)}
 
 
 def _median(runs: list[dict[str, Any]], stage: str, what: str) -> float:

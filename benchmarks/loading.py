@@ -32,7 +32,6 @@ import os
 import platform
 import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -119,7 +118,7 @@ def _stages(path: str, parse_only: bool) -> dict[str, Any]:
     groups = timed("mutex", lambda: mutex_groups(task))
     reach = timed("relaxed", lambda: relaxed_reachable(task))
     out["built"] = (f"{len(model.variables)} variables, {len(model.actions)} actions, {len(warnings)} "
-                    f"warnings, {len(spec.env_trans)} env_trans parts, {len(task.atoms)} atoms, "
+                    f"warnings, {len(spec.inputs) + len(spec.outputs)} GR(1) variables, {len(task.atoms)} atoms, "
                     f"{len(task.operators)} operators, {len(groups)} mutex groups, "
                     f"{len(reach[0])} reachable atoms")
     return out
@@ -134,15 +133,9 @@ def tokens(text: str) -> int:
 
 
 def _run(checkout: Path, path: str, parse_only: bool) -> dict[str, Any]:
-    env = dict(os.environ, PYTHONPATH=str(checkout))
-    code = (f"import json, runpy, sys; sys.path.insert(0, {str(checkout)!r}); "   # one worker for both
-            f"w = runpy.run_path({str(Path(__file__))!r}, run_name='loading_worker'); "
-            f"print(json.dumps(w['_stages']({path!r}, {parse_only!r})))")
-    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                          cwd=tempfile.gettempdir(), check=False)
-    if done.returncode != 0:
-        raise SystemExit(f"{checkout}: {path}: {done.stderr.strip()[-2000:]}")
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    from benchmarks.child import run_worker      # here: the worker runs this file with the baseline's package
+
+    return run_worker(checkout, Path(__file__), "_stages", path, parse_only)
 
 
 def main(argv: list[str] | None = None) -> int:

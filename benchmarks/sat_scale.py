@@ -19,11 +19,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
-import time
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -31,6 +29,7 @@ from typing import Any
 from planners.testing.pddl_families import write_gripper
 
 from . import fast_downward
+from .child import measured, run_timed
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -42,17 +41,10 @@ VAULT = ROOT / "examples" / "vault.adl"
 def run_sat(tree: Path, args: list[str], timeout: float) -> dict[str, Any]:
     """``planners solve ARGS --backend sat --json`` with ``tree`` first on the path: status, length,
     wall and CPU seconds of the child, and its phases."""
-    env = {**os.environ, "PYTHONPATH": str(tree)}
     cmd = [sys.executable, "-m", "planners.cli", "solve", *args, "--backend", "sat", "--json",
            "--timeout", str(timeout)]
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    proc = subprocess.run(cmd, env=env, cwd=tempfile.gettempdir(), capture_output=True, text=True,
-                          timeout=timeout + 30)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    rec: dict[str, Any] = {"wall": round(wall, 3), "cpu": round(cpu, 3)}
+    proc = run_timed(cmd, timeout=timeout + 30, env={**os.environ, "PYTHONPATH": str(tree)})
+    rec: dict[str, Any] = {"wall": round(proc.wall, 3), "cpu": round(proc.cpu, 3)}
     try:
         out = json.loads(proc.stdout)
     except json.JSONDecodeError:
@@ -65,10 +57,7 @@ def run_sat(tree: Path, args: list[str], timeout: float) -> dict[str, Any]:
 
 def run_fd(domain: Path, problem: Path, timeout: float) -> dict[str, Any]:
     """Fast Downward's ``astar(lmcut())`` (wall seconds of the driver, CPU of its children)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    r = fast_downward.run(domain, problem, "astar(lmcut())", timeout)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    r, _, cpu = measured(lambda: fast_downward.run(domain, problem, "astar(lmcut())", timeout))
     return {"status": r.status, "length": r.length, "wall": round(r.seconds, 3), "cpu": round(cpu, 3),
             **({"reason": r.details["reason"]} if "reason" in r.details else {})}
 

@@ -20,7 +20,6 @@ import argparse
 import json
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
@@ -28,6 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Any
+
+from .child import run_timed
 
 ROOT = Path(__file__).resolve().parents[1]
 SLUGS_EXAMPLES = ROOT.parent / "shared" / "benchmarks" / "external" / "slugs"
@@ -37,15 +38,6 @@ FILES = [SLUGS_EXAMPLES / "water_reservoir.structuredslugs", SLUGS_EXAMPLES / "n
 RESULTS = ROOT / "benchmarks" / "results" / "startup.json"
 
 
-def timed(cmd: list[str], env: dict[str, str] | None, cwd: str) -> tuple[float, float, str]:
-    """Wall and CPU seconds of one process (its waited-for workers included) and its output."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=cwd, timeout=120)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return wall, cpu, proc.stdout + proc.stderr
 
 
 def answer(text: str) -> str:
@@ -104,9 +96,9 @@ def main(argv: list[str] | None = None) -> int:
                 if slugsin[f.name] is not None:
                     runs.append(("slugs", [os.environ["SLUGS"], str(slugsin[f.name])], None))
                 for name, cmd, env in runs:
-                    wall, cpu, out = timed(cmd, env, tmp)   # cwd outside both checkouts
-                    samples.setdefault((f.name, name), []).append((wall, cpu))
-                    answers.setdefault((f.name, name), set()).add(answer(out))
+                    done = run_timed(cmd, timeout=120, cwd=tmp, env=env or dict(os.environ))  # outside both checkouts
+                    samples.setdefault((f.name, name), []).append((done.wall, done.cpu))
+                    answers.setdefault((f.name, name), set()).add(answer(done.stdout + done.stderr))
     rows = []
     for f in files:
         row: dict[str, Any] = {"file": f.name}
